@@ -1,0 +1,77 @@
+// Rollout: steps a vector of UAV environments with the current actor network
+// plus per-environment OU noise (Eq. 33-34), collects transitions and
+// finished-episode records, and restarts finished episodes. The same code
+// drives the in-process trainer and the airdrop-actor process.
+//
+// Training episodes of actor `actor_index` draw their initial conditions from
+// the stream (seed, actor_index << 40 | n), n = that actor's episode count, so
+// actors never fly the same episode and training never touches the
+// evaluation (EvalConfig.seed) or validation streams.
+// Thread-safety: none; one thread owns a RolloutWorker.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "common/mlp.h"
+#include "common/ou_noise.h"
+#include "common/uav_env.h"
+
+namespace airdrop {
+
+// Transitions in the wire/replay layout: row-major states.
+struct TransitionBuffer {
+  int state_dim = 0;
+  std::vector<float> states, actions, rewards, next_states;
+  std::vector<uint8_t> terminals;
+
+  size_t size() const { return rewards.size(); }
+  void clear() {
+    states.clear();
+    actions.clear();
+    rewards.clear();
+    next_states.clear();
+    terminals.clear();
+  }
+};
+
+struct EpisodeRecord {
+  uint64_t actor_episode = 0;  // per-actor counter
+  int steps = 0;
+  Outcome outcome = Outcome::kNone;
+  double total_reward = 0;
+};
+
+class RolloutWorker {
+ public:
+  RolloutWorker(const EnvParams& params, int num_envs, const OuOptions& noise, uint64_t seed,
+                uint64_t actor_index, Mlp policy);
+
+  // One decision step in every environment: appends num_envs transitions to
+  // `out` and one record per finished episode to `finished`.
+  void Step(TransitionBuffer* out, std::vector<EpisodeRecord>* finished);
+
+  Mlp& policy() { return policy_; }
+  uint64_t env_steps() const { return env_steps_; }
+  uint64_t episodes_started() const { return next_episode_; }
+  int num_envs() const { return env_.num_envs(); }
+  int obs_dim() const { return env_.obs_dim(); }
+  void set_noise_sigma(double sigma) { noise_.set_sigma(sigma); }
+
+ private:
+  void StartEpisode(int slot);
+
+  VecEnv env_;
+  OuNoise noise_;
+  Mlp policy_;
+  uint64_t seed_;
+  uint64_t actor_index_;
+  uint64_t next_episode_ = 0;
+  uint64_t env_steps_ = 0;
+  std::vector<uint64_t> slot_episode_;
+  std::vector<double> slot_reward_;
+  std::vector<float> obs_, actions_;
+  StepOutput step_;
+};
+
+}  // namespace airdrop

@@ -1,0 +1,129 @@
+#include "common/evaluation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+namespace airdrop {
+
+WilsonInterval Wilson95(int64_t wins, int64_t trials) {
+  if (trials <= 0) return {0.0, 1.0};
+  const double z = 1.959963984540054;
+  const double n = static_cast<double>(trials);
+  const double p = static_cast<double>(wins) / n;
+  const double denom = 1.0 + z * z / n;
+  const double centre = (p + z * z / (2.0 * n)) / denom;
+  const double half = z * std::sqrt(p * (1.0 - p) / n + z * z / (4.0 * n * n)) / denom;
+  return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
+}
+
+std::string EvalResult::ToJson() const {
+  char buf[512];
+  std::snprintf(buf, sizeof(buf),
+                "{\"episodes\": %lld, \"wins\": %lld, \"win_rate\": %.6f, \"ci95\": [%.6f, %.6f], "
+                "\"out_of_bounds\": %lld, \"timeouts\": %lld, \"mean_steps_to_win\": %.3f, "
+                "\"mean_reward\": %.6f}",
+                static_cast<long long>(episodes), static_cast<long long>(wins), win_rate, ci95.lo,
+                ci95.hi, static_cast<long long>(out_of_bounds), static_cast<long long>(timeouts),
+                mean_steps_to_win, mean_reward);
+  return buf;
+}
+
+EvalResult Evaluate(const EnvParams& params, const EvalOptions& options, const BatchPolicy& policy) {
+  const int width = std::max(1, std::min(options.vector_width, options.episodes));
+  VecEnv env(params, width);
+  const int dim = env.obs_dim();
+  std::vector<float> obs(static_cast<size_t>(width) * static_cast<size_t>(dim));
+  std::vector<float> actions(static_cast<size_t>(width));
+  std::vector<int64_t> slot_episode(static_cast<size_t>(width), -1);
+  std::vector<double> slot_reward(static_cast<size_t>(width), 0.0);
+  std::vector<int> slot_trace(static_cast<size_t>(width), -1);
+  EvalResult result;
+  result.traces.resize(static_cast<size_t>(std::max(0, std::min(options.trace_episodes, options.episodes))));
+
+  int64_t next_episode = 0;
+  auto start = [&](int slot) {
+    if (next_episode >= options.episodes) return;
+    const int64_t e = next_episode++;
+    env.Reset(slot, options.seed, static_cast<uint64_t>(e));
+    slot_episode[static_cast<size_t>(slot)] = e;
+    slot_reward[static_cast<size_t>(slot)] = 0.0;
+    slot_trace[static_cast<size_t>(slot)] = e < static_cast<int64_t>(result.traces.size()) ? static_cast<int>(e) : -1;
+    if (slot_trace[static_cast<size_t>(slot)] >= 0) {
+      EpisodeTrace& t = result.traces[static_cast<size_t>(e)];
+      t.episode = static_cast<uint64_t>(e);
+      t.states.push_back(env.state(slot));
+    }
+  };
+  for (int i = 0; i < width; ++i) start(i);
+
+  StepOutput out;
+  double steps_to_win = 0;
+  double total_reward = 0;
+  int active = width;
+  while (active > 0) {
+    env.Observe(obs.data());
+    policy(ConstMatrixMap(obs.data(), dim, width), actions.data());
+    env.Step(actions.data(), &out);
+    active = 0;
+    for (int i = 0; i < width; ++i) {
+      const size_t si = static_cast<size_t>(i);
+      if (slot_episode[si] < 0) continue;
+      slot_reward[si] += out.reward[si];
+      if (slot_trace[si] >= 0) {
+        EpisodeTrace& t = result.traces[static_cast<size_t>(slot_trace[si])];
+        t.states.push_back(env.state(i));
+        t.actions.push_back(std::clamp(actions[si], -1.0f, 1.0f));
+        t.rewards.push_back(out.reward[si]);
+        if (out.done[si]) t.outcome = out.outcome[si];
+      }
+      if (out.done[si]) {
+        ++result.episodes;
+        total_reward += slot_reward[si];
+        switch (out.outcome[si]) {
+          case Outcome::kWin:
+            ++result.wins;
+            steps_to_win += env.state(i).steps;
+            break;
+          case Outcome::kOutOfBounds: ++result.out_of_bounds; break;
+          default: ++result.timeouts; break;
+        }
+        slot_episode[si] = -1;
+        start(i);
+      }
+      if (slot_episode[si] >= 0) ++active;
+    }
+  }
+  result.win_rate = result.episodes ? static_cast<double>(result.wins) / static_cast<double>(result.episodes) : 0.0;
+  result.ci95 = Wilson95(result.wins, result.episodes);
+  result.mean_steps_to_win = result.wins ? steps_to_win / static_cast<double>(result.wins) : 0.0;
+  result.mean_reward = result.episodes ? total_reward / static_cast<double>(result.episodes) : 0.0;
+  return result;
+}
+
+BatchPolicy MlpPolicy(Mlp* actor) {
+  return [actor](const ConstMatrixMap& obs, float* actions) {
+    const Eigen::Index n = obs.cols();
+    const Eigen::Index chunk = actor->max_batch();
+    for (Eigen::Index c = 0; c < n; c += chunk) {
+      const Eigen::Index len = std::min(chunk, n - c);
+      auto out = actor->Forward(obs.middleCols(c, len));
+      for (Eigen::Index j = 0; j < len; ++j) actions[c + j] = out(0, j);
+    }
+  };
+}
+
+BatchPolicy ProportionalPolicy(const EnvParams& params) {
+  const double gain = params.speed / (params.gravity * params.step_s);
+  const int heading_row = params.task == config::GUIDANCE ? 1 : 0;
+  const double ny_max = params.ny_max;
+  return [gain, heading_row, ny_max](const ConstMatrixMap& obs, float* actions) {
+    for (Eigen::Index j = 0; j < obs.cols(); ++j) {
+      const double delta_psi = static_cast<double>(obs(heading_row, j)) * kPi;
+      const double ns = std::clamp(delta_psi * gain, -ny_max, ny_max);
+      actions[j] = static_cast<float>(ns / ny_max);
+    }
+  };
+}
+
+}  // namespace airdrop

@@ -1,0 +1,246 @@
+#include "common/uav_env.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "common/random.h"
+#include "common/status.h"
+
+namespace airdrop {
+
+double WrapTwoPi(double angle) {
+  // Fast paths: in the simulation the angle is at most one turn out of range.
+  if (angle >= 0.0 && angle < kTwoPi) return angle;
+  if (angle < 0.0 && angle >= -kTwoPi) {
+    const double a = angle + kTwoPi;
+    return a < kTwoPi ? a : 0.0;
+  }
+  if (angle >= kTwoPi && angle < 2.0 * kTwoPi) return angle - kTwoPi;
+  double a = std::fmod(angle, kTwoPi);
+  if (a < 0) a += kTwoPi;
+  if (a >= kTwoPi) a -= kTwoPi;  // fmod of a tiny negative can round to 2pi
+  return a;
+}
+
+double WrapPi(double angle) {
+  double a = (angle > -kTwoPi && angle < kTwoPi) ? angle : std::fmod(angle, kTwoPi);  // (-2pi, 2pi)
+  if (a > kPi) a -= kTwoPi;
+  if (a <= -kPi) a += kTwoPi;
+  return a;
+}
+
+double Azimuth(double dx, double dz) { return WrapTwoPi(std::atan2(dz, dx)); }
+
+EnvParams EnvParams::FromConfig(const config::RunConfig& cfg) {
+  EnvParams p;
+  const auto& e = cfg.env();
+  p.task = cfg.task();
+  p.airspace_m = e.airspace_size_m();
+  p.speed = e.speed_mps();
+  p.ny_max = e.ny_max_g();
+  p.gravity = e.gravity_mps2();
+  p.step_s = e.step_s();
+  p.win_heading_rad = e.win_heading_deg() * kPi / 180.0;
+  p.turn_round_min_target_m = e.turn_round_min_target_m();
+  p.drop_radius_m = e.drop_radius_m();
+  p.guidance_min_range_m = e.guidance_min_range_m();
+  p.guidance_max_range_m = e.guidance_max_range_m();
+  p.max_steps = e.max_steps();
+  const auto& r = cfg.reward();
+  p.reward_mode = r.mode();
+  p.win_reward = r.win_reward();
+  p.w_heading = r.w_heading();
+  p.w_distance = r.w_distance();
+  p.w_manoeuvre = r.w_manoeuvre();
+  p.gamma = cfg.agent().gamma();
+  return p;
+}
+
+UavState Propagate(const UavState& s, double ns, const EnvParams& p) {
+  // Constant speed v and turn rate w = g ns / v over T: the heading sweeps
+  // d = w T. The chord of the arc has length v T sinc(d/2) and points along
+  // the mean heading psi + d/2; sinc keeps this exact and smooth as d -> 0.
+  const double sweep = p.gravity * ns / p.speed * p.step_s;
+  const double half = 0.5 * sweep;
+  const double sinc = std::abs(half) < 1e-6 ? 1.0 - half * half / 6.0 : std::sin(half) / half;
+  const double chord = p.speed * p.step_s * sinc;
+  const double mean_heading = s.psi + half;
+  UavState n = s;
+  n.x = s.x + chord * std::cos(mean_heading);
+  n.z = s.z + chord * std::sin(mean_heading);
+  n.psi = WrapTwoPi(s.psi + sweep);
+  n.ns = ns;
+  return n;
+}
+
+double HeadingError(const UavState& s) {
+  return WrapPi(Azimuth(s.target_x - s.x, s.target_z - s.z) - s.psi);
+}
+
+double RangeToTarget(const UavState& s) { return std::hypot(s.target_x - s.x, s.target_z - s.z); }
+
+double HeadingFactor(double delta_psi) {  // Eq. 15, first term
+  return std::clamp((kPi - std::abs(delta_psi)) / kPi, 0.0, 1.0);
+}
+
+double DistanceFactor(double range_before, double range_after, double step_length) {  // Eq. 16-17
+  return std::clamp(((range_before - range_after) / step_length + 1.0) * 0.5, 0.0, 1.0);
+}
+
+double ManoeuvreFactor(double ns_over_max, double delta_psi) {
+  // Eq. 15/16 second term, as SPEC 3 reads it: reward an overload
+  // proportional to, and in the direction of, the heading error.
+  return std::clamp(1.0 - std::abs(ns_over_max - delta_psi / kPi) * 0.5, 0.0, 1.0);
+}
+
+VecEnv::VecEnv(const EnvParams& params, int num_envs)
+    : params_(params),
+      states_(static_cast<size_t>(num_envs)),
+      delta_psi_(static_cast<size_t>(num_envs), 0.0),
+      range_(static_cast<size_t>(num_envs), 0.0),
+      over_(static_cast<size_t>(num_envs), 1) {
+  AIRDROP_CHECK(num_envs >= 1);
+}
+
+UavState VecEnv::InitialState(const EnvParams& p, uint64_t seed, uint64_t episode_id) {
+  Rng rng(seed, episode_id);
+  UavState s;
+  s.x = rng.Uniform(0.0, p.airspace_m);
+  s.z = rng.Uniform(0.0, p.airspace_m);
+  s.psi = rng.Uniform(0.0, kTwoPi);
+  s.ns = 0.0;
+  const bool guidance = p.task == config::GUIDANCE;
+  const double lo = guidance ? p.guidance_min_range_m : p.turn_round_min_target_m;
+  const double hi = guidance ? p.guidance_max_range_m : 1e300;
+  // Rejection sampling keeps the target uniform over the admissible region.
+  for (int attempt = 0;; ++attempt) {
+    s.target_x = rng.Uniform(0.0, p.airspace_m);
+    s.target_z = rng.Uniform(0.0, p.airspace_m);
+    const double d = RangeToTarget(s);
+    if (d >= lo && d <= hi) break;
+    if (attempt > 100000) {  // the configuration makes the region (nearly) empty
+      AIRDROP_CHECK(false && "no admissible target position: check env ranges");
+    }
+  }
+  s.steps = 0;
+  return s;
+}
+
+void VecEnv::Reset(int i, uint64_t seed, uint64_t episode_id) {
+  SetState(i, InitialState(params_, seed, episode_id));
+}
+
+void VecEnv::SetState(int i, const UavState& state) {
+  states_[static_cast<size_t>(i)] = state;
+  delta_psi_[static_cast<size_t>(i)] = HeadingError(state);
+  range_[static_cast<size_t>(i)] = RangeToTarget(state);
+  over_[static_cast<size_t>(i)] = 0;
+}
+
+void VecEnv::WriteObservation(double delta_psi, double range, double ns, float* obs) const {
+  if (params_.task == config::GUIDANCE) {
+    obs[0] = static_cast<float>(range / params_.guidance_max_range_m);
+    obs[1] = static_cast<float>(delta_psi / kPi);
+    obs[2] = static_cast<float>(ns / params_.ny_max);
+  } else {
+    obs[0] = static_cast<float>(delta_psi / kPi);
+    obs[1] = static_cast<float>(ns / params_.ny_max);
+  }
+}
+
+void VecEnv::ObserveOne(int i, float* obs) const {
+  const size_t si = static_cast<size_t>(i);
+  WriteObservation(delta_psi_[si], range_[si], states_[si].ns, obs);
+}
+
+void VecEnv::Observe(float* obs) const {
+  const int dim = obs_dim();
+  for (int i = 0; i < num_envs(); ++i) ObserveOne(i, obs + static_cast<ptrdiff_t>(i) * dim);
+}
+
+double VecEnv::Potential(double delta_psi, double range, double ns) const {
+  // Phi for pbrs, built from the same factors as F (SPEC 3).
+  return params_.w_heading * HeadingFactor(delta_psi) +
+         params_.w_manoeuvre * ManoeuvreFactor(ns / params_.ny_max, delta_psi) +
+         params_.w_distance * (1.0 - range / params_.guidance_max_range_m);
+}
+
+void VecEnv::Step(const float* actions, StepOutput* out) {
+  const size_t n = states_.size();
+  const int dim = obs_dim();
+  out->next_obs.resize(n * static_cast<size_t>(dim));
+  out->reward.resize(n);
+  out->terminal.resize(n);
+  out->done.resize(n);
+  out->outcome.resize(n);
+  const bool guidance = params_.task == config::GUIDANCE;
+  const double step_length = params_.speed * params_.step_s;
+  for (size_t i = 0; i < n; ++i) {
+    if (over_[i]) {  // finished and not reset: left as it is
+      out->reward[i] = 0.0f;
+      out->terminal[i] = 0;
+      out->done[i] = 1;
+      out->outcome[i] = Outcome::kNone;
+      continue;
+    }
+    UavState& s = states_[i];
+    double a = actions[i];
+    if (std::isnan(a)) {
+      a = 0.0;
+      ++nan_actions_;
+    }
+    a = std::clamp(a, -1.0, 1.0);
+    const double delta_psi_before = delta_psi_[i];
+    const double range_before = range_[i];
+    const double phi_before =
+        params_.reward_mode == config::PBRS ? Potential(delta_psi_before, range_before, s.ns) : 0.0;
+
+    const UavState next = [&] {
+      UavState t = Propagate(s, a * params_.ny_max, params_);
+      t.steps = s.steps + 1;
+      return t;
+    }();
+    const double delta_psi_after = HeadingError(next);
+    const double range_after = RangeToTarget(next);
+
+    Outcome outcome = Outcome::kNone;
+    const double size = params_.airspace_m;
+    if (next.x < 0.0 || next.x > size || next.z < 0.0 || next.z > size) {
+      outcome = Outcome::kOutOfBounds;
+    } else if (guidance ? range_after <= params_.drop_radius_m
+                        : std::abs(delta_psi_after) <= params_.win_heading_rad) {
+      outcome = Outcome::kWin;
+    } else if (next.steps >= params_.max_steps) {
+      outcome = Outcome::kTimeout;
+    }
+    const bool terminal = outcome == Outcome::kWin || outcome == Outcome::kOutOfBounds;
+
+    double shaping;
+    if (params_.reward_mode == config::PBRS) {
+      // Phi of the absorbing terminal state is 0 (Ng et al. 1999).
+      const double phi_after =
+          terminal ? 0.0 : Potential(delta_psi_after, range_after, next.ns);
+      shaping = params_.gamma * phi_after - phi_before;
+    } else {
+      shaping = params_.w_heading * HeadingFactor(delta_psi_after) +
+                params_.w_manoeuvre * ManoeuvreFactor(a, delta_psi_before);
+      if (guidance || params_.w_distance != 0.0) {
+        shaping += params_.w_distance * DistanceFactor(range_before, range_after, step_length);
+      }
+    }
+    const double reward = shaping + (outcome == Outcome::kWin ? params_.win_reward : 0.0);
+
+    s = next;
+    delta_psi_[i] = delta_psi_after;
+    range_[i] = range_after;
+    float* obs = out->next_obs.data() + i * static_cast<size_t>(dim);
+    WriteObservation(delta_psi_after, range_after, next.ns, obs);
+    out->reward[i] = static_cast<float>(reward);
+    out->terminal[i] = terminal ? 1 : 0;
+    out->done[i] = outcome != Outcome::kNone ? 1 : 0;
+    out->outcome[i] = outcome;
+    over_[i] = out->done[i];
+  }
+}
+
+}  // namespace airdrop

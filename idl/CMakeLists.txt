@@ -1,0 +1,1 @@
+# idl: targets are added as the component lands.

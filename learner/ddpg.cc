@@ -1,0 +1,240 @@
+#include "learner/ddpg.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+namespace airdrop {
+
+DdpgOptions DdpgOptions::FromConfig(const config::RunConfig& cfg) {
+  DdpgOptions o;
+  o.state_dim = cfg.task() == config::GUIDANCE ? 3 : 2;
+  const auto& a = cfg.agent();
+  o.actor_hidden.assign(a.actor_hidden().begin(), a.actor_hidden().end());
+  o.critic_hidden.assign(a.critic_hidden().begin(), a.critic_hidden().end());
+  o.max_batch = std::max(cfg.replay().batch_size(), 1);
+  o.actor_lr = static_cast<float>(a.actor_lr());
+  o.critic_lr = static_cast<float>(a.critic_lr());
+  o.gamma = static_cast<float>(a.gamma());
+  o.tau = static_cast<float>(a.tau());
+  o.adam_beta1 = static_cast<float>(a.adam_beta1());
+  o.adam_beta2 = static_cast<float>(a.adam_beta2());
+  o.adam_eps = static_cast<float>(a.adam_eps());
+  o.twin_critics = a.twin_critics();
+  o.policy_delay = std::max(1, a.policy_delay());
+  o.target_noise = static_cast<float>(a.target_noise());
+  o.target_noise_clip = static_cast<float>(a.target_noise_clip());
+  o.grad_clip_norm = static_cast<float>(a.grad_clip_norm());
+  o.reward_scale = static_cast<float>(a.reward_scale());
+  o.init_seed = a.init_seed();
+  return o;
+}
+
+namespace {
+Mlp MakeActor(const DdpgOptions& o, Rng& rng) {
+  return Mlp::Make(o.state_dim, o.actor_hidden, Activation::kTanh, 1, Activation::kTanh,
+                   o.max_batch, rng);
+}
+Mlp MakeCritic(const DdpgOptions& o, Rng& rng) {
+  return Mlp::Make(o.state_dim + 1, o.critic_hidden, Activation::kRelu, 1, Activation::kIdentity,
+                   o.max_batch, rng);
+}
+}  // namespace
+
+Ddpg::Ddpg(const DdpgOptions& options) : options_(options), rng_(options.init_seed, 0xDD96) {
+  Rng init(options.init_seed);
+  actor_ = MakeActor(options_, init);
+  critic_ = MakeCritic(options_, init);
+  target_actor_ = actor_;
+  target_critic_ = critic_;
+  actor_opt_ = Adam(actor_, {options_.actor_lr, options_.adam_beta1, options_.adam_beta2, options_.adam_eps});
+  critic_opt_ = Adam(critic_, {options_.critic_lr, options_.adam_beta1, options_.adam_beta2, options_.adam_eps});
+  if (options_.twin_critics) {
+    critic2_ = MakeCritic(options_, init);
+    target_critic2_ = critic2_;
+    critic2_opt_ = Adam(critic2_, critic_opt_.options());
+  }
+  critic_input_ = Matrix::Zero(options_.state_dim + 1, options_.max_batch);
+  target_input_ = Matrix::Zero(options_.state_dim + 1, options_.max_batch);
+  grad_q_ = Matrix::Zero(1, options_.max_batch);
+  targets_ = Vector::Zero(options_.max_batch);
+}
+
+Status Ddpg::ValidateBatch(const TrainingBatch& b) const {
+  if (b.count < 1 || b.count > options_.max_batch) {
+    return Status::Error("batch count " + std::to_string(b.count) + " outside [1, " +
+                         std::to_string(options_.max_batch) + "]");
+  }
+  if (b.state_dim != options_.state_dim) {
+    return Status::Error("batch state_dim " + std::to_string(b.state_dim) + " != network's " +
+                         std::to_string(options_.state_dim));
+  }
+  if (!b.states || !b.actions || !b.rewards || !b.next_states || !b.terminals) {
+    return Status::Error("batch is missing a field");
+  }
+  const size_t n = static_cast<size_t>(b.count);
+  const size_t ns = n * static_cast<size_t>(b.state_dim);
+  auto check = [](const float* v, size_t count, const char* name) -> Status {
+    for (size_t i = 0; i < count; ++i) {
+      if (!std::isfinite(v[i])) {
+        return Status::Error(std::string("non-finite ") + name + " at index " + std::to_string(i));
+      }
+    }
+    return Status::Ok();
+  };
+  for (const Status& s : {check(b.states, ns, "state"), check(b.next_states, ns, "next_state"),
+                          check(b.actions, n, "action"), check(b.rewards, n, "reward"),
+                          b.weights ? check(b.weights, n, "weight") : Status::Ok()}) {
+    if (!s.ok()) return s;
+  }
+  return Status::Ok();
+}
+
+void Ddpg::ClipAndStep(Mlp* net, Adam* optimiser) const {
+  if (options_.grad_clip_norm > 0.0f) {
+    const double norm = std::sqrt(net->GradSquaredNorm());
+    if (norm > options_.grad_clip_norm) net->ScaleGrads(static_cast<float>(options_.grad_clip_norm / norm));
+  }
+  optimiser->Step(net);
+}
+
+double Ddpg::TrainCritic(Mlp* critic, Adam* optimiser, const TrainingBatch& b,
+                         std::vector<float>* abs_td, double* mean_q) {
+  const Eigen::Index n = b.count;
+  auto q = critic->Forward(critic_input_.leftCols(n));
+  double loss = 0.0, q_sum = 0.0;
+  const float inv_n = 1.0f / static_cast<float>(n);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const float td = targets_[j] - q(0, j);  // Eq. 22
+    const float w = b.weights ? b.weights[j] : 1.0f;
+    loss += static_cast<double>(w * td * td);
+    q_sum += q(0, j);
+    grad_q_(0, j) = -2.0f * w * td * inv_n;  // d/dq of mean(w td^2): Eq. 30
+    if (abs_td) (*abs_td)[static_cast<size_t>(j)] = std::abs(td);
+  }
+  critic->Backward(grad_q_.leftCols(n), /*param_grads=*/true, /*input_grad=*/false);
+  ClipAndStep(critic, optimiser);
+  if (mean_q) *mean_q = q_sum / static_cast<double>(n);
+  return loss / static_cast<double>(n);
+}
+
+Status Ddpg::Update(const TrainingBatch& b, std::vector<float>* abs_td, UpdateStats* stats) {
+  if (Status s = ValidateBatch(b); !s.ok()) return s;
+  const Eigen::Index n = b.count;
+  const Eigen::Index dim = b.state_dim;
+  abs_td->resize(static_cast<size_t>(n));
+  const ConstMatrixMap states(b.states, dim, n);
+  const ConstMatrixMap next_states(b.next_states, dim, n);
+
+  // Target y = r + gamma Q'(s', mu'(s')), y = r at a terminal state (Eq. 23).
+  auto next_action = target_actor_.Forward(next_states);
+  target_input_.topLeftCorner(dim, n) = next_states;
+  for (Eigen::Index j = 0; j < n; ++j) {
+    float a = next_action(0, j);
+    if (options_.target_noise > 0.0f) {  // TD3 target-policy smoothing
+      const float eps = static_cast<float>(rng_.Normal()) * options_.target_noise;
+      a += std::clamp(eps, -options_.target_noise_clip, options_.target_noise_clip);
+      a = std::clamp(a, -1.0f, 1.0f);
+    }
+    target_input_(dim, j) = a;
+  }
+  {
+    auto q_next = target_critic_.Forward(target_input_.leftCols(n));
+    for (Eigen::Index j = 0; j < n; ++j) targets_[j] = q_next(0, j);
+  }
+  if (options_.twin_critics) {  // TD3 clipped double Q
+    auto q_next2 = target_critic2_.Forward(target_input_.leftCols(n));
+    for (Eigen::Index j = 0; j < n; ++j) targets_[j] = std::min(targets_[j], q_next2(0, j));
+  }
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const float bootstrap = b.terminals[j] ? 0.0f : options_.gamma * targets_[j];
+    targets_[j] = options_.reward_scale * b.rewards[j] + bootstrap;
+  }
+
+  // Critic step on the importance-weighted TD error.
+  critic_input_.topLeftCorner(dim, n) = states;
+  for (Eigen::Index j = 0; j < n; ++j) critic_input_(dim, j) = b.actions[j];
+  UpdateStats local;
+  local.critic_loss = TrainCritic(&critic_, &critic_opt_, b, abs_td, &local.mean_q);
+  if (options_.twin_critics) TrainCritic(&critic2_, &critic2_opt_, b, nullptr, nullptr);
+
+  ++updates_;
+  if (updates_ % options_.policy_delay == 0) {
+    // Actor step: ascend Q(s, mu(s)) through dQ/da (Eq. 26).
+    auto action = actor_.Forward(states);
+    critic_input_.row(dim).head(n) = action;
+    auto q_pi = critic_.Forward(critic_input_.leftCols(n));
+    local.actor_objective = static_cast<double>(q_pi.sum()) / static_cast<double>(n);
+    grad_q_.leftCols(n).setConstant(-1.0f / static_cast<float>(n));
+    auto input_grad = critic_.Backward(grad_q_.leftCols(n), /*param_grads=*/false, /*input_grad=*/true);
+    // Copy dQ/da into contiguous scratch: a row of a column-major block would
+    // make Eigen::Ref materialise (allocate) a temporary.
+    grad_q_.leftCols(n) = input_grad.row(dim);
+    actor_.Backward(grad_q_.leftCols(n), /*param_grads=*/true, /*input_grad=*/false);
+    ClipAndStep(&actor_, &actor_opt_);
+    local.actor_updated = true;
+
+    // Soft target updates (Eq. 32).
+    target_actor_.SoftUpdateFrom(actor_, options_.tau);
+    target_critic_.SoftUpdateFrom(critic_, options_.tau);
+    if (options_.twin_critics) target_critic2_.SoftUpdateFrom(critic2_, options_.tau);
+  }
+  if (stats) *stats = local;
+  if (!std::isfinite(local.critic_loss) || !actor_.AllFinite() || !critic_.AllFinite()) {
+    return Status::Error("update produced non-finite values (critic loss " +
+                         std::to_string(local.critic_loss) + ")");
+  }
+  return Status::Ok();
+}
+
+float Ddpg::Act(const float* state) {
+  const ConstMatrixMap s(state, options_.state_dim, 1);
+  return actor_.Forward(s)(0, 0);
+}
+
+model::CheckpointProto Ddpg::ToCheckpoint() const {
+  model::CheckpointProto c;
+  *c.mutable_policy()->mutable_actor() = actor_.ToProto();
+  c.mutable_policy()->set_version(static_cast<uint64_t>(updates_));
+  *c.mutable_critic() = critic_.ToProto();
+  *c.mutable_target_actor() = target_actor_.ToProto();
+  *c.mutable_target_critic() = target_critic_.ToProto();
+  if (options_.twin_critics) {
+    *c.mutable_critic2() = critic2_.ToProto();
+    *c.mutable_target_critic2() = target_critic2_.ToProto();
+  }
+  c.set_updates(static_cast<uint64_t>(updates_));
+  return c;
+}
+
+Status Ddpg::LoadCheckpoint(const model::CheckpointProto& c) {
+  auto load = [&](const model::MlpProto& proto, const Mlp& like, const char* name) -> StatusOr<Mlp> {
+    auto net = Mlp::FromProto(proto, options_.max_batch);
+    if (!net.ok()) return Status::Error(std::string(name) + ": " + net.status().message());
+    if (!net->SameShape(like)) return Status::Error(std::string(name) + ": shape does not match the configuration");
+    return net;
+  };
+  auto actor = load(c.policy().actor(), actor_, "actor");
+  auto critic = load(c.critic(), critic_, "critic");
+  auto target_actor = load(c.target_actor(), actor_, "target_actor");
+  auto target_critic = load(c.target_critic(), critic_, "target_critic");
+  for (const auto* r : {&actor, &critic, &target_actor, &target_critic}) {
+    if (!r->ok()) return r->status();
+  }
+  if (options_.twin_critics) {
+    auto critic2 = load(c.critic2(), critic_, "critic2");
+    auto target_critic2 = load(c.target_critic2(), critic_, "target_critic2");
+    if (!critic2.ok()) return critic2.status();
+    if (!target_critic2.ok()) return target_critic2.status();
+    critic2_.CopyParamsFrom(*critic2);
+    target_critic2_.CopyParamsFrom(*target_critic2);
+  }
+  actor_.CopyParamsFrom(*actor);
+  critic_.CopyParamsFrom(*critic);
+  target_actor_.CopyParamsFrom(*target_actor);
+  target_critic_.CopyParamsFrom(*target_critic);
+  updates_ = static_cast<int64_t>(c.updates());
+  return Status::Ok();
+}
+
+}  // namespace airdrop

@@ -1,0 +1,111 @@
+// The DDPG update of the paper (Algorithm 1, Eqs. 21-32) on Eigen MLPs:
+// the critic descends the importance-weighted squared TD error, the actor
+// ascends Q(s, mu(s)) through the critic's action gradient (Eq. 26), and the
+// targets follow by soft update (Eq. 32). Optional TD3 pieces (twin critics,
+// target-policy smoothing, delayed actor updates), gradient clipping and
+// reward scaling are off by default, which is the faithful PER-DDPG.
+//
+// Knows nothing of replay or transport: Update takes a batch view and
+// returns the new |TD errors| for the priorities.
+// Thread-safety: none; one thread owns a Ddpg.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "common/adam.h"
+#include "common/mlp.h"
+#include "common/proto/config.pb.h"
+#include "common/proto/model.pb.h"
+#include "common/random.h"
+#include "common/status.h"
+
+namespace airdrop {
+
+// A batch in the replay's row-major layout: states[count * state_dim] etc.
+struct TrainingBatch {
+  int count = 0;
+  int state_dim = 0;
+  const float* states = nullptr;
+  const float* actions = nullptr;  // count (action_dim 1)
+  const float* rewards = nullptr;
+  const float* next_states = nullptr;
+  const uint8_t* terminals = nullptr;
+  const float* weights = nullptr;  // importance weights; nullptr = all 1
+};
+
+struct DdpgOptions {
+  int state_dim = 2;
+  std::vector<int> actor_hidden{32, 64};
+  std::vector<int> critic_hidden{32, 64};
+  int max_batch = 64;
+  float actor_lr = 1e-4f;
+  float critic_lr = 1e-3f;
+  float gamma = 0.99f;
+  float tau = 0.005f;
+  float adam_beta1 = 0.9f, adam_beta2 = 0.999f, adam_eps = 1e-8f;
+  bool twin_critics = false;
+  int policy_delay = 1;
+  float target_noise = 0.0f;
+  float target_noise_clip = 0.5f;
+  float grad_clip_norm = 0.0f;
+  float reward_scale = 1.0f;
+  uint64_t init_seed = 1;
+
+  static DdpgOptions FromConfig(const config::RunConfig& cfg);
+};
+
+struct UpdateStats {
+  double critic_loss = 0;   // mean w * td^2 (Eq. 21 with IS weights)
+  double mean_q = 0;        // mean Q(s, a) over the batch
+  double actor_objective = 0;  // mean Q(s, mu(s)) when the actor stepped
+  bool actor_updated = false;
+};
+
+class Ddpg {
+ public:
+  explicit Ddpg(const DdpgOptions& options);
+
+  // One learner step on `batch`. Writes |delta_j| into abs_td (size count)
+  // for the priority update (Eq. 28 adds eps in the replay). Fails, without
+  // touching the networks, if the batch is malformed or holds a non-finite
+  // value; also fails (and restores nothing: the caller should reload a
+  // checkpoint) if the update itself produced non-finite parameters.
+  Status Update(const TrainingBatch& batch, std::vector<float>* abs_td, UpdateStats* stats);
+
+  // Deterministic action for one state (no noise).
+  float Act(const float* state);
+
+  Mlp& actor() { return actor_; }
+  const Mlp& actor() const { return actor_; }
+  const Mlp& critic() const { return critic_; }
+  Mlp& mutable_critic() { return critic_; }
+  const Mlp& target_actor() const { return target_actor_; }
+  const Mlp& target_critic() const { return target_critic_; }
+  int64_t updates() const { return updates_; }
+  const DdpgOptions& options() const { return options_; }
+
+  model::CheckpointProto ToCheckpoint() const;
+  Status LoadCheckpoint(const model::CheckpointProto& checkpoint);
+
+ private:
+  Status ValidateBatch(const TrainingBatch& batch) const;
+  void ClipAndStep(Mlp* net, Adam* optimiser) const;
+  // Forward of a critic on critic_input_ and the TD step on it; returns loss.
+  double TrainCritic(Mlp* critic, Adam* optimiser, const TrainingBatch& batch,
+                     std::vector<float>* abs_td, double* mean_q);
+
+  DdpgOptions options_;
+  Rng rng_;
+  Mlp actor_, critic_, critic2_;
+  Mlp target_actor_, target_critic_, target_critic2_;
+  Adam actor_opt_, critic_opt_, critic2_opt_;
+  int64_t updates_ = 0;
+  // Scratch, sized once for max_batch.
+  Matrix critic_input_;      // (state_dim + 1) x max_batch
+  Matrix target_input_;      // (state_dim + 1) x max_batch
+  Matrix grad_q_;            // 1 x max_batch
+  Vector targets_;           // max_batch
+};
+
+}  // namespace airdrop

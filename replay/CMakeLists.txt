@@ -1,0 +1,1 @@
+# replay: targets are added as the component lands.

@@ -1,0 +1,15 @@
+# Tests: unit (fast, no network), slow (learning), integration (multi-process
+# DDS), bench (Google Benchmark, not run by CI's test command).
+if(AIRDROP_BUILD_TESTS)
+  add_subdirectory(common)
+  add_subdirectory(learner)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/replay/CMakeLists.txt)
+    add_subdirectory(replay)
+  endif()
+  if(AIRDROP_WITH_DDS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/dds/CMakeLists.txt)
+    add_subdirectory(dds)
+  endif()
+endif()
+if(AIRDROP_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

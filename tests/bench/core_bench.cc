@@ -1,0 +1,103 @@
+// Benchmarks of the hot paths of the core: UAV step, actor forward and the
+// DDPG update. Run via deploy/bench.sh, which writes JSON.
+#include <benchmark/benchmark.h>
+
+#include <vector>
+
+#include "common/mlp.h"
+#include "common/uav_env.h"
+#include "learner/ddpg.h"
+
+namespace airdrop {
+namespace {
+
+void BM_UavStep(benchmark::State& state) {
+  EnvParams p;
+  p.task = state.range(0) == 0 ? config::TURN_ROUND : config::GUIDANCE;
+  p.max_steps = 1 << 30;
+  if (p.task == config::GUIDANCE) {
+    p.reward_mode = config::PAPER;
+    p.w_heading = 0;
+    p.w_distance = 0.5;
+  }
+  const int n = static_cast<int>(state.range(1));
+  VecEnv env(p, n);
+  for (int i = 0; i < n; ++i) env.Reset(i, 1, static_cast<uint64_t>(i));
+  std::vector<float> actions(static_cast<size_t>(n));
+  for (int i = 0; i < n; ++i) actions[static_cast<size_t>(i)] = 0.01f * static_cast<float>(i % 50) - 0.25f;
+  StepOutput out;
+  int64_t steps = 0;
+  for (auto _ : state) {
+    env.Step(actions.data(), &out);
+    for (int i = 0; i < n; ++i) {
+      if (out.done[static_cast<size_t>(i)]) env.Reset(i, 2, static_cast<uint64_t>(steps + i));
+    }
+    steps += n;
+    benchmark::DoNotOptimize(out.reward.data());
+  }
+  state.SetItemsProcessed(steps);
+  state.counters["ns_per_env_step"] = benchmark::Counter(
+      static_cast<double>(steps) * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.SetLabel(p.task == config::GUIDANCE ? "guidance" : "turn_round");
+}
+BENCHMARK(BM_UavStep)->ArgNames({"task", "envs"})->Args({0, 256})->Args({1, 256})->Args({0, 1})->Args({1, 1});
+
+void BM_ActorForwardGuidance(benchmark::State& state) {
+  const int batch = static_cast<int>(state.range(0));
+  Rng rng(1);
+  Mlp actor = Mlp::Make(3, {32, 64, 64}, Activation::kTanh, 1, Activation::kTanh, batch, rng);
+  Matrix x = Matrix::Random(3, batch);
+  for (auto _ : state) {
+    auto y = actor.Forward(x);
+    benchmark::DoNotOptimize(y.data());
+  }
+  state.SetItemsProcessed(state.iterations() * batch);
+  state.counters["ns_per_state"] = benchmark::Counter(
+      static_cast<double>(batch) * 1e-9, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_ActorForwardGuidance)->Arg(1)->Arg(64);
+
+void BM_DdpgUpdate(benchmark::State& state) {
+  const bool guidance = state.range(0) == 1;
+  const int batch = static_cast<int>(state.range(1));
+  DdpgOptions o;
+  o.state_dim = guidance ? 3 : 2;
+  o.actor_hidden = guidance ? std::vector<int>{32, 64, 64} : std::vector<int>{32, 64};
+  o.critic_hidden = guidance ? std::vector<int>{32, 64, 64, 64} : std::vector<int>{32, 64};
+  o.max_batch = batch;
+  Ddpg ddpg(o);
+  Rng rng(2);
+  const size_t n = static_cast<size_t>(batch), sd = n * static_cast<size_t>(o.state_dim);
+  std::vector<float> s(sd), s2(sd), a(n), r(n), w(n);
+  std::vector<uint8_t> t(n, 0);
+  for (auto& v : s) v = static_cast<float>(rng.Normal());
+  for (auto& v : s2) v = static_cast<float>(rng.Normal());
+  for (auto& v : a) v = static_cast<float>(rng.Uniform(-1, 1));
+  for (auto& v : r) v = static_cast<float>(rng.Normal());
+  for (auto& v : w) v = static_cast<float>(rng.Uniform());
+  TrainingBatch b{batch, o.state_dim, s.data(), a.data(), r.data(), s2.data(), t.data(), w.data()};
+  std::vector<float> td(n);
+  UpdateStats stats;
+  for (auto _ : state) {
+    if (!ddpg.Update(b, &td, &stats).ok()) state.SkipWithError("update failed");
+    benchmark::DoNotOptimize(td.data());
+  }
+  // FLOPs of one update: forward 2 flops per weight per sample; backward 4
+  // (weights and inputs) or 2 (inputs only); Adam and soft update ignored.
+  const double actor_w = static_cast<double>(ddpg.actor().num_params());
+  const double critic_w = static_cast<double>(ddpg.critic().num_params());
+  const double flops = static_cast<double>(batch) *
+                       (2 * actor_w + 2 * critic_w +   // targets
+                        2 * critic_w + 4 * critic_w +  // critic fwd + bwd
+                        2 * actor_w + 2 * critic_w + 2 * critic_w + 4 * actor_w);  // actor step
+  state.counters["us_per_update"] = benchmark::Counter(
+      1e-6, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.counters["GFLOPS"] = benchmark::Counter(flops * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
+  state.SetLabel(guidance ? "guidance" : "turn_round");
+}
+BENCHMARK(BM_DdpgUpdate)->ArgNames({"guidance", "batch"})->Args({1, 64})->Args({1, 256})->Args({0, 32});
+
+}  // namespace
+}  // namespace airdrop
+
+BENCHMARK_MAIN();

@@ -1,0 +1,307 @@
+#include "common/uav_env.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "common/random.h"
+
+namespace airdrop {
+namespace {
+
+EnvParams TurnRound() {
+  EnvParams p;
+  p.task = config::TURN_ROUND;
+  p.max_steps = 300;
+  return p;
+}
+
+EnvParams Guidance() {
+  EnvParams p;
+  p.task = config::GUIDANCE;
+  p.max_steps = 1000;
+  p.w_heading = 0.0;
+  p.w_distance = 0.5;
+  p.w_manoeuvre = 0.5;
+  return p;
+}
+
+TEST(AngleWrap, WrapsIntoHalfOpenRanges) {
+  EXPECT_DOUBLE_EQ(WrapTwoPi(0.0), 0.0);
+  EXPECT_NEAR(WrapTwoPi(-0.1), kTwoPi - 0.1, 1e-12);
+  EXPECT_NEAR(WrapTwoPi(kTwoPi + 0.25), 0.25, 1e-12);
+  EXPECT_NEAR(WrapTwoPi(-5 * kTwoPi - 1.0), kTwoPi - 1.0, 1e-9);
+  EXPECT_LT(WrapTwoPi(-1e-18), kTwoPi);
+  EXPECT_DOUBLE_EQ(WrapPi(kPi), kPi);        // pi stays pi: range is (-pi, pi]
+  EXPECT_DOUBLE_EQ(WrapPi(-kPi), kPi);
+  EXPECT_NEAR(WrapPi(1.5 * kPi), -0.5 * kPi, 1e-12);
+  EXPECT_NEAR(WrapPi(-1.5 * kPi), 0.5 * kPi, 1e-12);
+  EXPECT_NEAR(WrapPi(7 * kTwoPi + 0.3), 0.3, 1e-9);
+}
+
+TEST(Azimuth, MeasuredFromNorthClockwise) {
+  EXPECT_NEAR(Azimuth(1, 0), 0.0, 1e-12);           // North
+  EXPECT_NEAR(Azimuth(0, 1), 0.5 * kPi, 1e-12);     // East
+  EXPECT_NEAR(Azimuth(-1, 0), kPi, 1e-12);          // South
+  EXPECT_NEAR(Azimuth(0, -1), 1.5 * kPi, 1e-12);    // West
+}
+
+TEST(Propagate, StraightLineAtZeroOverload) {
+  EnvParams p = TurnRound();
+  UavState s;
+  s.x = 1000;
+  s.z = 2000;
+  s.psi = 0.5 * kPi;  // East
+  UavState n = Propagate(s, 0.0, p);
+  EXPECT_NEAR(n.x, 1000.0, 1e-9);
+  EXPECT_NEAR(n.z, 2000.0 + p.speed * p.step_s, 1e-9);
+  EXPECT_NEAR(n.psi, 0.5 * kPi, 1e-15);
+}
+
+TEST(Propagate, PositiveOverloadTurnsClockwise) {
+  EnvParams p = TurnRound();
+  UavState s;
+  s.psi = 0.0;  // North
+  UavState n = Propagate(s, 1.0, p);
+  EXPECT_GT(n.psi, 0.0);
+  EXPECT_NEAR(n.psi, p.gravity / p.speed * p.step_s, 1e-12);
+  EXPECT_GT(n.z, 0.0);  // drifts East
+}
+
+TEST(Propagate, FullCircleReturnsToStartWithTheoreticalRadius) {
+  EnvParams p = TurnRound();
+  const int steps = 100;
+  // Overload whose turn completes exactly 2 pi in `steps` steps.
+  const double ns = kTwoPi * p.speed / (p.gravity * p.step_s * steps);
+  const double radius = p.speed * p.speed / (p.gravity * ns);
+  UavState s;
+  s.x = 50000;
+  s.z = 50000;
+  s.psi = 0.3;
+  // Centre of a clockwise turn lies to the right of the heading.
+  const double cx = s.x + radius * std::cos(s.psi + 0.5 * kPi);
+  const double cz = s.z + radius * std::sin(s.psi + 0.5 * kPi);
+  UavState t = s;
+  for (int i = 0; i < steps; ++i) {
+    t = Propagate(t, ns, p);
+    EXPECT_NEAR(std::hypot(t.x - cx, t.z - cz), radius, 1e-6 * radius) << "step " << i;
+  }
+  EXPECT_NEAR(t.x, s.x, 1e-6);
+  EXPECT_NEAR(t.z, s.z, 1e-6);
+  EXPECT_NEAR(WrapPi(t.psi - s.psi), 0.0, 1e-9);
+}
+
+TEST(Propagate, ExactArcDiffersFromEuler) {
+  // A hard turn: Euler would move along the initial heading only.
+  EnvParams p = TurnRound();
+  UavState s;
+  UavState n = Propagate(s, 3.0, p);
+  const double sweep = p.gravity * 3.0 / p.speed * p.step_s;
+  const double r = p.speed * p.speed / (p.gravity * 3.0);
+  EXPECT_NEAR(n.x, r * std::sin(sweep), 1e-9);
+  EXPECT_NEAR(n.z, r * (1.0 - std::cos(sweep)), 1e-9);
+}
+
+TEST(HeadingError, SignedTowardsTheTarget) {
+  UavState s;
+  s.psi = 0.0;
+  s.target_x = 1000;
+  s.target_z = 1000;  // 45 degrees to the right
+  EXPECT_NEAR(HeadingError(s), 0.25 * kPi, 1e-12);
+  s.target_z = -1000;  // to the left
+  EXPECT_NEAR(HeadingError(s), -0.25 * kPi, 1e-12);
+}
+
+TEST(RewardFactors, StayInUnitInterval) {
+  Rng rng(5);
+  for (int i = 0; i < 100000; ++i) {
+    const double dpsi = rng.Uniform(-kPi, kPi);
+    const double a = rng.Uniform(-1.0, 1.0);
+    const double d0 = rng.Uniform(0.0, 1e5);
+    const double d1 = d0 + rng.Uniform(-100.0, 100.0);
+    for (double f : {HeadingFactor(dpsi), ManoeuvreFactor(a, dpsi), DistanceFactor(d0, d1, 100.0)}) {
+      ASSERT_GE(f, 0.0);
+      ASSERT_LE(f, 1.0);
+    }
+  }
+  EXPECT_DOUBLE_EQ(HeadingFactor(0.0), 1.0);
+  EXPECT_DOUBLE_EQ(HeadingFactor(kPi), 0.0);
+  EXPECT_DOUBLE_EQ(DistanceFactor(1000, 900, 100), 1.0);
+  EXPECT_DOUBLE_EQ(DistanceFactor(1000, 1100, 100), 0.0);
+  EXPECT_DOUBLE_EQ(ManoeuvreFactor(0.5, 0.5 * kPi), 1.0);
+  EXPECT_DOUBLE_EQ(ManoeuvreFactor(-1.0, kPi), 0.0);
+}
+
+TEST(VecEnv, InitialConditionsRespectTaskRanges) {
+  for (EnvParams p : {TurnRound(), Guidance()}) {
+    for (uint64_t e = 0; e < 2000; ++e) {
+      UavState s = VecEnv::InitialState(p, 42, e);
+      ASSERT_GE(s.x, 0.0);
+      ASSERT_LE(s.x, p.airspace_m);
+      ASSERT_GE(s.psi, 0.0);
+      ASSERT_LT(s.psi, kTwoPi);
+      const double d = RangeToTarget(s);
+      if (p.task == config::GUIDANCE) {
+        ASSERT_GE(d, p.guidance_min_range_m);
+        ASSERT_LE(d, p.guidance_max_range_m);
+      } else {
+        ASSERT_GE(d, p.turn_round_min_target_m);
+      }
+    }
+  }
+}
+
+TEST(VecEnv, DeterministicForSeedAndIndependentOfWidth) {
+  EnvParams p = Guidance();
+  VecEnv one(p, 1), many(p, 8);
+  one.Reset(0, 9, 3);
+  for (int i = 0; i < 8; ++i) many.Reset(i, 9, static_cast<uint64_t>(i));
+  StepOutput o1, o8;
+  std::vector<float> a1(1), a8(8);
+  for (int t = 0; t < 50; ++t) {
+    a1[0] = std::sin(0.1f * static_cast<float>(t));
+    for (int i = 0; i < 8; ++i) a8[static_cast<size_t>(i)] = (i == 3) ? a1[0] : 0.2f;
+    one.Step(a1.data(), &o1);
+    many.Step(a8.data(), &o8);
+    ASSERT_EQ(o1.reward[0], o8.reward[3]);
+    ASSERT_EQ(one.state(0).x, many.state(3).x);
+  }
+  EXPECT_NE(VecEnv::InitialState(p, 9, 3).x, VecEnv::InitialState(p, 10, 3).x);
+}
+
+TEST(VecEnv, TurnRoundWinsWhenHeadingWithinOneDegree) {
+  EnvParams p = TurnRound();
+  p.reward_mode = config::PAPER;
+  VecEnv env(p, 1);
+  UavState s;
+  s.x = 50000;
+  s.z = 50000;
+  s.psi = 0.0;
+  s.target_x = 70000;
+  s.target_z = 50000 + 20000 * std::tan(2.0 * kPi / 180.0);  // 2 degrees right
+  env.SetState(0, s);
+  StepOutput out;
+  // One degree right in one step: N_s = dpsi v / (g T).
+  const float a = static_cast<float>(1.2 * kPi / 180.0 * p.speed / (p.gravity * p.step_s) / p.ny_max);
+  env.Step(&a, &out);
+  EXPECT_EQ(out.outcome[0], Outcome::kWin);
+  EXPECT_EQ(out.terminal[0], 1);
+  EXPECT_EQ(out.done[0], 1);
+  EXPECT_GT(out.reward[0], 1.0f);  // terminal reward 1 plus the shaping
+}
+
+TEST(VecEnv, LeavingTheAirspaceIsATerminalLoss) {
+  EnvParams p = TurnRound();
+  VecEnv env(p, 1);
+  UavState s;
+  s.x = p.airspace_m - 50.0;  // 50 m from the North edge, heading North
+  s.z = 50000;
+  s.psi = 0.0;
+  s.target_x = 0;
+  s.target_z = 50000;  // target behind: no win this step
+  env.SetState(0, s);
+  StepOutput out;
+  const float a = 0.0f;
+  env.Step(&a, &out);
+  EXPECT_EQ(out.outcome[0], Outcome::kOutOfBounds);
+  EXPECT_EQ(out.terminal[0], 1);
+}
+
+TEST(VecEnv, TimeoutEndsEpisodeWithoutTerminal) {
+  EnvParams p = TurnRound();
+  p.max_steps = 3;
+  VecEnv env(p, 1);
+  UavState s;
+  s.x = 50000;
+  s.z = 50000;
+  s.psi = 0.0;
+  s.target_x = 20000;  // behind
+  s.target_z = 50000;
+  env.SetState(0, s);
+  StepOutput out;
+  const float a = 0.0f;
+  for (int i = 0; i < 2; ++i) {
+    env.Step(&a, &out);
+    EXPECT_EQ(out.done[0], 0);
+  }
+  env.Step(&a, &out);
+  EXPECT_EQ(out.outcome[0], Outcome::kTimeout);
+  EXPECT_EQ(out.done[0], 1);
+  EXPECT_EQ(out.terminal[0], 0);  // a time-out bootstraps
+}
+
+TEST(VecEnv, GuidanceWinsInsideDropRadius) {
+  EnvParams p = Guidance();
+  VecEnv env(p, 1);
+  UavState s;
+  s.x = 50000;
+  s.z = 50000;
+  s.psi = 0.0;
+  s.target_x = 50250;  // 250 m ahead: one 100 m step leaves 150 m
+  s.target_z = 50000;
+  env.SetState(0, s);
+  StepOutput out;
+  const float a = 0.0f;
+  env.Step(&a, &out);
+  EXPECT_EQ(out.outcome[0], Outcome::kWin);
+  EXPECT_NEAR(out.next_obs[0], 150.0 / 60000.0, 1e-6);
+}
+
+TEST(VecEnv, PaperRewardIsWeightedFactors) {
+  EnvParams p = Guidance();
+  p.reward_mode = config::PAPER;
+  VecEnv env(p, 1);
+  UavState s;
+  s.x = 50000;
+  s.z = 50000;
+  s.psi = 0.0;
+  s.target_x = 60000;  // straight ahead
+  s.target_z = 50000;
+  env.SetState(0, s);
+  StepOutput out;
+  const float a = 0.0f;
+  env.Step(&a, &out);
+  // Flying straight at the target: q = 1, m = 1 (no overload, no error).
+  EXPECT_NEAR(out.reward[0], 0.5 * 1.0 + 0.5 * 1.0, 1e-6);
+}
+
+TEST(VecEnv, PbrsRewardIsPotentialDifference) {
+  EnvParams p = TurnRound();
+  p.reward_mode = config::PBRS;
+  VecEnv env(p, 1);
+  UavState s;
+  s.x = 50000;
+  s.z = 50000;
+  s.psi = 0.0;
+  s.target_x = 50000;
+  s.target_z = 80000;  // 90 degrees right
+  env.SetState(0, s);
+  auto phi = [&](const UavState& u) {
+    const double d = HeadingError(u);
+    return p.w_heading * HeadingFactor(d) + p.w_manoeuvre * ManoeuvreFactor(u.ns / p.ny_max, d);
+  };
+  const double before = phi(s);
+  StepOutput out;
+  const float a = 0.5f;
+  env.Step(&a, &out);
+  const double after = phi(env.state(0));
+  EXPECT_NEAR(out.reward[0], p.gamma * after - before, 1e-6);
+  // Telescoping: over an episode the shaping sums to gamma^T Phi(s_T) - Phi(s_0)
+  // in discounted terms, so it cannot be farmed by never finishing.
+}
+
+TEST(VecEnv, NanActionIsCountedAndTreatedAsZero) {
+  EnvParams p = TurnRound();
+  VecEnv env(p, 1);
+  env.Reset(0, 1, 1);
+  const double psi = env.state(0).psi;
+  StepOutput out;
+  const float a = std::nanf("");
+  env.Step(&a, &out);
+  EXPECT_EQ(env.nan_actions(), 1u);
+  EXPECT_DOUBLE_EQ(env.state(0).psi, psi);
+  EXPECT_TRUE(std::isfinite(out.reward[0]));
+}
+
+}  // namespace
+}  // namespace airdrop
