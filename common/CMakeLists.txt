@@ -24,6 +24,7 @@ target_link_libraries(airdrop_proto PUBLIC protobuf::libprotobuf)
 target_compile_options(airdrop_proto PRIVATE -w)
 
 add_library(airdrop_common STATIC
+  cli.cc
   config.cc
   uav_env.cc
   mlp.cc

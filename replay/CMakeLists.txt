@@ -1,1 +1,19 @@
-# replay: targets are added as the component lands.
+# replay: the prioritised experience replay core (SPEC section 4). Knows
+# nothing of DDS; the replay service executable links this library.
+add_library(airdrop_replay STATIC
+  rate_limiter.cc
+  replay_table.cc
+  selectors/prioritized.cc
+  selectors/uniform.cc
+  sum_tree.cc
+)
+target_include_directories(airdrop_replay PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(airdrop_replay
+  PUBLIC Threads::Threads
+  PRIVATE airdrop_options)
+
+# The table a RunConfig describes (needs the config proto, so kept apart
+# from the dependency-free core above).
+add_library(airdrop_replay_config STATIC table_config.cc)
+target_include_directories(airdrop_replay_config PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(airdrop_replay_config PUBLIC airdrop_replay airdrop_common PRIVATE airdrop_options)

@@ -1,3 +1,7 @@
 add_executable(ddpg_test ddpg_test.cc)
 target_link_libraries(ddpg_test PRIVATE airdrop_learner GTest::gtest_main airdrop_options)
 gtest_discover_tests(ddpg_test PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+
+add_executable(learning_test learning_test.cc)
+target_link_libraries(learning_test PRIVATE airdrop_learner GTest::gtest_main airdrop_options)
+gtest_discover_tests(learning_test PROPERTIES LABELS "unit;slow" DISCOVERY_TIMEOUT 60 TIMEOUT 600)

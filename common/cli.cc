@@ -1,0 +1,173 @@
+#include "common/cli.h"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+#include "common/config.h"
+
+namespace airdrop::cli {
+
+FlagParser::FlagParser(std::string program, std::string summary)
+    : program_(std::move(program)), summary_(std::move(summary)) {}
+
+void FlagParser::AddValue(const std::string& name, const std::string& value_name,
+                          const std::string& help, std::function<Status(const std::string&)> on_value) {
+  flags_[name] = {value_name, help, std::move(on_value), nullptr};
+  order_.push_back(name);
+}
+
+void FlagParser::AddSwitch(const std::string& name, const std::string& help, std::function<void()> on_set) {
+  flags_[name] = {"", help, nullptr, std::move(on_set)};
+  order_.push_back(name);
+}
+
+void FlagParser::AllowPositional(const std::string& name, const std::string& help) {
+  allow_positional_ = true;
+  positional_name_ = name;
+  positional_help_ = help;
+}
+
+std::string FlagParser::Usage() const {
+  std::string u = "usage: " + program_ + " [flags]" +
+                  (allow_positional_ ? " [" + positional_name_ + " ...]" : "") + "\n" + summary_ + "\n\nflags:\n";
+  for (const std::string& name : order_) {
+    const Flag& f = flags_.at(name);
+    std::string left = "  --" + name + (f.value_name.empty() ? "" : " " + f.value_name);
+    if (left.size() < 28) left.resize(28, ' ');
+    u += left + " " + f.help + "\n";
+  }
+  u += "  --help                     print this help and exit\n";
+  if (allow_positional_) u += "\n" + positional_name_ + ": " + positional_help_ + "\n";
+  return u;
+}
+
+bool FlagParser::Parse(int argc, char** argv, int* exit_code) {
+  for (int i = 1; i < argc; ++i) {
+    std::string arg = argv[i];
+    if (arg == "--help" || arg == "-h") {
+      std::fputs(Usage().c_str(), stdout);
+      *exit_code = 0;
+      return false;
+    }
+    if (arg.rfind("--", 0) != 0) {
+      if (!allow_positional_) {
+        std::fprintf(stderr, "%s: unexpected argument \"%s\" (see --help)\n", program_.c_str(), arg.c_str());
+        *exit_code = 2;
+        return false;
+      }
+      positional_.push_back(arg);
+      continue;
+    }
+    std::string name = arg.substr(2), value;
+    bool has_value = false;
+    if (const size_t eq = name.find('='); eq != std::string::npos) {
+      value = name.substr(eq + 1);
+      name = name.substr(0, eq);
+      has_value = true;
+    }
+    auto it = flags_.find(name);
+    if (it == flags_.end()) {
+      std::fprintf(stderr, "%s: unknown flag --%s (see --help)\n", program_.c_str(), name.c_str());
+      *exit_code = 2;
+      return false;
+    }
+    Flag& f = it->second;
+    if (f.on_set) {
+      if (has_value) {
+        std::fprintf(stderr, "%s: flag --%s takes no value\n", program_.c_str(), name.c_str());
+        *exit_code = 2;
+        return false;
+      }
+      f.on_set();
+      continue;
+    }
+    if (!has_value) {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "%s: flag --%s needs a value (%s)\n", program_.c_str(), name.c_str(), f.value_name.c_str());
+        *exit_code = 2;
+        return false;
+      }
+      value = argv[++i];
+    }
+    if (Status s = f.on_value(value); !s.ok()) {
+      std::fprintf(stderr, "%s: --%s %s: %s\n", program_.c_str(), name.c_str(), value.c_str(), s.message().c_str());
+      *exit_code = 2;
+      return false;
+    }
+  }
+  return true;
+}
+
+StatusOr<long long> ParseInt(const std::string& text, long long min, long long max) {
+  if (text.empty()) return Status::Error("empty value, expected an integer");
+  char* end = nullptr;
+  errno = 0;
+  const long long v = std::strtoll(text.c_str(), &end, 10);
+  if (errno != 0 || end == text.c_str() || *end != '\0') return Status::Error("not an integer");
+  if (v < min || v > max) {
+    return Status::Error("must be in [" + std::to_string(min) + ", " + std::to_string(max) + "]");
+  }
+  return v;
+}
+
+StatusOr<double> ParseDouble(const std::string& text) {
+  if (text.empty()) return Status::Error("empty value, expected a number");
+  char* end = nullptr;
+  errno = 0;
+  const double v = std::strtod(text.c_str(), &end);
+  if (errno != 0 || end == text.c_str() || *end != '\0' || !std::isfinite(v)) {
+    return Status::Error("not a finite number");
+  }
+  return v;
+}
+
+void RunFlags::Register(FlagParser* parser) {
+  parser->AddValue("config", "FILE", "run configuration (protobuf text format, common/proto/config.proto)",
+                   [this](const std::string& v) {
+                     config_file_ = v;
+                     return Status::Ok();
+                   });
+  parser->AddValue("set", "FIELD=VALUE", "override one configuration field, e.g. agent.actor_lr=3e-4 (repeatable)",
+                   [this](const std::string& v) {
+                     if (v.find('=') == std::string::npos) return Status::Error("expected FIELD=VALUE");
+                     overrides_.push_back(v);
+                     return Status::Ok();
+                   });
+  parser->AddValue("task", "turn_round|guidance", "the task (default turn_round)", [this](const std::string& v) {
+    auto t = config::ParseTask(v);
+    if (!t.ok()) return t.status();
+    task_ = *t;
+    return Status::Ok();
+  });
+  parser->AddValue("seed", "S", "training seed (config: seed)", [this](const std::string& v) {
+    auto n = ParseInt(v, 0, std::numeric_limits<long long>::max());
+    if (!n.ok()) return n.status();
+    overrides_.push_back("seed=" + v);
+    return Status::Ok();
+  });
+  parser->AddValue("episodes", "M", "episode budget over all actors (config: schedule.episodes)",
+                   [this](const std::string& v) {
+                     auto n = ParseInt(v, 1, 100000000);
+                     if (!n.ok()) return n.status();
+                     overrides_.push_back("schedule.episodes=" + v);
+                     return Status::Ok();
+                   });
+  parser->AddValue("replay", "per|uniform", "prioritised (PER) or uniform (UER) replay", [this](const std::string& v) {
+    if (v == "per") {
+      overrides_.push_back("replay.prioritized=true");
+    } else if (v == "uniform" || v == "uer") {
+      overrides_.push_back("replay.prioritized=false");
+    } else {
+      return Status::Error("expected per or uniform");
+    }
+    return Status::Ok();
+  });
+}
+
+StatusOr<config::RunConfig> RunFlags::Build() const {
+  return config::BuildConfig(config_file_, task_, overrides_);
+}
+
+}  // namespace airdrop::cli

@@ -1,0 +1,69 @@
+// A small command-line parser shared by every airdrop executable: declared
+// flags with help text, --help, and errors that name the offending flag.
+// Also the common run flags (--config, --set, --task, --seed, ...) that turn
+// into a validated RunConfig through config::BuildConfig.
+// Thread-safety: none; used by main() before any thread starts.
+#pragma once
+
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "common/proto/config.pb.h"
+#include "common/status.h"
+
+namespace airdrop::cli {
+
+class FlagParser {
+ public:
+  FlagParser(std::string program, std::string summary);
+
+  // A flag taking a value (--name VALUE or --name=VALUE). `on_value` returns
+  // a non-ok Status to reject the value; the message is prefixed with the flag.
+  void AddValue(const std::string& name, const std::string& value_name, const std::string& help,
+                std::function<Status(const std::string&)> on_value);
+  // A boolean switch (--name).
+  void AddSwitch(const std::string& name, const std::string& help, std::function<void()> on_set);
+  // Positional arguments are collected if allowed (e.g. spy topics).
+  void AllowPositional(const std::string& name, const std::string& help);
+
+  // Parses argv. Returns false and sets *exit_code when main should exit now:
+  // 0 after --help, 2 on a usage error (printed to stderr).
+  bool Parse(int argc, char** argv, int* exit_code);
+  std::string Usage() const;
+  const std::vector<std::string>& positional() const { return positional_; }
+
+ private:
+  struct Flag {
+    std::string value_name, help;
+    std::function<Status(const std::string&)> on_value;
+    std::function<void()> on_set;
+  };
+  std::string program_, summary_;
+  std::map<std::string, Flag> flags_;
+  std::vector<std::string> order_;
+  std::string positional_name_, positional_help_;
+  bool allow_positional_ = false;
+  std::vector<std::string> positional_;
+};
+
+// Parses integers and doubles strictly (whole string, range-checked).
+StatusOr<long long> ParseInt(const std::string& text, long long min, long long max);
+StatusOr<double> ParseDouble(const std::string& text);
+
+// The run flags every training process understands. Collects them, then
+// Build() produces the validated configuration.
+class RunFlags {
+ public:
+  // Registers --config, --set, --task, --seed, --episodes, --replay on `parser`.
+  void Register(FlagParser* parser);
+  StatusOr<config::RunConfig> Build() const;
+
+ private:
+  std::string config_file_;
+  config::Task task_ = config::TASK_UNSPECIFIED;
+  std::vector<std::string> overrides_;
+};
+
+}  // namespace airdrop::cli

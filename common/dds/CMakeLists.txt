@@ -1,0 +1,18 @@
+# airdrop_dds: the DDS transport (participant, typed writers/readers, topic
+# and QoS profile names) over Fast DDS 2.9 and the generated airdrop_idl types.
+add_library(airdrop_dds
+  participant.cc
+  reader.cc
+  writer.cc)
+target_include_directories(airdrop_dds PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(airdrop_dds
+  PUBLIC airdrop_idl fastrtps fastcdr Threads::Threads
+  PRIVATE airdrop_options)
+# Last-resort QoS file when neither an argument, FASTRTPS_DEFAULT_PROFILES_FILE
+# nor an installed copy next to the executable is found (participant.h).
+target_compile_definitions(airdrop_dds PRIVATE
+  AIRDROP_SOURCE_QOS_FILE="${PROJECT_SOURCE_DIR}/deploy/qos/airdrop_qos.xml")
+
+install(FILES ${PROJECT_SOURCE_DIR}/deploy/qos/airdrop_qos.xml DESTINATION share/airdrop/qos)
+
+add_subdirectory(spy)

@@ -1,0 +1,83 @@
+// Participant: one Fast DDS DomainParticipant configured from the project's
+// XML QoS file (deploy/qos/airdrop_qos.xml): shared memory with a 32 MiB
+// segment for same-host peers plus UDPv4 for everyone else.
+//
+// Lifetime: every Writer and Reader holds a reference to its Participant,
+// which must outlive them (destroying a Participant that still has endpoints
+// is a bug and aborts).
+//
+// Thread-safety: construction and destruction are not concurrent with use;
+// everything else (creating endpoints from several threads) is thread-safe.
+#pragma once
+
+#include <map>
+#include <mutex>
+#include <string>
+#include <string_view>
+
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+namespace eprosima::fastdds::dds {
+class DomainParticipant;
+class Topic;
+}  // namespace eprosima::fastdds::dds
+
+namespace airdrop::dds {
+
+// Which QoS file a Participant loads. The first of these that is given wins:
+//   1. explicit_path, if not empty;
+//   2. the FASTRTPS_DEFAULT_PROFILES_FILE environment variable (the variable
+//      Fast DDS 2.9 reads; 3.x renamed it), if set and not empty;
+//   3. <dir of the executable>/../share/airdrop/qos/airdrop_qos.xml (install);
+//   4. the source tree's deploy/qos/airdrop_qos.xml (baked in at build time).
+// A path given by 1 or 2 must exist. Throws std::runtime_error naming every
+// path tried when none is usable.
+std::string ResolveQosFile(std::string_view explicit_path);
+
+class Participant {
+ public:
+  // Joins DDS domain `domain_id` (0..kMaxDomainId) as a participant named
+  // `name` (shown by DDS tools), with the participant profile
+  // kParticipantProfile from the QoS file chosen by ResolveQosFile(qos_file).
+  // Throws std::runtime_error naming what failed (bad domain id, missing or
+  // unparsable QoS file, missing profile, participant creation).
+  Participant(int domain_id, std::string_view name, std::string_view qos_file = {});
+  ~Participant();
+
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+  Participant(Participant&&) = delete;
+  Participant& operator=(Participant&&) = delete;
+
+  int domain_id() const { return domain_id_; }
+  const std::string& name() const { return name_; }
+  // The QoS file actually loaded.
+  const std::string& qos_file() const { return qos_file_; }
+
+  eprosima::fastdds::dds::DomainParticipant& native() { return *participant_; }
+
+  // For Writer and Reader: the topic `topic_name` carrying `type`, created on
+  // first use (registering the type) and shared by every endpoint of this
+  // participant on that topic. Each call must be paired with ReleaseTopic.
+  // Throws std::runtime_error if the topic exists with another type or
+  // cannot be created.
+  eprosima::fastdds::dds::Topic* AcquireTopic(std::string_view topic_name,
+                                              eprosima::fastdds::dds::TypeSupport type);
+  void ReleaseTopic(eprosima::fastdds::dds::Topic* topic);
+
+ private:
+  struct TopicEntry {
+    eprosima::fastdds::dds::Topic* topic = nullptr;
+    int users = 0;
+  };
+
+  int domain_id_;
+  std::string name_;
+  std::string qos_file_;
+  eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
+
+  std::mutex mutex_;
+  std::map<std::string, TopicEntry, std::less<>> topics_;  // GUARDED_BY(mutex_)
+};
+
+}  // namespace airdrop::dds

@@ -1,0 +1,35 @@
+// One-line renderings of airdrop samples for airdrop-spy: readable text or a
+// JSON object. Every scalar field is shown in full; an array is shown as its
+// length and its first kPreviewValues values. Pure functions; thread-safe.
+//
+// Text: `<topic> field=value ... array=[<len>: v0 v1 v2 v3 ...]`
+// JSON: `{"topic":"<topic>","field":value,...,"array":{"len":N,"first":[...]}}`
+//       (non-finite floats become null; strings are JSON-escaped).
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <string_view>
+
+#include "idl/airdrop.h"
+
+namespace airdrop::dds::spy {
+
+inline constexpr std::size_t kPreviewValues = 4;
+
+enum class Format { kText, kJson };
+
+// `topic` is the short topic name (e.g. "transitions"), printed first.
+std::string FormatSample(std::string_view topic, const msg::TransitionBatch& sample, Format format);
+std::string FormatSample(std::string_view topic, const msg::SampleRequest& sample, Format format);
+std::string FormatSample(std::string_view topic, const msg::SampleBatch& sample, Format format);
+std::string FormatSample(std::string_view topic, const msg::PriorityUpdate& sample, Format format);
+std::string FormatSample(std::string_view topic, const msg::ActorWeights& sample, Format format);
+std::string FormatSample(std::string_view topic, const msg::EpisodeResult& sample, Format format);
+std::string FormatSample(std::string_view topic, const msg::Control& sample, Format format);
+std::string FormatSample(std::string_view topic, const msg::ProcessStatus& sample, Format format);
+
+// `text` as a JSON string literal, quotes included.
+std::string JsonQuote(std::string_view text);
+
+}  // namespace airdrop::dds::spy

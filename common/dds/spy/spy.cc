@@ -1,0 +1,295 @@
+#include "common/dds/spy/spy.h"
+
+#include <algorithm>
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <ostream>
+#include <string_view>
+#include <system_error>
+
+#include <fastdds/dds/core/condition/GuardCondition.hpp>
+#include <fastdds/dds/core/condition/WaitSet.hpp>
+
+#include "common/dds/internal.h"
+#include "common/dds/messages.h"
+#include "common/dds/participant.h"
+
+namespace airdrop::dds::spy {
+
+namespace fdds = eprosima::fastdds::dds;
+
+// Type-erased view of one subscribed topic.
+class Spy::Tap {
+ public:
+  virtual ~Tap() = default;
+  virtual fdds::Condition& condition() = 0;
+  // Formats and writes up to `max` waiting samples to `out`; returns how many.
+  virtual std::uint64_t Drain(std::uint64_t max, Format format, std::ostream& out) = 0;
+};
+
+namespace {
+
+template <typename T, typename PubSubType>
+class TypedTap final : public Spy::Tap {
+ public:
+  TypedTap(Participant& participant, const TopicSpec& topic)
+      : short_name_(topic.short_name), reader_(participant, topic.name, ReaderProfile(topic)) {}
+
+  fdds::Condition& condition() override { return reader_.data_condition(); }
+
+  std::uint64_t Drain(std::uint64_t max, Format format, std::ostream& out) override {
+    std::uint64_t printed = 0;
+    while (printed < max && reader_.TakeNext(sample_)) {
+      out << FormatSample(short_name_, sample_, format) << '\n';
+      ++printed;
+    }
+    return printed;
+  }
+
+ private:
+  // A tool must never acknowledge a lossless stream: a slow or stopped spy
+  // would otherwise hold back the writers (see spy.h).
+  static std::string_view ReaderProfile(const TopicSpec& topic) {
+    return topic.profile == kLosslessProfile ? kMonitorProfile : topic.profile;
+  }
+
+  std::string_view short_name_;
+  Reader<T, PubSubType> reader_;
+  T sample_;  // reused: its sequences keep their capacity
+};
+
+std::unique_ptr<Spy::Tap> MakeTap(Participant& participant, const TopicSpec& topic) {
+  const std::string_view name = topic.short_name;
+  if (name == kTransitions.short_name) {
+    return std::make_unique<TypedTap<msg::TransitionBatch, msg::TransitionBatchPubSubType>>(
+        participant, topic);
+  }
+  if (name == kSampleRequests.short_name) {
+    return std::make_unique<TypedTap<msg::SampleRequest, msg::SampleRequestPubSubType>>(
+        participant, topic);
+  }
+  if (name == kSampleBatches.short_name) {
+    return std::make_unique<TypedTap<msg::SampleBatch, msg::SampleBatchPubSubType>>(participant,
+                                                                                     topic);
+  }
+  if (name == kPriorityUpdates.short_name) {
+    return std::make_unique<TypedTap<msg::PriorityUpdate, msg::PriorityUpdatePubSubType>>(
+        participant, topic);
+  }
+  if (name == kWeights.short_name) {
+    return std::make_unique<TypedTap<msg::ActorWeights, msg::ActorWeightsPubSubType>>(participant,
+                                                                                       topic);
+  }
+  if (name == kEpisodes.short_name) {
+    return std::make_unique<TypedTap<msg::EpisodeResult, msg::EpisodeResultPubSubType>>(
+        participant, topic);
+  }
+  if (name == kControl.short_name) {
+    return std::make_unique<TypedTap<msg::Control, msg::ControlPubSubType>>(participant, topic);
+  }
+  if (name == kStatus.short_name) {
+    return std::make_unique<TypedTap<msg::ProcessStatus, msg::ProcessStatusPubSubType>>(
+        participant, topic);
+  }
+  AIRDROP_CHECK(false && "topic missing from MakeTap");
+  return nullptr;
+}
+
+template <typename Number>
+bool ParseNumber(std::string_view text, Number& value) {
+  const char* end = text.data() + text.size();
+  const auto [ptr, error] = std::from_chars(text.data(), end, value);
+  return error == std::errc() && ptr == end && !text.empty();
+}
+
+std::string KnownTopics() {
+  std::string known;
+  for (const TopicSpec& topic : kAllTopics) {
+    known += (known.empty() ? "" : ", ") + std::string(topic.short_name);
+  }
+  return known;
+}
+
+}  // namespace
+
+std::string Usage() {
+  return "usage: airdrop-spy --domain D [--json] [--count N] [--duration SEC] [--qos FILE]"
+         " [topic ...]\n"
+         "\n"
+         "Prints every sample received on the airdrop topics of DDS domain D, one line each.\n"
+         "\n"
+         "  --domain D      DDS domain id (0.." +
+         std::to_string(kMaxDomainId) +
+         "), required\n"
+         "  --json          one JSON object per line (with a \"topic\" field) instead of text\n"
+         "  --count N       exit after N samples in total\n"
+         "  --duration SEC  exit after SEC seconds\n"
+         "  --qos FILE      Fast DDS XML profiles (default: FASTRTPS_DEFAULT_PROFILES_FILE,\n"
+         "                  else the installed or source-tree deploy/qos/airdrop_qos.xml)\n"
+         "  --help          this text\n"
+         "\n"
+         "topics (default: all): " +
+         KnownTopics() +
+         "\n"
+         "Arrays are summarised as their length and first " +
+         std::to_string(kPreviewValues) + " values. SIGINT/SIGTERM stop it.\n";
+}
+
+StatusOr<SpyOptions> ParseArgs(int argc, const char* const* argv) {
+  SpyOptions options;
+  bool domain_given = false;
+  for (int i = 1; i < argc; ++i) {
+    std::string_view arg = argv[i];
+    if (arg.size() < 2 || arg.substr(0, 2) != "--") {
+      if (!arg.empty() && arg[0] == '-') {
+        return Status::Error("unknown flag '" + std::string(arg) + "' (see --help)");
+      }
+      const TopicSpec* topic = FindTopic(arg);
+      if (topic == nullptr) {
+        return Status::Error("unknown topic '" + std::string(arg) + "' (known: " + KnownTopics() +
+                             ")");
+      }
+      if (std::find(options.topics.begin(), options.topics.end(), topic) ==
+          options.topics.end()) {
+        options.topics.push_back(topic);
+      }
+      continue;
+    }
+    // --flag=value or --flag value.
+    std::string_view flag = arg;
+    std::optional<std::string_view> inline_value;
+    if (const auto eq = arg.find('='); eq != std::string_view::npos) {
+      flag = arg.substr(0, eq);
+      inline_value = arg.substr(eq + 1);
+    }
+    const auto takes_value = [&](std::string_view& value) -> Status {
+      if (inline_value) {
+        value = *inline_value;
+        return Status::Ok();
+      }
+      if (i + 1 >= argc) {
+        return Status::Error("flag '" + std::string(flag) + "' needs a value");
+      }
+      value = argv[++i];
+      return Status::Ok();
+    };
+    const auto no_value = [&]() -> Status {
+      return inline_value ? Status::Error("flag '" + std::string(flag) + "' takes no value")
+                          : Status::Ok();
+    };
+    std::string_view value;
+    if (flag == "--help") {
+      options.help = true;
+    } else if (flag == "--json") {
+      if (Status s = no_value(); !s.ok()) {
+        return s;
+      }
+      options.format = Format::kJson;
+    } else if (flag == "--domain") {
+      if (Status s = takes_value(value); !s.ok()) {
+        return s;
+      }
+      if (!ParseNumber(value, options.domain_id) || options.domain_id < 0 ||
+          options.domain_id > kMaxDomainId) {
+        return Status::Error("bad --domain '" + std::string(value) + "': want an integer 0.." +
+                             std::to_string(kMaxDomainId));
+      }
+      domain_given = true;
+    } else if (flag == "--count") {
+      if (Status s = takes_value(value); !s.ok()) {
+        return s;
+      }
+      std::uint64_t count = 0;
+      if (!ParseNumber(value, count) || count == 0) {
+        return Status::Error("bad --count '" + std::string(value) + "': want an integer >= 1");
+      }
+      options.count = count;
+    } else if (flag == "--duration") {
+      if (Status s = takes_value(value); !s.ok()) {
+        return s;
+      }
+      double seconds = 0;
+      if (!ParseNumber(value, seconds) || !std::isfinite(seconds) || seconds <= 0) {
+        return Status::Error("bad --duration '" + std::string(value) +
+                             "': want a number of seconds > 0");
+      }
+      options.duration_s = seconds;
+    } else if (flag == "--qos") {
+      if (Status s = takes_value(value); !s.ok()) {
+        return s;
+      }
+      options.qos_file = std::string(value);
+    } else {
+      return Status::Error("unknown flag '" + std::string(flag) + "' (see --help)");
+    }
+  }
+  if (options.help) {
+    return options;
+  }
+  if (!domain_given) {
+    return Status::Error("missing required flag '--domain' (see --help)");
+  }
+  if (options.topics.empty()) {
+    for (const TopicSpec& topic : kAllTopics) {
+      options.topics.push_back(&topic);
+    }
+  }
+  return options;
+}
+
+Spy::Spy(const SpyOptions& options, std::ostream& out)
+    : options_(options), out_(out), stop_condition_(std::make_unique<fdds::GuardCondition>()) {
+  participant_ = std::make_unique<Participant>(options_.domain_id, "airdrop-spy", options_.qos_file);
+  for (const TopicSpec* topic : options_.topics) {
+    taps_.push_back(MakeTap(*participant_, *topic));
+  }
+}
+
+Spy::~Spy() = default;
+
+std::uint64_t Spy::Run() {
+  using Clock = std::chrono::steady_clock;
+  const Clock::time_point deadline =
+      options_.duration_s
+          ? Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                               std::chrono::duration<double>(*options_.duration_s))
+          : Clock::time_point::max();
+  const std::uint64_t limit = options_.count.value_or(std::numeric_limits<std::uint64_t>::max());
+
+  // Local to Run(): destroyed, detaching every condition, before the readers are.
+  fdds::WaitSet wait_set;
+  wait_set.attach_condition(*stop_condition_);
+  for (const auto& tap : taps_) {
+    wait_set.attach_condition(tap->condition());
+  }
+
+  std::uint64_t printed = 0;
+  while (printed < limit && !stop_requested_.load(std::memory_order_acquire)) {
+    const Clock::time_point now = Clock::now();
+    if (now >= deadline) {
+      break;
+    }
+    fdds::ConditionSeq active;
+    // A far-away deadline saturates in ToDuration.
+    wait_set.wait(active, deadline == Clock::time_point::max()
+                              ? internal::ToDuration(std::chrono::hours(24))
+                              : internal::ToDuration(deadline - now));
+    for (const auto& tap : taps_) {
+      if (printed >= limit) {
+        break;
+      }
+      printed += tap->Drain(limit - printed, options_.format, out_);
+    }
+    out_.flush();
+  }
+  return printed;
+}
+
+void Spy::Stop() {
+  stop_requested_.store(true, std::memory_order_release);
+  stop_condition_->set_trigger_value(true);
+}
+
+}  // namespace airdrop::dds::spy

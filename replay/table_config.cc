@@ -1,0 +1,23 @@
+#include "replay/table_config.h"
+
+#include <algorithm>
+
+namespace airdrop::replay {
+
+StatusOr<std::unique_ptr<ReplayTable>> MakeReplayTable(const config::RunConfig& cfg, int state_dim) {
+  const auto& r = cfg.replay();
+  ReplayTableOptions options;
+  options.capacity = static_cast<size_t>(r.capacity());
+  options.state_dim = static_cast<size_t>(state_dim);
+  options.action_dim = 1;
+  options.alpha = r.prioritized() ? r.alpha() : 0.0;
+  options.priority_eps = r.priority_eps();
+  // Samples (transitions) per inserted transition: k per K (SPEC 4).
+  const double spi = static_cast<double>(r.batch_size()) / static_cast<double>(r.learn_every());
+  auto limiter = RateLimiter::Create(spi, static_cast<uint64_t>(r.min_size()),
+                                     std::max({r.samples_per_insert_tolerance(), spi, 1.0}));
+  if (!limiter.ok()) return Status::Error("replay rate limiter: " + limiter.status().message());
+  return ReplayTable::Create(options, SelectorKind::kPrioritized, *limiter);
+}
+
+}  // namespace airdrop::replay

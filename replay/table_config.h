@@ -1,0 +1,17 @@
+// Builds the replay table a RunConfig asks for: capacity D, alpha (0 for
+// UER: the same code, SPEC 4), eps, and the rate limiter of k samples per K
+// inserts with its tolerance. Shared by the in-process trainer and the
+// replay service so both apply the same rules.
+#pragma once
+
+#include <memory>
+
+#include "common/proto/config.pb.h"
+#include "common/status.h"
+#include "replay/replay_table.h"
+
+namespace airdrop::replay {
+
+StatusOr<std::unique_ptr<ReplayTable>> MakeReplayTable(const config::RunConfig& cfg, int state_dim);
+
+}  // namespace airdrop::replay

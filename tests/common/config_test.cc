@@ -1,0 +1,507 @@
+#include "common/config.h"
+
+#include <google/protobuf/descriptor.h>
+#include <google/protobuf/util/json_util.h>
+#include <google/protobuf/util/message_differencer.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <string>
+#include <vector>
+
+namespace airdrop::config {
+namespace {
+
+using ::google::protobuf::util::MessageDifferencer;
+
+// Writes `contents` to a file named after the running test and returns its path.
+std::string WriteTempFile(const std::string& contents) {
+  const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  std::string path = ::testing::TempDir() + "airdrop_config_" + info->test_suite_name() + "_" +
+                     info->name() + ".txt";
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << contents;
+  return path;
+}
+
+// Substring check with a readable failure (gtest only, no gmock).
+::testing::AssertionResult Contains(const std::string& text, const std::string& part) {
+  if (text.find(part) != std::string::npos) {
+    return ::testing::AssertionSuccess();
+  }
+  return ::testing::AssertionFailure()
+         << "\"" << text << "\"\n  does not contain \"" << part << "\"";
+}
+
+std::vector<int32_t> Sizes(const google::protobuf::RepeatedField<int32_t>& field) {
+  return {field.begin(), field.end()};
+}
+
+// The message of a Validate() failure for DefaultConfig(task) with `assignments` applied.
+std::string ValidationError(Task task, const std::vector<std::string>& assignments) {
+  RunConfig cfg = DefaultConfig(task);
+  for (const std::string& assignment : assignments) {
+    const Status applied = ApplyOverride(&cfg, assignment);
+    EXPECT_TRUE(applied.ok()) << assignment << ": " << applied.message();
+  }
+  const Status status = Validate(cfg);
+  EXPECT_FALSE(status.ok());
+  return status.message();
+}
+
+// Every singular field set, every repeated field non-empty, recursively.
+void ExpectFullySet(const google::protobuf::Message& message, const std::string& prefix) {
+  const auto* type = message.GetDescriptor();
+  const auto* reflection = message.GetReflection();
+  for (int i = 0; i < type->field_count(); ++i) {
+    const auto* field = type->field(i);
+    const std::string path = prefix + field->name();
+    if (field->is_repeated()) {
+      EXPECT_GT(reflection->FieldSize(message, field), 0) << path;
+      continue;
+    }
+    EXPECT_TRUE(reflection->HasField(message, field)) << path;
+    if (field->cpp_type() == google::protobuf::FieldDescriptor::CPPTYPE_MESSAGE) {
+      ExpectFullySet(reflection->GetMessage(message, field), path + ".");
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------
+// Defaults.
+
+TEST(ConfigDefaults, SharedValuesMatchSpec) {
+  for (const Task task : {TURN_ROUND, GUIDANCE}) {
+    const RunConfig cfg = DefaultConfig(task);
+    EXPECT_EQ(cfg.task(), task);
+    EXPECT_EQ(cfg.env().airspace_size_m(), 100000.0);
+    EXPECT_EQ(cfg.env().speed_mps(), 200.0);
+    EXPECT_EQ(cfg.env().ny_max_g(), 3.0);
+    EXPECT_EQ(cfg.env().gravity_mps2(), 9.81);
+    EXPECT_EQ(cfg.env().step_s(), 0.5);
+    EXPECT_EQ(cfg.env().win_heading_deg(), 1.0);
+    EXPECT_EQ(cfg.env().turn_round_min_target_m(), 10000.0);
+    EXPECT_EQ(cfg.env().drop_radius_m(), 200.0);
+    EXPECT_EQ(cfg.env().guidance_min_range_m(), 5000.0);
+    EXPECT_EQ(cfg.env().guidance_max_range_m(), 60000.0);
+    EXPECT_EQ(cfg.reward().win_reward(), 1.0);
+    EXPECT_EQ(cfg.agent().actor_lr(), 1e-4);
+    EXPECT_EQ(cfg.agent().critic_lr(), 1e-3);
+    EXPECT_EQ(cfg.agent().gamma(), 0.99);
+    EXPECT_EQ(cfg.agent().tau(), 0.005);
+    EXPECT_FALSE(cfg.agent().twin_critics());
+    EXPECT_EQ(cfg.agent().policy_delay(), 1);
+    EXPECT_EQ(cfg.agent().target_noise(), 0.0);
+    EXPECT_EQ(cfg.agent().grad_clip_norm(), 0.0);
+    EXPECT_EQ(cfg.agent().reward_scale(), 1.0);
+    EXPECT_EQ(cfg.noise().kappa(), 0.15);
+    EXPECT_EQ(cfg.noise().mu(), 0.0);
+    EXPECT_EQ(cfg.noise().sigma(), 0.2);
+    EXPECT_EQ(cfg.noise().dt(), 1.0);
+    EXPECT_TRUE(cfg.replay().prioritized());
+    EXPECT_EQ(cfg.replay().alpha(), 0.5);
+    EXPECT_EQ(cfg.replay().beta0(), 0.4);
+    EXPECT_EQ(cfg.replay().beta_increment(), 1e-4);
+    EXPECT_EQ(cfg.replay().priority_eps(), 1e-4);
+    EXPECT_EQ(cfg.eval().episodes(), 1000);
+    EXPECT_EQ(cfg.schedule().envs_per_actor(), 1);
+  }
+}
+
+TEST(ConfigDefaults, TurnRoundTaskValuesMatchSpec) {
+  const RunConfig cfg = DefaultConfig(TURN_ROUND);
+  EXPECT_EQ(cfg.env().max_steps(), 300);
+  EXPECT_EQ(cfg.schedule().episodes(), 1000);
+  EXPECT_EQ(cfg.replay().learn_every(), 32);
+  EXPECT_EQ(cfg.replay().batch_size(), 32);
+  EXPECT_EQ(cfg.replay().capacity(), 5000);
+  EXPECT_EQ(cfg.replay().min_size(), 32);
+  EXPECT_EQ(cfg.replay().samples_per_insert_tolerance(), 64.0);
+  EXPECT_EQ(Sizes(cfg.agent().actor_hidden()), (std::vector<int32_t>{32, 64}));
+  EXPECT_EQ(Sizes(cfg.agent().critic_hidden()), (std::vector<int32_t>{32, 64}));
+  EXPECT_EQ(cfg.reward().mode(), PBRS);
+  EXPECT_EQ(cfg.reward().w_heading(), 0.5);
+  EXPECT_EQ(cfg.reward().w_manoeuvre(), 0.5);
+  EXPECT_EQ(cfg.reward().w_distance(), 0.0);
+}
+
+TEST(ConfigDefaults, GuidanceTaskValuesMatchSpec) {
+  const RunConfig cfg = DefaultConfig(GUIDANCE);
+  EXPECT_EQ(cfg.env().max_steps(), 1000);
+  EXPECT_EQ(cfg.schedule().episodes(), 6000);
+  EXPECT_EQ(cfg.replay().learn_every(), 64);
+  EXPECT_EQ(cfg.replay().batch_size(), 64);
+  EXPECT_EQ(cfg.replay().capacity(), 10000);
+  EXPECT_EQ(cfg.replay().min_size(), 64);
+  EXPECT_EQ(cfg.replay().samples_per_insert_tolerance(), 128.0);
+  EXPECT_EQ(Sizes(cfg.agent().actor_hidden()), (std::vector<int32_t>{32, 64, 64}));
+  EXPECT_EQ(Sizes(cfg.agent().critic_hidden()), (std::vector<int32_t>{32, 64, 64, 64}));
+  EXPECT_EQ(cfg.reward().mode(), PBRS);
+  EXPECT_EQ(cfg.reward().w_distance(), 0.5);
+  EXPECT_EQ(cfg.reward().w_manoeuvre(), 0.5);
+  EXPECT_EQ(cfg.reward().w_heading(), 0.5);
+}
+
+TEST(ConfigDefaults, EveryFieldIsSetAndValid) {
+  for (const Task task : {TURN_ROUND, GUIDANCE}) {
+    const RunConfig cfg = DefaultConfig(task);
+    ExpectFullySet(cfg, "");
+    const Status status = Validate(cfg);
+    EXPECT_TRUE(status.ok()) << status.message();
+  }
+}
+
+TEST(ConfigDefaults, EmptyConfigResolvesToTurnRound) {
+  RunConfig cfg;
+  ResolveDefaults(&cfg);
+  EXPECT_TRUE(MessageDifferencer::Equals(cfg, DefaultConfig(TURN_ROUND)));
+}
+
+TEST(ConfigDefaults, ResolveKeepsSetFieldsAndDerivesFromBatchSize) {
+  RunConfig cfg;
+  cfg.set_task(GUIDANCE);
+  cfg.mutable_env()->set_speed_mps(150.0);
+  cfg.mutable_replay()->set_batch_size(128);
+  cfg.mutable_reward()->set_w_heading(0.25);
+  cfg.mutable_agent()->add_actor_hidden(16);
+  ResolveDefaults(&cfg);
+  EXPECT_EQ(cfg.env().speed_mps(), 150.0);
+  EXPECT_EQ(cfg.replay().batch_size(), 128);
+  EXPECT_EQ(cfg.replay().min_size(), 128);
+  EXPECT_EQ(cfg.replay().samples_per_insert_tolerance(), 256.0);
+  EXPECT_EQ(cfg.reward().w_heading(), 0.25);
+  EXPECT_EQ(Sizes(cfg.agent().actor_hidden()), (std::vector<int32_t>{16}));
+  EXPECT_EQ(cfg.replay().capacity(), 10000);  // Still the guidance default.
+}
+
+TEST(ConfigDefaults, UnspecifiedTaskFailsValidation) {
+  const Status status = Validate(DefaultConfig(TASK_UNSPECIFIED));
+  ASSERT_FALSE(status.ok());
+  EXPECT_TRUE(Contains(status.message(), "task must be turn_round or guidance"));
+}
+
+// ---------------------------------------------------------------------------
+// Loading files.
+
+TEST(ConfigFile, LoadsValuesAndLeavesTheRestUnset) {
+  const std::string path = WriteTempFile(
+      "# a comment\n"
+      "task: GUIDANCE\n"
+      "seed: 42\n"
+      "agent { actor_lr: 3e-4 critic_hidden: [128, 128] }\n"
+      "replay { prioritized: false }\n");
+  const StatusOr<RunConfig> cfg = LoadConfigFile(path);
+  ASSERT_TRUE(cfg.ok()) << cfg.status().message();
+  EXPECT_EQ(cfg->task(), GUIDANCE);
+  EXPECT_EQ(cfg->seed(), 42u);
+  EXPECT_EQ(cfg->agent().actor_lr(), 3e-4);
+  EXPECT_EQ(Sizes(cfg->agent().critic_hidden()), (std::vector<int32_t>{128, 128}));
+  EXPECT_FALSE(cfg->replay().prioritized());
+  EXPECT_FALSE(cfg->agent().has_critic_lr());
+  EXPECT_FALSE(cfg->has_env());
+}
+
+TEST(ConfigFile, UnknownFieldIsNamedWithFileLineAndColumn) {
+  const std::string path = WriteTempFile("seed: 3\nagent {\n  actr_lr: 1e-4\n}\n");
+  const StatusOr<RunConfig> cfg = LoadConfigFile(path);
+  ASSERT_FALSE(cfg.ok());
+  EXPECT_EQ(cfg.status().message(), path + ":3:3: unknown field \"agent.actr_lr\"");
+}
+
+TEST(ConfigFile, UnknownTopLevelFieldIsNamed) {
+  const std::string path = WriteTempFile("sede: 3\n");
+  const StatusOr<RunConfig> cfg = LoadConfigFile(path);
+  ASSERT_FALSE(cfg.ok());
+  EXPECT_EQ(cfg.status().message(), path + ":1:1: unknown field \"sede\"");
+}
+
+TEST(ConfigFile, BadEnumValueIsNamedOnItsOwnLine) {
+  // The parser notices the bad value at the next token, two lines later.
+  const std::string path = WriteTempFile("reward {\n  mode: PBSR  # typo\n\n}\n");
+  const StatusOr<RunConfig> cfg = LoadConfigFile(path);
+  ASSERT_FALSE(cfg.ok());
+  EXPECT_EQ(cfg.status().message(),
+            path + ":2:9: bad value \"PBSR\" for reward.mode (enum RewardMode: PAPER, PBRS)");
+}
+
+TEST(ConfigFile, MalformedValueNamesFileLineAndToken) {
+  const std::string path = WriteTempFile("seed: 1\nagent { actor_lr: abc }\n");
+  const StatusOr<RunConfig> cfg = LoadConfigFile(path);
+  ASSERT_FALSE(cfg.ok());
+  EXPECT_TRUE(Contains(cfg.status().message(), path + ":2:"));
+  EXPECT_TRUE(Contains(cfg.status().message(), "abc"));
+}
+
+TEST(ConfigFile, UnterminatedSectionFails) {
+  const std::string path = WriteTempFile("agent {\n  actor_lr: 1e-4\n");
+  const StatusOr<RunConfig> cfg = LoadConfigFile(path);
+  ASSERT_FALSE(cfg.ok());
+  EXPECT_TRUE(Contains(cfg.status().message(), path + ":"));
+  EXPECT_TRUE(Contains(cfg.status().message(), "end of file"));
+}
+
+TEST(ConfigFile, DuplicateFieldFails) {
+  const std::string path = WriteTempFile("seed: 1\nseed: 2\n");
+  const StatusOr<RunConfig> cfg = LoadConfigFile(path);
+  ASSERT_FALSE(cfg.ok());
+  EXPECT_TRUE(Contains(cfg.status().message(), path + ":2:"));
+  EXPECT_TRUE(Contains(cfg.status().message(), "seed"));
+}
+
+TEST(ConfigFile, MissingFileIsNamed) {
+  std::string path = ::testing::TempDir() + "airdrop_config_does_not_exist.txt";
+  const StatusOr<RunConfig> cfg = LoadConfigFile(path);
+  ASSERT_FALSE(cfg.ok());
+  EXPECT_TRUE(Contains(cfg.status().message(), path));
+  EXPECT_TRUE(Contains(cfg.status().message(), "No such file"));
+}
+
+// ---------------------------------------------------------------------------
+// Overrides.
+
+TEST(ConfigOverride, SetsDoubleBoolEnumRepeatedAndIntegerFields) {
+  RunConfig cfg = DefaultConfig(GUIDANCE);
+  const std::vector<std::string> assignments = {
+      "agent.actor_lr=3e-4",
+      "replay.prioritized=false",
+      "reward.mode=pbrs",
+      "agent.critic_hidden=64,64",
+      "seed=7",
+      "eval.seed=18446744073709551615",
+      "replay.batch_size= 128 ",
+      "noise.mu=-0.5",
+  };
+  for (const std::string& assignment : assignments) {
+    const Status status = ApplyOverride(&cfg, assignment);
+    ASSERT_TRUE(status.ok()) << assignment << ": " << status.message();
+  }
+  EXPECT_EQ(cfg.agent().actor_lr(), 3e-4);
+  EXPECT_FALSE(cfg.replay().prioritized());
+  EXPECT_EQ(cfg.reward().mode(), PBRS);
+  EXPECT_EQ(Sizes(cfg.agent().critic_hidden()), (std::vector<int32_t>{64, 64}));
+  EXPECT_EQ(cfg.seed(), 7u);
+  EXPECT_EQ(cfg.eval().seed(), 18446744073709551615u);
+  EXPECT_EQ(cfg.replay().batch_size(), 128);
+  EXPECT_EQ(cfg.noise().mu(), -0.5);
+}
+
+TEST(ConfigOverride, EnumAndBoolNamesAreCaseInsensitive) {
+  RunConfig cfg;
+  for (const char* name : {"guidance", "GUIDANCE", "Guidance"}) {
+    cfg.set_task(TURN_ROUND);
+    ASSERT_TRUE(ApplyOverride(&cfg, std::string("task=") + name).ok()) << name;
+    EXPECT_EQ(cfg.task(), GUIDANCE) << name;
+  }
+  ASSERT_TRUE(ApplyOverride(&cfg, "task=turn_round").ok());
+  EXPECT_EQ(cfg.task(), TURN_ROUND);
+  ASSERT_TRUE(ApplyOverride(&cfg, "reward.mode=Paper").ok());
+  EXPECT_EQ(cfg.reward().mode(), PAPER);
+  ASSERT_TRUE(ApplyOverride(&cfg, "agent.twin_critics=TRUE").ok());
+  EXPECT_TRUE(cfg.agent().twin_critics());
+  ASSERT_TRUE(ApplyOverride(&cfg, "agent.twin_critics=0").ok());
+  EXPECT_FALSE(cfg.agent().twin_critics());
+}
+
+TEST(ConfigOverride, EmptyListRestoresTheTaskDefault) {
+  RunConfig cfg;
+  cfg.mutable_agent()->add_actor_hidden(7);
+  ASSERT_TRUE(ApplyOverride(&cfg, "agent.actor_hidden=").ok());
+  EXPECT_EQ(cfg.agent().actor_hidden_size(), 0);
+  ResolveDefaults(&cfg);
+  EXPECT_EQ(Sizes(cfg.agent().actor_hidden()), (std::vector<int32_t>{32, 64}));
+}
+
+TEST(ConfigOverride, UnknownPathIsNamed) {
+  RunConfig cfg;
+  EXPECT_EQ(ApplyOverride(&cfg, "agent.actr_lr=1").message(),
+            "unknown config field \"agent.actr_lr\"");
+  EXPECT_EQ(ApplyOverride(&cfg, "agnt.actor_lr=1").message(),
+            "unknown config field \"agnt.actor_lr\"");
+  EXPECT_EQ(ApplyOverride(&cfg, "seed.low=1").message(), "unknown config field \"seed.low\"");
+  EXPECT_EQ(ApplyOverride(&cfg, "agent..actor_lr=1").message(),
+            "unknown config field \"agent..actor_lr\"");
+  EXPECT_TRUE(Contains(ApplyOverride(&cfg, "agent=1").message(), "is a section"));
+  EXPECT_TRUE(Contains(ApplyOverride(&cfg, "agent.actor_lr").message(), "not of the form"));
+  EXPECT_FALSE(cfg.has_agent());  // Failures change nothing.
+}
+
+TEST(ConfigOverride, BadValueIsNamedWithFieldAndType) {
+  RunConfig cfg = DefaultConfig(TURN_ROUND);
+  const RunConfig before = cfg;
+  EXPECT_EQ(ApplyOverride(&cfg, "agent.actor_lr=abc").message(),
+            "bad value \"abc\" for agent.actor_lr (double)");
+  EXPECT_EQ(ApplyOverride(&cfg, "replay.batch_size=1.5").message(),
+            "bad value \"1.5\" for replay.batch_size (int32)");
+  EXPECT_EQ(ApplyOverride(&cfg, "replay.batch_size=3000000000").message(),
+            "bad value \"3000000000\" for replay.batch_size (int32)");
+  EXPECT_EQ(ApplyOverride(&cfg, "seed=-1").message(), "bad value \"-1\" for seed (uint64)");
+  EXPECT_EQ(ApplyOverride(&cfg, "replay.prioritized=maybe").message(),
+            "bad value \"maybe\" for replay.prioritized (bool)");
+  EXPECT_EQ(ApplyOverride(&cfg, "task=landing").message(),
+            "bad value \"landing\" for task (enum Task: TURN_ROUND, GUIDANCE)");
+  EXPECT_EQ(ApplyOverride(&cfg, "agent.critic_hidden=64,6x").message(),
+            "bad value \"6x\" for agent.critic_hidden (list of int32)");
+  EXPECT_EQ(ApplyOverride(&cfg, "agent.actor_lr=").message(),
+            "bad value \"\" for agent.actor_lr (double)");
+  EXPECT_TRUE(MessageDifferencer::Equals(cfg, before));  // Failures change nothing.
+}
+
+// ---------------------------------------------------------------------------
+// Validation.
+
+TEST(ConfigValidate, EachOutOfRangeValueIsNamed) {
+  struct Case {
+    Task task;
+    std::string assignment;
+    std::string expected;
+  };
+  const std::vector<Case> cases = {
+      {TURN_ROUND, "env.speed_mps=-1", "env.speed_mps must be > 0 (got -1)"},
+      {TURN_ROUND, "env.speed_mps=0", "env.speed_mps must be > 0 (got 0)"},
+      {GUIDANCE, "env.ny_max_g=0", "env.ny_max_g must be > 0 (got 0)"},
+      {TURN_ROUND, "env.win_heading_deg=181", "env.win_heading_deg must be in (0, 180] (got 181)"},
+      {GUIDANCE, "env.guidance_min_range_m=60000",
+       "env.guidance_min_range_m must be < env.guidance_max_range_m"},
+      {TURN_ROUND, "env.turn_round_min_target_m=200000",
+       "env.turn_round_min_target_m must be < the airspace"},
+      {TURN_ROUND, "env.max_steps=0", "env.max_steps must be >= 1 (got 0)"},
+      {TURN_ROUND, "reward.w_heading=-0.5", "reward.w_heading must be in [0, 1000] (got -0.5)"},
+      {TURN_ROUND, "reward.mode=reward_mode_unspecified", "reward.mode must be paper or pbrs"},
+      {TURN_ROUND, "replay.alpha=-0.1", "replay.alpha must be >= 0 (got -0.1)"},
+      {GUIDANCE, "replay.beta0=1.5", "replay.beta0 must be in [0, 1] (got 1.5)"},
+      {TURN_ROUND, "replay.batch_size=0", "replay.batch_size must be >= 1 (got 0)"},
+      {TURN_ROUND, "replay.batch_size=6000",
+       "replay.batch_size must be <= replay.capacity (got 6000 > 5000)"},
+      {TURN_ROUND, "replay.min_size=10",
+       "replay.min_size must be in [replay.batch_size, replay.capacity]"},
+      {TURN_ROUND, "agent.actor_lr=nan", "agent.actor_lr must be finite (got nan)"},
+      {GUIDANCE, "noise.mu=inf", "noise.mu must be finite (got inf)"},
+      {TURN_ROUND, "agent.gamma=1.01", "agent.gamma must be in [0, 1] (got 1.01)"},
+      {TURN_ROUND, "agent.tau=0", "agent.tau must be in (0, 1] (got 0)"},
+      {TURN_ROUND, "agent.adam_beta2=1", "agent.adam_beta2 must be in [0, 1) (got 1)"},
+      {TURN_ROUND, "agent.critic_hidden=64,0",
+       "agent.critic_hidden[1] must be in [1, 4096] (got 0)"},
+      {TURN_ROUND, "agent.policy_delay=0", "agent.policy_delay must be >= 1 (got 0)"},
+      {TURN_ROUND, "noise.dt=0", "noise.dt must be > 0 (got 0)"},
+      {TURN_ROUND, "schedule.envs_per_actor=65537",
+       "schedule.envs_per_actor must be in [1, 65536] (got 65537)"},
+      {TURN_ROUND, "eval.episodes=0", "eval.episodes must be >= 1 (got 0)"},
+      {TURN_ROUND, "task=task_unspecified",
+       "task must be turn_round or guidance (got unspecified)"},
+  };
+  for (const Case& c : cases) {
+    const std::string message = ValidationError(c.task, {c.assignment});
+    EXPECT_TRUE(Contains(message, c.expected)) << c.assignment;
+    EXPECT_EQ(message.find("; "), std::string::npos)
+        << c.assignment << " gave more than one problem: " << message;
+  }
+}
+
+TEST(ConfigValidate, ReportsEveryProblem) {
+  const std::string message = ValidationError(
+      TURN_ROUND,
+      {"env.speed_mps=-1", "replay.batch_size=0", "agent.gamma=2", "agent.critic_lr=nan"});
+  EXPECT_TRUE(Contains(message, "env.speed_mps must be > 0 (got -1)"));
+  EXPECT_TRUE(Contains(message, "replay.batch_size must be >= 1 (got 0)"));
+  EXPECT_TRUE(Contains(message, "agent.gamma must be in [0, 1] (got 2)"));
+  EXPECT_TRUE(Contains(message, "agent.critic_lr must be finite (got nan)"));
+  EXPECT_TRUE(Contains(message, "; "));
+}
+
+// ---------------------------------------------------------------------------
+// Printing and building.
+
+TEST(ConfigText, RoundTripsThroughLoadConfigFile) {
+  for (const Task task : {TURN_ROUND, GUIDANCE}) {
+    RunConfig cfg = DefaultConfig(task);
+    cfg.mutable_agent()->set_actor_lr(0.1);  // Not exactly representable.
+    cfg.mutable_noise()->set_mu(-1e-300);
+    cfg.set_seed(18446744073709551615u);
+    const StatusOr<RunConfig> loaded = LoadConfigFile(WriteTempFile(ToText(cfg)));
+    ASSERT_TRUE(loaded.ok()) << loaded.status().message();
+    std::string differences;
+    MessageDifferencer differencer;
+    differencer.ReportDifferencesToString(&differences);
+    EXPECT_TRUE(differencer.Compare(cfg, loaded.value())) << differences;
+  }
+}
+
+TEST(ConfigText, JsonHasEveryFieldAndParsesBack) {
+  const RunConfig cfg = DefaultConfig(GUIDANCE);
+  const std::string json = ToJson(cfg);
+  EXPECT_TRUE(Contains(json, "\"task\":\"GUIDANCE\""));
+  EXPECT_TRUE(Contains(json, "\"actor_lr\":"));
+  EXPECT_TRUE(Contains(json, "\"w_heading\":0"));
+  RunConfig parsed;
+  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(json, &parsed).ok());
+  EXPECT_TRUE(MessageDifferencer::Equals(cfg, parsed));
+}
+
+TEST(ConfigBuild, OverridesWinOverTheFile) {
+  const std::string path =
+      WriteTempFile("task: GUIDANCE\nagent { actor_lr: 1e-3 critic_lr: 2e-3 }\n");
+  const StatusOr<RunConfig> cfg =
+      BuildConfig(path, TASK_UNSPECIFIED, {"agent.actor_lr=5e-4", "agent.actor_lr=6e-4"});
+  ASSERT_TRUE(cfg.ok()) << cfg.status().message();
+  EXPECT_EQ(cfg->agent().actor_lr(), 6e-4);   // Last override wins.
+  EXPECT_EQ(cfg->agent().critic_lr(), 2e-3);  // From the file.
+  EXPECT_EQ(cfg->replay().batch_size(), 64);  // Guidance default.
+  EXPECT_EQ(cfg->env().speed_mps(), 200.0);   // Schema default.
+}
+
+TEST(ConfigBuild, TaskOverrideSelectsTaskDefaults) {
+  const std::string path = WriteTempFile("task: GUIDANCE\n");
+  const StatusOr<RunConfig> turn = BuildConfig(path, TURN_ROUND, {});
+  ASSERT_TRUE(turn.ok()) << turn.status().message();
+  EXPECT_EQ(turn->task(), TURN_ROUND);
+  EXPECT_EQ(turn->replay().capacity(), 5000);
+  // An explicit task= override comes after the task override and wins.
+  const StatusOr<RunConfig> guidance = BuildConfig("", TURN_ROUND, {"task=guidance"});
+  ASSERT_TRUE(guidance.ok()) << guidance.status().message();
+  EXPECT_EQ(guidance->replay().capacity(), 10000);
+  EXPECT_TRUE(MessageDifferencer::Equals(guidance.value(), DefaultConfig(GUIDANCE)));
+}
+
+TEST(ConfigBuild, ReportsFileOverrideAndValidationErrors) {
+  const StatusOr<RunConfig> missing =
+      BuildConfig(::testing::TempDir() + "airdrop_no_such_config.txt", TURN_ROUND, {});
+  ASSERT_FALSE(missing.ok());
+  EXPECT_TRUE(Contains(missing.status().message(), "airdrop_no_such_config.txt"));
+
+  const StatusOr<RunConfig> bad_overrides =
+      BuildConfig("", TURN_ROUND, {"agent.actr_lr=1", "seed=x"});
+  ASSERT_FALSE(bad_overrides.ok());
+  EXPECT_TRUE(Contains(bad_overrides.status().message(), "unknown config field \"agent.actr_lr\""));
+  EXPECT_TRUE(Contains(bad_overrides.status().message(), "bad value \"x\" for seed (uint64)"));
+
+  const StatusOr<RunConfig> invalid = BuildConfig("", GUIDANCE, {"replay.capacity=16"});
+  ASSERT_FALSE(invalid.ok());
+  EXPECT_TRUE(Contains(invalid.status().message(),
+                       "replay.batch_size must be <= replay.capacity (got 64 > 16)"));
+}
+
+TEST(ConfigNames, TaskAndRewardModeNamesRoundTrip) {
+  for (const Task task : {TURN_ROUND, GUIDANCE}) {
+    const StatusOr<Task> parsed = ParseTask(TaskName(task));
+    ASSERT_TRUE(parsed.ok());
+    EXPECT_EQ(parsed.value(), task);
+  }
+  EXPECT_EQ(TaskName(TURN_ROUND), "turn_round");
+  EXPECT_EQ(TaskName(GUIDANCE), "guidance");
+  EXPECT_EQ(TaskName(TASK_UNSPECIFIED), "unspecified");
+  EXPECT_TRUE(ParseTask("TURN_ROUND").ok());
+  EXPECT_FALSE(ParseTask("task_unspecified").ok());
+  EXPECT_EQ(ParseTask("landing").status().message(),
+            "unknown task \"landing\" (expected turn_round or guidance)");
+
+  EXPECT_EQ(RewardModeName(PAPER), "paper");
+  EXPECT_EQ(RewardModeName(PBRS), "pbrs");
+  StatusOr<RewardMode> mode = ParseRewardMode("PBRS");
+  ASSERT_TRUE(mode.ok());
+  EXPECT_EQ(*mode, PBRS);
+  EXPECT_FALSE(ParseRewardMode("shaped").ok());
+}
+
+}  // namespace
+}  // namespace airdrop::config

@@ -1,0 +1,42 @@
+// End-to-end learning on the core, in one process: the paper's schedule and
+// the default configuration must reach the win rates.
+#include <gtest/gtest.h>
+
+#include "common/config.h"
+#include "learner/local_trainer.h"
+
+namespace airdrop {
+namespace {
+
+EvalResult TrainAndEvaluate(config::Task task, uint64_t seed, std::vector<std::string> overrides = {}) {
+  overrides.push_back("seed=" + std::to_string(seed));
+  auto cfg = config::BuildConfig("", task, overrides);
+  EXPECT_TRUE(cfg.ok()) << cfg.status().message();
+  auto trainer = LocalTrainer::Create(*cfg, "");
+  EXPECT_TRUE(trainer.ok());
+  auto summary = trainer.value()->Run(nullptr);
+  EXPECT_TRUE(summary.ok()) << summary.status().message();
+  EXPECT_EQ(summary->episodes, static_cast<uint64_t>(cfg->schedule().episodes()));
+  return summary->eval;
+}
+
+TEST(Learning, TurnRoundReachesNinetyPercentWithinPaperBudget) {
+  for (uint64_t seed : {1, 2, 3}) {
+    const EvalResult r = TrainAndEvaluate(config::TURN_ROUND, seed);
+    EXPECT_EQ(r.episodes, 1000);
+    EXPECT_GE(r.win_rate, 0.90) << "seed " << seed;
+  }
+}
+
+TEST(Learning, UniformReplayAlsoLearnsTurnRound) {
+  const EvalResult r = TrainAndEvaluate(config::TURN_ROUND, 4, {"replay.prioritized=false"});
+  EXPECT_GE(r.win_rate, 0.85);
+}
+
+TEST(Learning, GuidanceReachesPaperWinRateWithinBudget) {
+  const EvalResult r = TrainAndEvaluate(config::GUIDANCE, 1);
+  EXPECT_GE(r.win_rate, 0.968);
+}
+
+}  // namespace
+}  // namespace airdrop

@@ -1,0 +1,12 @@
+# Unit tests of the replay core (replay/). One binary per concept, as the
+# library has one file pair per concept.
+foreach(_replay_test IN ITEMS
+    sum_tree_test
+    rate_limiter_test
+    prioritized_selector_test
+    uniform_selector_test
+    replay_table_test)
+  add_executable(replay_${_replay_test} ${_replay_test}.cc)
+  target_link_libraries(replay_${_replay_test} PRIVATE airdrop_replay GTest::gtest_main airdrop_options)
+  gtest_discover_tests(replay_${_replay_test} PROPERTIES LABELS unit)
+endforeach()
