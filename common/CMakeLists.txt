@@ -25,6 +25,7 @@ target_compile_options(airdrop_proto PRIVATE -w)
 
 add_library(airdrop_common STATIC
   cli.cc
+  process_summary.cc
   config.cc
   uav_env.cc
   mlp.cc

@@ -10,3 +10,13 @@ target_link_libraries(airdrop_learner PUBLIC airdrop_common airdrop_replay_confi
 
 add_executable(airdrop-train train_main.cc)
 target_link_libraries(airdrop-train PRIVATE airdrop_learner airdrop_options)
+
+if(AIRDROP_WITH_DDS)
+  add_library(airdrop_learner_app STATIC learner_app.cc)
+  target_link_libraries(airdrop_learner_app PUBLIC airdrop_learner airdrop_dds PRIVATE airdrop_options)
+  add_executable(airdrop-learner main.cc)
+  target_link_libraries(airdrop-learner PRIVATE airdrop_learner_app airdrop_options)
+endif()
+
+add_executable(airdrop-eval eval_main.cc)
+target_link_libraries(airdrop-eval PRIVATE airdrop_learner airdrop_options)

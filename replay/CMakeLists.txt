@@ -17,3 +17,10 @@ target_link_libraries(airdrop_replay
 add_library(airdrop_replay_config STATIC table_config.cc)
 target_include_directories(airdrop_replay_config PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(airdrop_replay_config PUBLIC airdrop_replay airdrop_common PRIVATE airdrop_options)
+
+if(AIRDROP_WITH_DDS)
+  add_library(airdrop_replay_service STATIC service.cc)
+  target_link_libraries(airdrop_replay_service PUBLIC airdrop_replay_config airdrop_dds PRIVATE airdrop_options)
+  add_executable(airdrop-replay main.cc)
+  target_link_libraries(airdrop-replay PRIVATE airdrop_replay_service airdrop_options)
+endif()

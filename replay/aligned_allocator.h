@@ -24,10 +24,10 @@ struct AlignedAllocator {
   AlignedAllocator(const AlignedAllocator<U, Alignment>& /*other*/) {}  // NOLINT: rebinding
 
   T* allocate(std::size_t count) {
-    return static_cast<T*>(::operator new(count * sizeof(T), std::align_val_t{Alignment}));
+    return static_cast<T*>(::operator new (count * sizeof(T), std::align_val_t{Alignment}));
   }
   void deallocate(T* pointer, std::size_t /*count*/) {
-    ::operator delete(pointer, std::align_val_t{Alignment});
+    ::operator delete (pointer, std::align_val_t{Alignment});
   }
 
   friend bool operator==(const AlignedAllocator&, const AlignedAllocator&) { return true; }

@@ -18,10 +18,10 @@ StatusOr<RateLimiter> RateLimiter::Create(double samples_per_insert,
   }
   const double min_error_buffer = std::max(1.0, samples_per_insert);
   if (!(std::isfinite(error_buffer) && error_buffer >= min_error_buffer)) {
-    return Status::Error("rate_limiter.error_buffer must be finite and >= max(1, "
-                         "samples_per_insert) = " +
-                         std::to_string(min_error_buffer) + ", got " +
-                         std::to_string(error_buffer));
+    return Status::Error(
+        "rate_limiter.error_buffer must be finite and >= max(1, "
+        "samples_per_insert) = " +
+        std::to_string(min_error_buffer) + ", got " + std::to_string(error_buffer));
   }
   return RateLimiter(samples_per_insert, min_size_to_sample, error_buffer);
 }
@@ -58,8 +58,8 @@ void RateLimiter::Delete(std::size_t n) {
 }
 
 bool RateLimiter::IsDeadlockFree(std::size_t insert_batch, std::size_t sample_batch) const {
-  return max_diff_ - min_diff_ >=
-         static_cast<double>(insert_batch) * samples_per_insert_ + static_cast<double>(sample_batch);
+  return max_diff_ - min_diff_ >= static_cast<double>(insert_batch) * samples_per_insert_ +
+                                      static_cast<double>(sample_batch);
 }
 
 }  // namespace airdrop::replay

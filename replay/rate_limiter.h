@@ -45,8 +45,8 @@ class RateLimiter {
   // error_buffer: tolerance in samples around the target, finite and
   //   >= max(1, samples_per_insert).
   // Fails with a Status naming the offending parameter.
-  static StatusOr<RateLimiter> Create(double samples_per_insert,
-                                      std::uint64_t min_size_to_sample, double error_buffer);
+  static StatusOr<RateLimiter> Create(double samples_per_insert, std::uint64_t min_size_to_sample,
+                                      double error_buffer);
 
   // True if sampling `n` items now keeps the ratio within the window.
   bool CanSample(std::size_t n) const;

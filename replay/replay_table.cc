@@ -155,14 +155,14 @@ Status ReplayTable::ValidateBatch(const TransitionBatchView& batch,
     return s;
   }
   if (Status s = CheckFinite("rewards", batch.rewards, n, 1); !s.ok()) return s;
-  if (Status s = CheckFinite("next_states", batch.next_states, n * state_dim, state_dim);
-      !s.ok()) {
+  if (Status s = CheckFinite("next_states", batch.next_states, n * state_dim, state_dim); !s.ok()) {
     return s;
   }
   for (std::size_t i = 0; i < n; ++i) {
     if (batch.terminals[i] > 1) {
-      return Status::Error("replay: batch.terminals[" + std::to_string(i) + "] must be 0 or 1, got " +
-                           std::to_string(batch.terminals[i]) + "; batch rejected");
+      return Status::Error("replay: batch.terminals[" + std::to_string(i) +
+                           "] must be 0 or 1, got " + std::to_string(batch.terminals[i]) +
+                           "; batch rejected");
     }
   }
   if (abs_td_errors != nullptr) {
@@ -192,8 +192,7 @@ Status ReplayTable::Insert(const TransitionBatchView& batch, const float* abs_td
   return Status::Ok();
 }
 
-StatusOr<bool> ReplayTable::TryInsert(const TransitionBatchView& batch,
-                                      const float* abs_td_errors,
+StatusOr<bool> ReplayTable::TryInsert(const TransitionBatchView& batch, const float* abs_td_errors,
                                       std::chrono::nanoseconds timeout) {
   if (batch.count == 0) return true;
   if (Status status = ValidateBatch(batch, abs_td_errors); !status.ok()) {
@@ -202,9 +201,8 @@ StatusOr<bool> ReplayTable::TryInsert(const TransitionBatchView& batch,
   }
   {
     std::unique_lock<std::mutex> lock(mutex_);
-    const bool allowed = changed_.wait_for(lock, timeout, [&] {
-      return closed_ || rate_limiter_.CanInsert(batch.count);
-    });
+    const bool allowed = changed_.wait_for(
+        lock, timeout, [&] { return closed_ || rate_limiter_.CanInsert(batch.count); });
     if (!allowed || closed_) return false;
     InsertLocked(batch, abs_td_errors);
   }
@@ -275,8 +273,8 @@ StatusOr<bool> ReplayTable::TrySample(std::size_t batch_size, double beta, Rng& 
   }
   {
     std::unique_lock<std::mutex> lock(mutex_);
-    const bool allowed = changed_.wait_for(
-        lock, timeout, [&] { return closed_ || CanSampleLocked(batch_size); });
+    const bool allowed =
+        changed_.wait_for(lock, timeout, [&] { return closed_ || CanSampleLocked(batch_size); });
     if (!allowed || closed_) return false;
     SampleLocked(batch_size, beta, rng, out);
   }
@@ -316,8 +314,7 @@ void ReplayTable::SampleLocked(std::size_t batch_size, double beta, Rng& rng, Sa
     const std::size_t slot = slots[j];
     out->keys[j] =
         oldest + (slot >= oldest_slot ? slot - oldest_slot : slot + capacity - oldest_slot);
-    std::memcpy(&out->states[j * state_dim], &states_[slot * state_dim],
-                state_dim * sizeof(float));
+    std::memcpy(&out->states[j * state_dim], &states_[slot * state_dim], state_dim * sizeof(float));
     std::memcpy(&out->actions[j * action_dim], &actions_[slot * action_dim],
                 action_dim * sizeof(float));
     out->rewards[j] = rewards_[slot];
@@ -337,8 +334,8 @@ void ReplayTable::SampleLocked(std::size_t batch_size, double beta, Rng& rng, Sa
 Status ReplayTable::UpdatePriorities(std::span<const std::uint64_t> keys,
                                      std::span<const float> abs_td_errors) {
   if (keys.size() != abs_td_errors.size()) {
-    return Status::Error("replay.UpdatePriorities: " + std::to_string(keys.size()) +
-                         " keys but " + std::to_string(abs_td_errors.size()) + " td errors");
+    return Status::Error("replay.UpdatePriorities: " + std::to_string(keys.size()) + " keys but " +
+                         std::to_string(abs_td_errors.size()) + " td errors");
   }
   if (Status status = CheckAbsTdErrors("replay.UpdatePriorities: ", "abs_td_errors",
                                        abs_td_errors.data(), abs_td_errors.size());
@@ -348,8 +345,8 @@ Status ReplayTable::UpdatePriorities(std::span<const std::uint64_t> keys,
   std::lock_guard<std::mutex> lock(mutex_);
   for (std::size_t i = 0; i < keys.size(); ++i) {
     if (keys[i] >= next_key_) {
-      return Status::Error("replay.UpdatePriorities: keys[" + std::to_string(i) + "] = " +
-                           std::to_string(keys[i]) + " was never inserted (next key is " +
+      return Status::Error("replay.UpdatePriorities: keys[" + std::to_string(i) +
+                           "] = " + std::to_string(keys[i]) + " was never inserted (next key is " +
                            std::to_string(next_key_) + "); nothing updated");
     }
   }

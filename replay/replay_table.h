@@ -50,11 +50,11 @@
 namespace airdrop::replay {
 
 struct ReplayTableOptions {
-  std::size_t capacity = 0;     // D: items kept, >= 1 (5000 turn round, 10000 guidance)
-  std::size_t state_dim = 0;    // dim(S), >= 1
-  std::size_t action_dim = 1;   // dim(A), >= 1
-  double alpha = 0.5;           // priority exponent, in [0, 1]; 0 = uniform (UER)
-  double priority_eps = 1e-4;   // eps of Eq. 28, finite and > 0
+  std::size_t capacity = 0;    // D: items kept, >= 1 (5000 turn round, 10000 guidance)
+  std::size_t state_dim = 0;   // dim(S), >= 1
+  std::size_t action_dim = 1;  // dim(A), >= 1
+  double alpha = 0.5;          // priority exponent, in [0, 1]; 0 = uniform (UER)
+  double priority_eps = 1e-4;  // eps of Eq. 28, finite and > 0
 };
 
 enum class SelectorKind { kPrioritized, kUniform };
@@ -126,12 +126,12 @@ class ReplayTable {
 
   // Counters (items, not calls, except rejected_batches).
   std::size_t size() const;
-  std::uint64_t inserts() const;          // items stored, ever (= next key)
-  std::uint64_t samples() const;          // items returned by samples, ever
-  std::uint64_t evictions() const;        // items evicted by FIFO
-  std::uint64_t rejected_batches() const; // Insert/TryInsert calls that failed validation
-  std::uint64_t stale_updates() const;    // priority updates for evicted keys
-  double max_priority() const;            // largest p = |delta| + eps so far; 1.0 initially
+  std::uint64_t inserts() const;           // items stored, ever (= next key)
+  std::uint64_t samples() const;           // items returned by samples, ever
+  std::uint64_t evictions() const;         // items evicted by FIFO
+  std::uint64_t rejected_batches() const;  // Insert/TryInsert calls that failed validation
+  std::uint64_t stale_updates() const;     // priority updates for evicted keys
+  double max_priority() const;             // largest p = |delta| + eps so far; 1.0 initially
   // Snapshot of the limiter's counters.
   RateLimiter rate_limiter() const;
 
@@ -161,16 +161,16 @@ class ReplayTable {
   // Everything below is GUARDED_BY(mutex_).
   std::unique_ptr<ItemSelector> selector_;
   RateLimiter rate_limiter_;
-  std::vector<float> states_;          // capacity * state_dim
-  std::vector<float> actions_;         // capacity * action_dim
-  std::vector<float> rewards_;         // capacity
-  std::vector<float> next_states_;     // capacity * state_dim
-  std::vector<std::uint8_t> terminals_;  // capacity
-  std::vector<std::size_t> sampled_slots_;     // scratch for Sample
-  std::vector<std::size_t> update_slots_;      // scratch for UpdatePriorities
-  std::vector<double> update_priorities_;      // scratch for UpdatePriorities
-  std::uint64_t next_key_ = 0;  // key of the next insert = inserts so far
-  std::size_t size_ = 0;        // items held; oldest key is next_key_ - size_
+  std::vector<float> states_;               // capacity * state_dim
+  std::vector<float> actions_;              // capacity * action_dim
+  std::vector<float> rewards_;              // capacity
+  std::vector<float> next_states_;          // capacity * state_dim
+  std::vector<std::uint8_t> terminals_;     // capacity
+  std::vector<std::size_t> sampled_slots_;  // scratch for Sample
+  std::vector<std::size_t> update_slots_;   // scratch for UpdatePriorities
+  std::vector<double> update_priorities_;   // scratch for UpdatePriorities
+  std::uint64_t next_key_ = 0;              // key of the next insert = inserts so far
+  std::size_t size_ = 0;                    // items held; oldest key is next_key_ - size_
   std::uint64_t samples_ = 0;
   std::uint64_t evictions_ = 0;
   std::uint64_t rejected_batches_ = 0;

@@ -80,16 +80,16 @@ inline std::size_t ChooseChild(const double* block, double* prefix) {
                                              _mm512_castpd_si512(cumulative), zero, 6)));
   cumulative = _mm512_add_pd(cumulative, _mm512_castsi512_pd(_mm512_alignr_epi64(
                                              _mm512_castpd_si512(cumulative), zero, 4)));
-  const __mmask8 above =
-      _mm512_cmp_pd_mask(cumulative, _mm512_set1_pd(*prefix), _CMP_GT_OQ);
+  const __mmask8 above = _mm512_cmp_pd_mask(cumulative, _mm512_set1_pd(*prefix), _CMP_GT_OQ);
   const unsigned chosen = static_cast<unsigned>(__builtin_ctz(above | 0x100u));
   if (chosen == kFanout || block[chosen] == 0.0) [[unlikely]] {
     return ChooseChildScalar(block, prefix);
   }
-  alignas(64) double sums[kFanout + 1];
-  _mm512_store_pd(sums + 1, cumulative);
-  sums[0] = 0.0;
-  *prefix -= sums[chosen];
+  // before[i] = cumulative[i - 1], before[0] = 0.
+  alignas(64) double before[kFanout];
+  _mm512_store_pd(
+      before, _mm512_castsi512_pd(_mm512_alignr_epi64(_mm512_castpd_si512(cumulative), zero, 7)));
+  *prefix -= before[chosen];
   return chosen;
 }
 #else

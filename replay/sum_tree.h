@@ -97,7 +97,7 @@ class SumTree {
   void UpdateAncestors(std::size_t index);
 
   std::size_t capacity_;
-  std::size_t num_levels_ = 0;                       // level 0 = leaves
+  std::size_t num_levels_ = 0;                          // level 0 = leaves
   std::array<std::size_t, kMaxLevels> level_offset_{};  // start of each level
   AlignedDoubles sums_;  // all levels; node j of level l at level_offset_[l] + j
   AlignedDoubles mins_;  // same layout

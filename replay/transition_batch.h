@@ -19,9 +19,9 @@
 namespace airdrop::replay {
 
 struct TransitionBatchView {
-  std::size_t count = 0;        // transitions in the batch
-  std::size_t state_dim = 0;    // must equal the table's state_dim
-  std::size_t action_dim = 0;   // must equal the table's action_dim
+  std::size_t count = 0;                    // transitions in the batch
+  std::size_t state_dim = 0;                // must equal the table's state_dim
+  std::size_t action_dim = 0;               // must equal the table's action_dim
   const float* states = nullptr;            // count * state_dim
   const float* actions = nullptr;           // count * action_dim
   const float* rewards = nullptr;           // count
@@ -33,8 +33,7 @@ struct SampledBatch {
   // Sizes every field for `batch_size` transitions. Allocates only when the
   // batch is larger than any before, so a SampledBatch reused across calls
   // does not allocate in steady state.
-  void Resize(std::size_t batch_size, std::size_t state_dimension,
-              std::size_t action_dimension) {
+  void Resize(std::size_t batch_size, std::size_t state_dimension, std::size_t action_dimension) {
     size = batch_size;
     state_dim = state_dimension;
     action_dim = action_dimension;
@@ -54,10 +53,10 @@ struct SampledBatch {
   // Key of each sampled item, to hand back to ReplayTable::UpdatePriorities.
   // Sampling is with replacement, so a key may appear more than once.
   std::vector<std::uint64_t> keys;
-  std::vector<float> states;          // size * state_dim
-  std::vector<float> actions;         // size * action_dim
-  std::vector<float> rewards;         // size
-  std::vector<float> next_states;     // size * state_dim
+  std::vector<float> states;            // size * state_dim
+  std::vector<float> actions;           // size * action_dim
+  std::vector<float> rewards;           // size
+  std::vector<float> next_states;       // size * state_dim
   std::vector<std::uint8_t> terminals;  // size
   // P(j): probability that one draw returns item j (paper Eq. 27).
   std::vector<double> probabilities;

@@ -32,8 +32,10 @@ struct TopicSpec {
   std::string_view profile;
 };
 
+// Lossless with short queues: the replay's rate limiter back-pressures actors.
+inline constexpr std::string_view kTransitionsProfile = "transitions";
 inline constexpr TopicSpec kTransitions{"transitions", "airdrop/transitions",
-                                        "airdrop::msg::TransitionBatch", kLosslessProfile};
+                                        "airdrop::msg::TransitionBatch", kTransitionsProfile};
 inline constexpr TopicSpec kSampleRequests{"sample_requests", "airdrop/sample_requests",
                                            "airdrop::msg::SampleRequest", kLosslessProfile};
 inline constexpr TopicSpec kSampleBatches{"sample_batches", "airdrop/sample_batches",

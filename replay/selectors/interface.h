@@ -46,8 +46,7 @@ class ItemSelector {
   // probability of being drawn by a single draw into `probabilities` (the
   // same length). Requires Size() > 0 and, for a prioritised selector, a total
   // priority > 0. Must not allocate.
-  virtual void Sample(Rng& rng, std::span<std::size_t> slots,
-                      std::span<double> probabilities) = 0;
+  virtual void Sample(Rng& rng, std::span<std::size_t> slots, std::span<double> probabilities) = 0;
 
   // The smallest single-draw probability over the occupied slots (min_i P(i)
   // in paper Eq. 31); 0 when empty.

@@ -6,9 +6,7 @@
 
 namespace airdrop::replay {
 namespace {
-void CheckPriority(double priority) {
-  AIRDROP_CHECK(priority >= 0.0 && std::isfinite(priority));
-}
+void CheckPriority(double priority) { AIRDROP_CHECK(priority >= 0.0 && std::isfinite(priority)); }
 }  // namespace
 
 UniformSelector::UniformSelector(std::size_t capacity) : position_(capacity, kFree) {

@@ -1,0 +1,69 @@
+// airdrop-actor: rollout process of the cluster (see actor/actor_app.h).
+#include <cstdio>
+
+#include "actor/actor_app.h"
+#include "common/cli.h"
+#include "common/shutdown.h"
+
+int main(int argc, char** argv) {
+  using airdrop::Status;
+  airdrop::cli::FlagParser parser(
+      "airdrop-actor",
+      "Simulates UAV episodes with the current policy plus OU noise and publishes transitions over DDS.");
+  airdrop::cli::RunFlags run;
+  run.Register(&parser);
+  airdrop::ActorOptions o;
+  parser.AddValue("index", "I", "actor index (0..9999): its exploration stream and name actor-I",
+                  [&](const std::string& v) {
+                    auto n = airdrop::cli::ParseInt(v, 0, 9999);
+                    if (!n.ok()) return n.status();
+                    o.index = static_cast<int>(*n);
+                    return Status::Ok();
+                  });
+  parser.AddValue("domain", "D", "DDS domain id (0..232, default 0)", [&](const std::string& v) {
+    auto n = airdrop::cli::ParseInt(v, 0, 232);
+    if (!n.ok()) return n.status();
+    o.domain = static_cast<int>(*n);
+    return Status::Ok();
+  });
+  parser.AddValue("qos", "FILE", "Fast DDS XML QoS profiles (default deploy/qos/airdrop_qos.xml)",
+                  [&](const std::string& v) {
+                    o.qos_file = v;
+                    return Status::Ok();
+                  });
+  parser.AddValue("out", "DIR", "folder for the exit summary actor-I.json", [&](const std::string& v) {
+    o.out_dir = v;
+    return Status::Ok();
+  });
+  parser.AddValue("noise-scale", "X", "multiplies the OU sigma for this actor (default 1)",
+                  [&](const std::string& v) {
+                    auto x = airdrop::cli::ParseDouble(v);
+                    if (!x.ok()) return x.status();
+                    if (*x < 0) return Status::Error("must be >= 0");
+                    o.noise_scale = *x;
+                    return Status::Ok();
+                  });
+  parser.AddValue("publish-batch", "N", "transitions per published message (default replay.batch_size)",
+                  [&](const std::string& v) {
+                    auto n = airdrop::cli::ParseInt(v, 1, 65536);
+                    if (!n.ok()) return n.status();
+                    o.publish_batch = static_cast<int>(*n);
+                    return Status::Ok();
+                  });
+  parser.AddValue("match-timeout", "SEC", "give up if no replay/learner appears (default 60)",
+                  [&](const std::string& v) {
+                    auto x = airdrop::cli::ParseDouble(v);
+                    if (!x.ok()) return x.status();
+                    o.match_timeout_s = *x;
+                    return Status::Ok();
+                  });
+  int code = 0;
+  if (!parser.Parse(argc, argv, &code)) return code;
+  auto cfg = run.Build();
+  if (!cfg.ok()) {
+    std::fprintf(stderr, "airdrop-actor: %s\n", cfg.status().message().c_str());
+    return 2;
+  }
+  airdrop::Shutdown::InstallSignalHandlers();
+  return airdrop::RunActor(*cfg, o);
+}

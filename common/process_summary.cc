@@ -1,0 +1,42 @@
+#include "common/process_summary.h"
+
+#include <google/protobuf/util/json_util.h>
+
+#include <fstream>
+#include <sstream>
+
+namespace airdrop {
+
+Status WriteSummaryJson(const std::string& path, const model::ProcessSummary& summary) {
+  std::string json;
+  google::protobuf::util::JsonPrintOptions options;
+  options.add_whitespace = true;
+  options.always_print_primitive_fields = true;
+  options.preserve_proto_field_names = true;
+  if (!google::protobuf::util::MessageToJsonString(summary, &json, options).ok()) {
+    return Status::Error("cannot serialise summary for " + path);
+  }
+  std::ofstream f(path);
+  if (!f) return Status::Error("cannot write " + path);
+  f << json << '\n';
+  return f ? Status::Ok() : Status::Error("write failed: " + path);
+}
+
+StatusOr<model::ProcessSummary> ReadSummaryJson(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) return Status::Error("cannot read " + path);
+  std::stringstream text;
+  text << f.rdbuf();
+  model::ProcessSummary summary;
+  const auto status = google::protobuf::util::JsonStringToMessage(text.str(), &summary);
+  if (!status.ok()) return Status::Error(path + ": " + std::string(status.message()));
+  return summary;
+}
+
+void CountDropped(model::ProcessSummary* summary, const std::string& reason, uint64_t n) {
+  if (n == 0) return;
+  (*summary->mutable_dropped_by_reason())[reason] += n;
+  summary->set_transitions_dropped(summary->transitions_dropped() + n);
+}
+
+}  // namespace airdrop

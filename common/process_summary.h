@@ -1,0 +1,18 @@
+// Reading and writing the per-process exit summaries (model.proto
+// ProcessSummary) as JSON files, and turning a summary into the status
+// message every process publishes.
+#pragma once
+
+#include <string>
+
+#include "common/proto/model.pb.h"
+#include "common/status.h"
+
+namespace airdrop {
+
+Status WriteSummaryJson(const std::string& path, const model::ProcessSummary& summary);
+StatusOr<model::ProcessSummary> ReadSummaryJson(const std::string& path);
+// Adds `n` to dropped_by_reason[reason] and to transitions_dropped.
+void CountDropped(model::ProcessSummary* summary, const std::string& reason, uint64_t n);
+
+}  // namespace airdrop

@@ -1,0 +1,205 @@
+// airdrop-eval: the Monte-Carlo test of SPEC 5 for a saved policy or for the
+// proportional heading controller, printed readably or as JSON. With
+// --run-dir it also adds up the cluster's exit summaries into report.json.
+#include <google/protobuf/text_format.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "common/cli.h"
+#include "common/config.h"
+#include "common/evaluation.h"
+#include "common/process_summary.h"
+#include "learner/training_log.h"
+
+namespace {
+
+using airdrop::Status;
+
+struct Options {
+  std::string policy, baseline, run_dir, trace_csv;
+  int episodes = -1;
+  long long seed = -1;
+  int traces = 0;
+  bool json = false;
+  double wall_seconds = -1;
+  std::string replay_name;
+};
+
+Status WriteTraces(const std::string& path, const airdrop::EvalResult& r) {
+  std::ofstream f(path);
+  if (!f) return Status::Error("cannot write " + path);
+  f << "episode,step,x,z,psi,ns,target_x,target_z,action,reward,outcome\n";
+  for (const auto& t : r.traces) {
+    for (size_t i = 0; i < t.states.size(); ++i) {
+      const auto& s = t.states[i];
+      f << t.episode << ',' << i << ',' << s.x << ',' << s.z << ',' << s.psi << ',' << s.ns << ','
+        << s.target_x << ',' << s.target_z << ',' << (i > 0 ? t.actions[i - 1] : 0.0f) << ','
+        << (i > 0 ? t.rewards[i - 1] : 0.0f) << ',' << static_cast<int>(t.outcome) << '\n';
+    }
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  airdrop::cli::FlagParser parser("airdrop-eval",
+                                  "Monte-Carlo test (SPEC 5) of a saved policy or of the proportional "
+                                  "heading controller, on evaluation seeds that training never uses.");
+  airdrop::cli::RunFlags run;
+  run.Register(&parser);
+  Options o;
+  parser.AddValue("policy", "FILE", "policy.pb written by a training run", [&](const std::string& v) {
+    o.policy = v;
+    return Status::Ok();
+  });
+  parser.AddValue("baseline", "proportional", "evaluate the reference controller instead (needs --task)",
+                  [&](const std::string& v) {
+                    if (v != "proportional") return Status::Error("the only baseline is proportional");
+                    o.baseline = v;
+                    return Status::Ok();
+                  });
+  parser.AddValue("eval-episodes", "N", "test episodes (default eval.episodes = 1000)", [&](const std::string& v) {
+    auto n = airdrop::cli::ParseInt(v, 1, 100000000);
+    if (!n.ok()) return n.status();
+    o.episodes = static_cast<int>(*n);
+    return Status::Ok();
+  });
+  parser.AddValue("eval-seed", "S", "evaluation seed (default eval.seed)", [&](const std::string& v) {
+    auto n = airdrop::cli::ParseInt(v, 0, std::numeric_limits<long long>::max());
+    if (!n.ok()) return n.status();
+    o.seed = *n;
+    return Status::Ok();
+  });
+  parser.AddValue("traces", "N", "keep full trajectories of the first N episodes", [&](const std::string& v) {
+    auto n = airdrop::cli::ParseInt(v, 0, 10000);
+    if (!n.ok()) return n.status();
+    o.traces = static_cast<int>(*n);
+    return Status::Ok();
+  });
+  parser.AddValue("trace-csv", "FILE", "write the kept trajectories as CSV", [&](const std::string& v) {
+    o.trace_csv = v;
+    return Status::Ok();
+  });
+  parser.AddValue("run-dir", "DIR", "cluster run folder: write DIR/report.json from its summaries",
+                  [&](const std::string& v) {
+                    o.run_dir = v;
+                    return Status::Ok();
+                  });
+  parser.AddValue("wall-seconds", "SEC", "training wall time to report (run_local.sh measures it)",
+                  [&](const std::string& v) {
+                    auto x = airdrop::cli::ParseDouble(v);
+                    if (!x.ok()) return x.status();
+                    o.wall_seconds = *x;
+                    return Status::Ok();
+                  });
+  parser.AddSwitch("json", "print the result as one JSON object", [&] { o.json = true; });
+  int code = 0;
+  if (!parser.Parse(argc, argv, &code)) return code;
+  if (o.policy.empty() == o.baseline.empty()) {
+    std::fprintf(stderr, "airdrop-eval: give exactly one of --policy FILE or --baseline proportional\n");
+    return 2;
+  }
+
+  airdrop::config::RunConfig cfg;
+  airdrop::Mlp actor;
+  std::string source = "proportional controller";
+  if (!o.policy.empty()) {
+    airdrop::model::PolicyProto policy;
+    if (Status s = airdrop::ReadBinaryProto(o.policy, &policy); !s.ok()) {
+      std::fprintf(stderr, "airdrop-eval: %s\n", s.message().c_str());
+      return 2;
+    }
+    if (!google::protobuf::TextFormat::ParseFromString(policy.config_text(), &cfg)) {
+      std::fprintf(stderr, "airdrop-eval: %s holds no valid configuration\n", o.policy.c_str());
+      return 2;
+    }
+    auto net = airdrop::Mlp::FromProto(policy.actor(), 256);
+    if (!net.ok()) {
+      std::fprintf(stderr, "airdrop-eval: %s: %s\n", o.policy.c_str(), net.status().message().c_str());
+      return 2;
+    }
+    actor = std::move(net.value());
+    if (actor.input_dim() != (cfg.task() == airdrop::config::GUIDANCE ? 3 : 2) || actor.output_dim() != 1) {
+      std::fprintf(stderr, "airdrop-eval: %s: network shape does not fit task %s\n", o.policy.c_str(),
+                   airdrop::config::TaskName(cfg.task()).c_str());
+      return 2;
+    }
+    source = policy.note();
+  } else {
+    auto built = run.Build();
+    if (!built.ok()) {
+      std::fprintf(stderr, "airdrop-eval: %s\n", built.status().message().c_str());
+      return 2;
+    }
+    cfg = *built;
+  }
+  const airdrop::EnvParams params = airdrop::EnvParams::FromConfig(cfg);
+  airdrop::EvalOptions eo;
+  eo.episodes = o.episodes > 0 ? o.episodes : cfg.eval().episodes();
+  eo.seed = o.seed >= 0 ? static_cast<uint64_t>(o.seed) : cfg.eval().seed();
+  eo.trace_episodes = std::max(o.traces, o.trace_csv.empty() ? 0 : 8);
+  const airdrop::EvalResult r =
+      airdrop::Evaluate(params, eo, o.baseline.empty() ? airdrop::MlpPolicy(&actor) : airdrop::ProportionalPolicy(params));
+  if (!o.trace_csv.empty()) {
+    if (Status s = WriteTraces(o.trace_csv, r); !s.ok()) {
+      std::fprintf(stderr, "airdrop-eval: %s\n", s.message().c_str());
+      return 1;
+    }
+  }
+  if (!o.run_dir.empty()) {
+    airdrop::RunSummary summary;
+    summary.replay = cfg.replay().prioritized() ? "per" : "uniform";
+    summary.eval = r;
+    summary.policy_source = source;
+    summary.actors = 0;
+    std::string reasons;
+    for (const auto& entry : std::filesystem::directory_iterator(o.run_dir)) {
+      const std::string name = entry.path().filename().string();
+      if (entry.path().extension() != ".json" || name == "report.json") continue;
+      auto s = airdrop::ReadSummaryJson(entry.path().string());
+      if (!s.ok()) {
+        std::fprintf(stderr, "airdrop-eval: %s\n", s.status().message().c_str());
+        return 1;
+      }
+      if (s->role() == "actor") {
+        ++summary.actors;
+        summary.transitions.sent += s->transitions_sent();
+      } else if (s->role() == "replay") {
+        summary.transitions.received = s->transitions_received();
+        summary.transitions.dropped = s->transitions_dropped();
+        for (const auto& [reason, count] : s->dropped_by_reason()) {
+          reasons += (reasons.empty() ? "" : ", ") + std::string("\"") + reason + "\": " + std::to_string(count);
+        }
+      } else if (s->role() == "learner") {
+        summary.episodes = s->episodes();
+        summary.env_steps = s->env_steps();
+        summary.learner_updates = s->learner_updates();
+        summary.wall_seconds = s->wall_seconds();
+        summary.train_win_rate = s->train_win_rate();
+      }
+    }
+    if (o.wall_seconds >= 0) summary.wall_seconds = o.wall_seconds;
+    const uint64_t accounted = summary.transitions.received + summary.transitions.dropped;
+    summary.extra_json = "\"dropped_by_reason\": {" + reasons + "}, \"transitions_accounted\": " +
+                         std::string(accounted == summary.transitions.sent ? "true" : "false");
+    if (Status s = airdrop::WriteTextFile(o.run_dir + "/report.json", airdrop::ReportJson(cfg, summary)); !s.ok()) {
+      std::fprintf(stderr, "airdrop-eval: %s\n", s.message().c_str());
+      return 1;
+    }
+  }
+  if (o.json) {
+    std::printf("{\"task\": \"%s\", \"policy\": \"%s\", \"seed\": %llu, \"eval\": %s}\n",
+                airdrop::config::TaskName(cfg.task()).c_str(), source.c_str(),
+                static_cast<unsigned long long>(eo.seed), r.ToJson().c_str());
+  } else {
+    std::printf("Monte-Carlo test, task %s, %s: %lld/%lld wins = %.1f%% [%.1f, %.1f] (95%% Wilson), "
+                "%lld out of bounds, %lld time-outs, mean %.1f steps to win\n",
+                airdrop::config::TaskName(cfg.task()).c_str(), source.c_str(), static_cast<long long>(r.wins),
+                static_cast<long long>(r.episodes), 100 * r.win_rate, 100 * r.ci95.lo, 100 * r.ci95.hi,
+                static_cast<long long>(r.out_of_bounds), static_cast<long long>(r.timeouts), r.mean_steps_to_win);
+  }
+  return 0;
+}

@@ -1,0 +1,52 @@
+// airdrop-learner: the cluster's learner process (learner/learner_app.h).
+#include <cstdio>
+
+#include "common/cli.h"
+#include "common/shutdown.h"
+#include "learner/learner_app.h"
+
+int main(int argc, char** argv) {
+  using airdrop::Status;
+  airdrop::cli::FlagParser parser("airdrop-learner",
+                                  "DDPG learner: trains on batches from airdrop-replay and broadcasts actor weights.");
+  airdrop::cli::RunFlags run;
+  run.Register(&parser);
+  airdrop::LearnerOptions o;
+  parser.AddValue("domain", "D", "DDS domain id (0..232, default 0)", [&](const std::string& v) {
+    auto n = airdrop::cli::ParseInt(v, 0, 232);
+    if (!n.ok()) return n.status();
+    o.domain = static_cast<int>(*n);
+    return Status::Ok();
+  });
+  parser.AddValue("qos", "FILE", "Fast DDS XML QoS profiles", [&](const std::string& v) {
+    o.qos_file = v;
+    return Status::Ok();
+  });
+  parser.AddValue("out", "DIR", "output folder (metrics, checkpoint, policy, learner.json)", [&](const std::string& v) {
+    o.out_dir = v;
+    return Status::Ok();
+  });
+  parser.AddValue("weights-period", "N", "learner updates between weight broadcasts (default 1)",
+                  [&](const std::string& v) {
+                    auto n = airdrop::cli::ParseInt(v, 1, 1000000);
+                    if (!n.ok()) return n.status();
+                    o.weights_period = static_cast<int>(*n);
+                    return Status::Ok();
+                  });
+  parser.AddValue("progress-period", "SEC", "seconds between progress lines (default 2)", [&](const std::string& v) {
+    auto x = airdrop::cli::ParseDouble(v);
+    if (!x.ok()) return x.status();
+    if (*x <= 0) return Status::Error("must be > 0");
+    o.progress_period_s = *x;
+    return Status::Ok();
+  });
+  int code = 0;
+  if (!parser.Parse(argc, argv, &code)) return code;
+  auto cfg = run.Build();
+  if (!cfg.ok()) {
+    std::fprintf(stderr, "airdrop-learner: %s\n", cfg.status().message().c_str());
+    return 2;
+  }
+  airdrop::Shutdown::InstallSignalHandlers();
+  return airdrop::RunLearner(*cfg, o);
+}

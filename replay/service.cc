@@ -1,0 +1,239 @@
+#include "replay/service.h"
+
+#include <spdlog/spdlog.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <mutex>
+#include <thread>
+
+#include "common/dds/messages.h"
+#include "common/dds/participant.h"
+#include "common/process_summary.h"
+#include "common/random.h"
+#include "common/shutdown.h"
+#include "replay/beta_schedule.h"
+#include "replay/table_config.h"
+
+namespace airdrop {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+
+// Checks the shape of a batch from the wire; values are checked by the table.
+Status CheckBatchShape(const msg::TransitionBatch& b, const config::RunConfig& cfg, size_t state_dim) {
+  if (b.task() != static_cast<uint8_t>(cfg.task())) {
+    return Status::Error("unknown or wrong task " + std::to_string(b.task()));
+  }
+  if (b.state_dim() != state_dim) {
+    return Status::Error("state_dim " + std::to_string(b.state_dim()) + " != " + std::to_string(state_dim));
+  }
+  const size_t n = b.count();
+  if (n == 0) return Status::Error("empty batch");
+  if (b.states().size() != n * state_dim || b.next_states().size() != n * state_dim ||
+      b.actions().size() != n || b.rewards().size() != n || b.terminals().size() != n) {
+    return Status::Error("array lengths do not match count " + std::to_string(n));
+  }
+  if (!b.priorities().empty() && b.priorities().size() != n) {
+    return Status::Error("priorities length does not match count");
+  }
+  for (uint8_t t : b.terminals()) {
+    if (t > 1) return Status::Error("terminal flag not 0/1");
+  }
+  return Status::Ok();
+}
+}  // namespace
+
+int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& options) {
+  const auto start = Clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
+  const size_t state_dim = cfg.task() == config::GUIDANCE ? 3 : 2;
+  auto table_or = replay::MakeReplayTable(cfg, static_cast<int>(state_dim));
+  if (!table_or.ok()) {
+    spdlog::error("replay: {}", table_or.status().message());
+    return 2;
+  }
+  replay::ReplayTable& table = *table_or.value();
+  try {
+    dds::Participant participant(options.domain, "replay", options.qos_file);
+    dds::TransitionReader transitions(participant, dds::kTransitions);
+    dds::SampleRequestReader requests(participant, dds::kSampleRequests);
+    dds::SampleBatchWriter batches(participant, dds::kSampleBatches);
+    dds::PriorityUpdateReader priorities(participant, dds::kPriorityUpdates);
+    dds::ControlReader control(participant, dds::kControl);
+    dds::StatusWriter status(participant, dds::kStatus);
+
+    std::atomic<bool> stop_serving{false}, draining{false}, ingest_done{false};
+    std::mutex summary_mutex;
+    model::ProcessSummary summary;  // GUARDED_BY(summary_mutex)
+    summary.set_process("replay");
+    summary.set_role("replay");
+    std::string last_note;                                // GUARDED_BY(summary_mutex)
+    std::map<std::string, uint64_t> next_sequence;        // ingest thread only
+    std::atomic<uint64_t> received{0}, served{0}, last_receive_ns{0};
+
+    std::thread ingest([&] {
+      msg::TransitionBatch b;
+      auto last_data = Clock::now();
+      while (true) {
+        if (draining) {
+          const double idle = std::chrono::duration<double>(Clock::now() - last_data).count();
+          if (idle > options.drain_idle_s) break;
+        }
+        if (!transitions.Wait(std::chrono::milliseconds(50))) continue;
+        if (!transitions.TakeNext(b)) continue;
+        last_data = Clock::now();
+        const size_t n = b.count();
+        Status shape = CheckBatchShape(b, cfg, state_dim);
+        const replay::TransitionBatchView view{n, state_dim, 1, b.states().data(), b.actions().data(),
+                                               b.rewards().data(), b.next_states().data(),
+                                               b.terminals().data()};
+        Status stored = shape;
+        if (shape.ok()) {
+          const float* prio = b.priorities().empty() ? nullptr : b.priorities().data();
+          // The limiter holds the batch (and so the stream) back until the
+          // learner has consumed enough; after stop nothing consumes, and
+          // accepted data is stored regardless.
+          while (!draining && !Shutdown::Requested() &&
+                 !table.WaitUntilCanInsert(n, std::chrono::milliseconds(50))) {
+          }
+          stored = table.Insert(view, prio);
+        }
+        std::lock_guard<std::mutex> lock(summary_mutex);
+        if (stored.ok()) {
+          received += n;
+          // Per-actor sequences must have no gaps: a gap is data lost in transit.
+          uint64_t& expected = next_sequence[b.actor_id()];
+          if (b.sequence_number() > expected) {
+            CountDropped(&summary, "sequence gap (lost in transit)", (b.sequence_number() - expected) * n);
+          }
+          expected = b.sequence_number() + 1;
+        } else {
+          const size_t claimed = shape.ok() ? n : std::min<size_t>(b.rewards().size(), n);
+          summary.set_batches_rejected(summary.batches_rejected() + 1);
+          CountDropped(&summary, "rejected: " + stored.message().substr(0, 60), claimed);
+          last_note = b.actor_id() + ": " + stored.message();
+          spdlog::warn("replay: rejected batch {} from {}: {}", b.sequence_number(), b.actor_id(), stored.message());
+        }
+        last_receive_ns = static_cast<uint64_t>(elapsed() * 1e9);
+      }
+      ingest_done = true;
+    });
+
+    std::thread serve([&] {
+      msg::SampleRequest request;
+      msg::PriorityUpdate update;
+      msg::SampleBatch out;
+      replay::SampledBatch sampled;
+      Rng rng(cfg.seed(), 0x5EB7E);
+      bool have_request = false;
+      while (!stop_serving) {
+        while (priorities.TakeNext(update)) {
+          Status s = update.keys().size() == update.abs_td_errors().size()
+                         ? table.UpdatePriorities(update.keys(), update.abs_td_errors())
+                         : Status::Error("keys and errors differ in length");
+          if (!s.ok()) {
+            std::lock_guard<std::mutex> lock(summary_mutex);
+            summary.set_priority_updates_rejected(summary.priority_updates_rejected() + 1);
+            last_note = "priority update: " + s.message();
+            spdlog::warn("replay: rejected priority update {}: {}", update.request_id(), s.message());
+          }
+        }
+        if (!have_request) {
+          if (requests.Wait(std::chrono::milliseconds(20))) have_request = requests.TakeNext(request);
+          if (!have_request) continue;
+          if (request.batch_size() == 0 || request.batch_size() > static_cast<uint32_t>(table.capacity())) {
+            spdlog::warn("replay: ignoring sample request {} with batch size {}", request.request_id(),
+                         request.batch_size());
+            have_request = false;
+            continue;
+          }
+        }
+        if (!table.WaitUntilCanSample(request.batch_size(), std::chrono::milliseconds(5))) continue;
+        const double beta = replay::BetaAt(cfg.replay().beta0(), cfg.replay().beta_increment(), served.load());
+        if (Status s = table.Sample(request.batch_size(), beta, rng, &sampled); !s.ok()) continue;
+        out.request_id(request.request_id());
+        out.state_dim(static_cast<uint32_t>(state_dim));
+        out.count(static_cast<uint32_t>(sampled.size));
+        out.beta(beta);
+        out.keys(std::vector<uint64_t>(sampled.keys.begin(), sampled.keys.end()));
+        out.states(sampled.states);
+        out.actions(sampled.actions);
+        out.rewards(sampled.rewards);
+        out.next_states(sampled.next_states);
+        out.terminals(sampled.terminals);
+        out.weights(sampled.importance_weights);
+        while (!batches.Write(out) && !stop_serving) {
+        }
+        ++served;
+        have_request = false;
+      }
+    });
+
+    msg::ProcessStatus st;
+    st.process("replay");
+    st.role("replay");
+    msg::Control control_msg;
+    auto publish_status = [&] {
+      std::lock_guard<std::mutex> lock(summary_mutex);
+      st.uptime_s(elapsed());
+      st.transitions_received(received);
+      st.transitions_dropped(summary.transitions_dropped());
+      st.batches_rejected(summary.batches_rejected());
+      st.table_size(table.size());
+      st.samples_served(served);
+      st.queue_depth(0);
+      st.rate(elapsed() > 0 ? static_cast<double>(received) / elapsed() : 0.0);
+      st.note(last_note);
+      const replay::RateLimiter limiter = table.rate_limiter();
+      spdlog::debug("replay: inserts {} samples {} diff {} size {}", limiter.inserts(), limiter.samples(),
+                    limiter.diff(), table.size());
+      (void)status.Write(st);
+    };
+    bool stop = false;
+    auto next = Clock::now();
+    while (!stop && !Shutdown::Requested()) {
+      Shutdown::SleepFor(std::chrono::milliseconds(200));
+      while (control.TakeNext(control_msg)) {
+        if (control_msg.command() == 1) stop = true;
+      }
+      if (Clock::now() >= next) {
+        publish_status();
+        next = Clock::now() + std::chrono::seconds(1);
+      }
+    }
+    spdlog::info("replay: stopping ({}); draining transitions in flight", stop ? "learner stop" : "signal");
+    stop_serving = true;
+    draining = true;
+    serve.join();
+    const auto drain_deadline = Clock::now() + std::chrono::duration<double>(options.drain_max_s);
+    while (!ingest_done && Clock::now() < drain_deadline) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    if (!ingest_done) transitions.Wake();
+    ingest.join();
+    table.Close();
+    {
+      std::lock_guard<std::mutex> lock(summary_mutex);
+      summary.set_wall_seconds(elapsed());
+      summary.set_transitions_received(received);
+      summary.set_samples_served(served);
+      summary.set_stale_priority_updates(table.stale_updates());
+    }
+    publish_status();
+    if (!options.out_dir.empty()) {
+      if (Status s = WriteSummaryJson(options.out_dir + "/replay.json", summary); !s.ok()) {
+        spdlog::error("replay: {}", s.message());
+        return 1;
+      }
+    }
+    spdlog::info("replay: stored {} transitions, dropped {}, served {} batches", received.load(),
+                 summary.transitions_dropped(), served.load());
+    return stop ? 0 : 130;
+  } catch (const std::exception& e) {
+    spdlog::error("replay: {}", e.what());
+    return 1;
+  }
+}
+
+}  // namespace airdrop

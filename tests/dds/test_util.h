@@ -1,0 +1,170 @@
+// Helpers for the DDS tests: a per-process DDS domain id, shared-memory
+// cleanup, and a child process whose output is captured and which is always
+// killed when the test is done with it. Not thread-safe; test code only.
+#pragma once
+
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/types.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cstdlib>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+extern char** environ;
+
+namespace airdrop::dds::testing {
+
+// A domain id for this test process: tests that run in parallel (ctest -j
+// runs every test in its own process) must not share a domain. 100..199,
+// inside the 0..232 that the default port mapping allows. `salt` separates
+// tests within one process.
+inline int TestDomainId(int salt = 0) {
+  return 100 + static_cast<int>((static_cast<long>(getpid()) + 37L * salt) % 100);
+}
+
+// `fastdds shm clean`: removes shared-memory segments left in /dev/shm by
+// killed Fast DDS processes (live ones are kept). Quiet; a missing tool is fine.
+inline void CleanSharedMemory() {
+  [[maybe_unused]] const int rc =
+      std::system("command -v fastdds >/dev/null 2>&1 && fastdds shm clean >/dev/null 2>&1");
+}
+
+// A child process with stdout and stderr captured through pipes. The
+// destructor kills (SIGKILL) and reaps it if it is still running, so no test
+// failure path leaves it behind, and then cleans the shared memory the killed
+// Fast DDS process could not.
+class Subprocess {
+ public:
+  explicit Subprocess(const std::vector<std::string>& argv) {
+    int out_pipe[2];
+    int err_pipe[2];
+    if (pipe2(out_pipe, O_CLOEXEC) != 0 || pipe2(err_pipe, O_CLOEXEC) != 0) {
+      throw std::runtime_error("pipe2 failed");
+    }
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_adddup2(&actions, out_pipe[1], STDOUT_FILENO);
+    posix_spawn_file_actions_adddup2(&actions, err_pipe[1], STDERR_FILENO);
+    std::vector<char*> args;
+    for (const std::string& arg : argv) {
+      args.push_back(const_cast<char*>(arg.c_str()));
+    }
+    args.push_back(nullptr);
+    const int rc = posix_spawn(&pid_, args[0], &actions, nullptr, args.data(), environ);
+    posix_spawn_file_actions_destroy(&actions);
+    close(out_pipe[1]);
+    close(err_pipe[1]);
+    out_fd_ = out_pipe[0];
+    err_fd_ = err_pipe[0];
+    if (rc != 0) {
+      pid_ = -1;
+      CloseFds();
+      throw std::runtime_error("posix_spawn " + argv[0] + " failed: " + std::to_string(rc));
+    }
+  }
+
+  ~Subprocess() {
+    CloseFds();
+    if (pid_ > 0 && !exit_status_) {
+      kill(pid_, SIGKILL);
+      int status = 0;
+      waitpid(pid_, &status, 0);
+      CleanSharedMemory();
+    }
+  }
+
+  Subprocess(const Subprocess&) = delete;
+  Subprocess& operator=(const Subprocess&) = delete;
+
+  pid_t pid() const { return pid_; }
+
+  // Reads stdout and stderr until the child closes both (normally: exits) or
+  // `timeout` passes, then waits for it to exit within what remains. Returns
+  // its exit code (128 + signal if killed), or nullopt on timeout (the child
+  // is then still running; the destructor kills it).
+  std::optional<int> Finish(std::chrono::milliseconds timeout) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (out_fd_ >= 0 || err_fd_ >= 0) {
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+          deadline - std::chrono::steady_clock::now());
+      if (left.count() <= 0) {
+        return std::nullopt;
+      }
+      pollfd fds[2] = {{out_fd_, POLLIN, 0}, {err_fd_, POLLIN, 0}};
+      const int ready = poll(fds, 2, static_cast<int>(left.count()));
+      if (ready < 0 && errno != EINTR) {
+        return std::nullopt;
+      }
+      Drain(fds[0], out_fd_, stdout_);
+      Drain(fds[1], err_fd_, stderr_);
+    }
+    while (!exit_status_) {
+      int status = 0;
+      const pid_t done = waitpid(pid_, &status, WNOHANG);
+      if (done == pid_) {
+        exit_status_ = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+        break;
+      }
+      if (std::chrono::steady_clock::now() >= deadline) {
+        return std::nullopt;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    return exit_status_;
+  }
+
+  // Sends `signal_number` unless the child was already reaped.
+  void Signal(int signal_number) const {
+    if (pid_ > 0 && !exit_status_) {
+      kill(pid_, signal_number);
+    }
+  }
+
+  const std::string& stdout_text() const { return stdout_; }
+  const std::string& stderr_text() const { return stderr_; }
+
+ private:
+  static void Drain(const pollfd& fd, int& owned_fd, std::string& sink) {
+    if (owned_fd < 0 || (fd.revents & (POLLIN | POLLHUP | POLLERR)) == 0) {
+      return;
+    }
+    char buffer[65536];
+    const ssize_t n = read(owned_fd, buffer, sizeof(buffer));
+    if (n > 0) {
+      sink.append(buffer, static_cast<std::size_t>(n));
+    } else if (n == 0 || (errno != EINTR && errno != EAGAIN)) {
+      close(owned_fd);
+      owned_fd = -1;
+    }
+  }
+
+  void CloseFds() {
+    if (out_fd_ >= 0) {
+      close(out_fd_);
+      out_fd_ = -1;
+    }
+    if (err_fd_ >= 0) {
+      close(err_fd_);
+      err_fd_ = -1;
+    }
+  }
+
+  pid_t pid_ = -1;
+  int out_fd_ = -1;
+  int err_fd_ = -1;
+  std::optional<int> exit_status_;
+  std::string stdout_;
+  std::string stderr_;
+};
+
+}  // namespace airdrop::dds::testing
