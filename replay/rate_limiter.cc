@@ -39,12 +39,16 @@ double RateLimiter::diff() const {
 }
 
 bool RateLimiter::CanSample(std::size_t n) const {
-  if (size() < min_size_to_sample_) return false;
+  if (size() < min_size_to_sample_) {
+    return false;
+  }
   return diff() - static_cast<double>(n) >= min_diff_;
 }
 
 bool RateLimiter::CanInsert(std::size_t n) const {
-  if (size() < min_size_to_sample_) return true;
+  if (size() < min_size_to_sample_) {
+    return true;
+  }
   return diff() + static_cast<double>(n) * samples_per_insert_ <= max_diff_;
 }
 

@@ -14,8 +14,12 @@ namespace airdrop::replay {
 namespace {
 
 std::string ToString(double value) {
-  if (std::isnan(value)) return "nan";
-  if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
+  if (std::isnan(value)) {
+    return "nan";
+  }
+  if (std::isinf(value)) {
+    return value > 0 ? "inf" : "-inf";
+  }
   char buffer[32];
   std::snprintf(buffer, sizeof(buffer), "%.9g", value);
   return buffer;
@@ -28,7 +32,9 @@ Status CheckFinite(const char* field, const float* values, std::size_t count,
     if (!std::isfinite(values[i])) [[unlikely]] {
       std::string message = std::string("replay: batch.") + field + "[" + std::to_string(i) +
                             "] is " + ToString(values[i]);
-      if (per_item > 1) message += " (transition " + std::to_string(i / per_item) + ")";
+      if (per_item > 1) {
+        message += " (transition " + std::to_string(i / per_item) + ")";
+      }
       return Status::Error(message + "; batch rejected");
     }
   }
@@ -79,7 +85,9 @@ Status ValidateOptions(const ReplayTableOptions& options, const RateLimiter& rat
 StatusOr<std::unique_ptr<ReplayTable>> ReplayTable::Create(const Options& options,
                                                            SelectorKind selector_kind,
                                                            RateLimiter rate_limiter) {
-  if (Status status = ValidateOptions(options, rate_limiter); !status.ok()) return status;
+  if (Status status = ValidateOptions(options, rate_limiter); !status.ok()) {
+    return status;
+  }
   std::unique_ptr<ItemSelector> selector;
   switch (selector_kind) {
     case SelectorKind::kPrioritized:
@@ -89,14 +97,18 @@ StatusOr<std::unique_ptr<ReplayTable>> ReplayTable::Create(const Options& option
       selector = std::make_unique<UniformSelector>(options.capacity);
       break;
   }
-  return Create(options, std::move(selector), std::move(rate_limiter));
+  return Create(options, std::move(selector), rate_limiter);
 }
 
 StatusOr<std::unique_ptr<ReplayTable>> ReplayTable::Create(const Options& options,
                                                            std::unique_ptr<ItemSelector> selector,
                                                            RateLimiter rate_limiter) {
-  if (Status status = ValidateOptions(options, rate_limiter); !status.ok()) return status;
-  if (selector == nullptr) return Status::Error("replay: selector is null");
+  if (Status status = ValidateOptions(options, rate_limiter); !status.ok()) {
+    return status;
+  }
+  if (selector == nullptr) {
+    return Status::Error("replay: selector is null");
+  }
   if (selector->Capacity() != options.capacity || selector->Size() != 0) {
     return Status::Error("replay: the selector must be empty with capacity replay.capacity (" +
                          std::to_string(options.capacity) + "), got capacity " +
@@ -106,15 +118,14 @@ StatusOr<std::unique_ptr<ReplayTable>> ReplayTable::Create(const Options& option
   if (rate_limiter.inserts() != 0 || rate_limiter.samples() != 0) {
     return Status::Error("replay: the rate limiter must be fresh (no inserts or samples)");
   }
-  return std::unique_ptr<ReplayTable>(
-      new ReplayTable(options, std::move(selector), std::move(rate_limiter)));
+  return std::unique_ptr<ReplayTable>(new ReplayTable(options, std::move(selector), rate_limiter));
 }
 
 ReplayTable::ReplayTable(const Options& options, std::unique_ptr<ItemSelector> selector,
                          RateLimiter rate_limiter)
     : options_(options),
       selector_(std::move(selector)),
-      rate_limiter_(std::move(rate_limiter)),
+      rate_limiter_(rate_limiter),
       states_(options.capacity * options.state_dim),
       actions_(options.capacity * options.action_dim),
       rewards_(options.capacity),
@@ -125,9 +136,15 @@ double ReplayTable::SelectorPriority(double priority) const {
   // pow is the slow part of an update; the common exponents have exact
   // shortcuts.
   const double alpha = options_.alpha;
-  if (alpha == 0.0) return 1.0;
-  if (alpha == 0.5) return std::sqrt(priority);
-  if (alpha == 1.0) return priority;
+  if (alpha == 0.0) {
+    return 1.0;
+  }
+  if (alpha == 0.5) {
+    return std::sqrt(priority);
+  }
+  if (alpha == 1.0) {
+    return priority;
+  }
   return std::pow(priority, alpha);
 }
 
@@ -142,19 +159,33 @@ Status ReplayTable::ValidateBatch(const TransitionBatchView& batch,
     return Status::Error("replay: batch.action_dim is " + std::to_string(batch.action_dim) +
                          ", the table's is " + std::to_string(options_.action_dim));
   }
-  if (batch.states == nullptr) return Status::Error("replay: batch.states is null");
-  if (batch.actions == nullptr) return Status::Error("replay: batch.actions is null");
-  if (batch.rewards == nullptr) return Status::Error("replay: batch.rewards is null");
-  if (batch.next_states == nullptr) return Status::Error("replay: batch.next_states is null");
-  if (batch.terminals == nullptr) return Status::Error("replay: batch.terminals is null");
+  if (batch.states == nullptr) {
+    return Status::Error("replay: batch.states is null");
+  }
+  if (batch.actions == nullptr) {
+    return Status::Error("replay: batch.actions is null");
+  }
+  if (batch.rewards == nullptr) {
+    return Status::Error("replay: batch.rewards is null");
+  }
+  if (batch.next_states == nullptr) {
+    return Status::Error("replay: batch.next_states is null");
+  }
+  if (batch.terminals == nullptr) {
+    return Status::Error("replay: batch.terminals is null");
+  }
 
   const std::size_t state_dim = options_.state_dim;
   const std::size_t action_dim = options_.action_dim;
-  if (Status s = CheckFinite("states", batch.states, n * state_dim, state_dim); !s.ok()) return s;
+  if (Status s = CheckFinite("states", batch.states, n * state_dim, state_dim); !s.ok()) {
+    return s;
+  }
   if (Status s = CheckFinite("actions", batch.actions, n * action_dim, action_dim); !s.ok()) {
     return s;
   }
-  if (Status s = CheckFinite("rewards", batch.rewards, n, 1); !s.ok()) return s;
+  if (Status s = CheckFinite("rewards", batch.rewards, n, 1); !s.ok()) {
+    return s;
+  }
   if (Status s = CheckFinite("next_states", batch.next_states, n * state_dim, state_dim); !s.ok()) {
     return s;
   }
@@ -179,7 +210,9 @@ void ReplayTable::CountRejectedBatch() {
 }
 
 Status ReplayTable::Insert(const TransitionBatchView& batch, const float* abs_td_errors) {
-  if (batch.count == 0) return Status::Ok();
+  if (batch.count == 0) {
+    return Status::Ok();
+  }
   if (Status status = ValidateBatch(batch, abs_td_errors); !status.ok()) {
     CountRejectedBatch();
     return status;
@@ -194,7 +227,9 @@ Status ReplayTable::Insert(const TransitionBatchView& batch, const float* abs_td
 
 StatusOr<bool> ReplayTable::TryInsert(const TransitionBatchView& batch, const float* abs_td_errors,
                                       std::chrono::nanoseconds timeout) {
-  if (batch.count == 0) return true;
+  if (batch.count == 0) {
+    return true;
+  }
   if (Status status = ValidateBatch(batch, abs_td_errors); !status.ok()) {
     CountRejectedBatch();
     return status;
@@ -203,7 +238,9 @@ StatusOr<bool> ReplayTable::TryInsert(const TransitionBatchView& batch, const fl
     std::unique_lock<std::mutex> lock(mutex_);
     const bool allowed = changed_.wait_for(
         lock, timeout, [&] { return closed_ || rate_limiter_.CanInsert(batch.count); });
-    if (!allowed || closed_) return false;
+    if (!allowed || closed_) {
+      return false;
+    }
     InsertLocked(batch, abs_td_errors);
   }
   changed_.notify_all();
@@ -248,7 +285,9 @@ void ReplayTable::InsertLocked(const TransitionBatchView& batch, const float* ab
 
 Status ReplayTable::Sample(std::size_t batch_size, double beta, Rng& rng, SampledBatch* out) {
   AIRDROP_CHECK(out != nullptr);
-  if (batch_size == 0) return Status::Error("replay.Sample: batch_size must be > 0");
+  if (batch_size == 0) {
+    return Status::Error("replay.Sample: batch_size must be > 0");
+  }
   if (!(beta >= 0.0 && beta <= 1.0)) {
     return Status::Error("replay.Sample: beta must be in [0, 1], got " + ToString(beta));
   }
@@ -267,7 +306,9 @@ Status ReplayTable::Sample(std::size_t batch_size, double beta, Rng& rng, Sample
 StatusOr<bool> ReplayTable::TrySample(std::size_t batch_size, double beta, Rng& rng,
                                       SampledBatch* out, std::chrono::nanoseconds timeout) {
   AIRDROP_CHECK(out != nullptr);
-  if (batch_size == 0) return Status::Error("replay.TrySample: batch_size must be > 0");
+  if (batch_size == 0) {
+    return Status::Error("replay.TrySample: batch_size must be > 0");
+  }
   if (!(beta >= 0.0 && beta <= 1.0)) {
     return Status::Error("replay.TrySample: beta must be in [0, 1], got " + ToString(beta));
   }
@@ -275,7 +316,9 @@ StatusOr<bool> ReplayTable::TrySample(std::size_t batch_size, double beta, Rng& 
     std::unique_lock<std::mutex> lock(mutex_);
     const bool allowed =
         changed_.wait_for(lock, timeout, [&] { return closed_ || CanSampleLocked(batch_size); });
-    if (!allowed || closed_) return false;
+    if (!allowed || closed_) {
+      return false;
+    }
     SampleLocked(batch_size, beta, rng, out);
   }
   changed_.notify_all();
@@ -291,7 +334,9 @@ void ReplayTable::SampleLocked(std::size_t batch_size, double beta, Rng& rng, Sa
   const std::size_t action_dim = options_.action_dim;
   const std::size_t capacity = options_.capacity;
   out->Resize(batch_size, state_dim, action_dim);
-  if (sampled_slots_.size() < batch_size) sampled_slots_.resize(batch_size);
+  if (sampled_slots_.size() < batch_size) {
+    sampled_slots_.resize(batch_size);
+  }
   const std::span<std::size_t> slots(sampled_slots_.data(), batch_size);
   selector_->Sample(rng, slots, std::span<double>(out->probabilities));
 

@@ -26,10 +26,11 @@
 // the limiter and act atomically under the table's lock (waiting up to a
 // timeout); WaitUntilCanInsert / WaitUntilCanSample only wait.
 //
-// Thread-safety: thread-safe. Every public method takes one internal mutex,
-// so calls from DDS listener threads and a serving thread may interleave
-// freely; data validation runs before the lock is taken. Close() wakes all
-// waiters for shutdown. Each thread passes its own Rng.
+// Thread-safety: thread-safe. Every public method that reads or changes
+// mutable state takes one internal mutex, so calls from DDS listener threads
+// and a serving thread may interleave freely; data validation runs before the
+// lock is taken. Close() wakes all waiters for shutdown. Each thread passes
+// its own Rng and its own SampledBatch.
 #pragma once
 
 #include <chrono>

@@ -57,9 +57,13 @@ inline std::size_t ChooseChildScalar(const double* block, double* prefix) {
   }
   if (below == kFanout) [[unlikely]] {
     below = kFanout - 1;
-    while (block[below] == 0.0) --below;
+    while (block[below] == 0.0) {
+      --below;
+    }
     before = 0.0;
-    for (std::size_t i = 0; i < below; ++i) before += block[i];
+    for (std::size_t i = 0; i < below; ++i) {
+      before += block[i];
+    }
   }
   *prefix = target - before;
   return below;
@@ -110,7 +114,9 @@ SumTree::SumTree(std::size_t capacity) : capacity_(capacity), min_(kInfinity) {
     AIRDROP_CHECK(num_levels_ < kMaxLevels);
     level_offset_[num_levels_++] = offset;
     offset += RoundUpToFanout(nodes);
-    if (nodes <= kFanout) break;  // this level is a single block: the top
+    if (nodes <= kFanout) {
+      break;  // this level is a single block: the top
+    }
     nodes = (nodes + kFanout - 1) / kFanout;
   }
   sums_.assign(offset, 0.0);
@@ -143,7 +149,9 @@ void SumTree::SetMany(std::span<const std::size_t> indices, std::span<const doub
       node /= kFanout;
     }
   }
-  for (std::size_t i = 0; i < indices.size(); ++i) Set(indices[i], priorities[i]);
+  for (std::size_t i = 0; i < indices.size(); ++i) {
+    Set(indices[i], priorities[i]);
+  }
 }
 
 void SumTree::Clear(std::size_t index) {
@@ -183,10 +191,12 @@ std::size_t SumTree::Find(double prefix) const {
 
 void SumTree::FindMany(std::span<const double> prefixes, std::span<std::size_t> leaves) const {
   AIRDROP_CHECK(prefixes.size() == leaves.size());
-  if (prefixes.empty()) return;
+  if (prefixes.empty()) {
+    return;
+  }
   AIRDROP_CHECK(total_ > 0.0);
   const double* sums = sums_.data();
-  std::array<double, kFindGroup> remaining;
+  std::array<double, kFindGroup> remaining{};
   for (std::size_t begin = 0; begin < prefixes.size(); begin += kFindGroup) {
     const std::size_t count = std::min(kFindGroup, prefixes.size() - begin);
     std::size_t* nodes = leaves.data() + begin;
@@ -198,7 +208,9 @@ void SumTree::FindMany(std::span<const double> prefixes, std::span<std::size_t> 
     // so prefetching them all first lets their cache misses overlap.
     for (std::size_t level = num_levels_; level-- > 0;) {
       const double* base = sums + level_offset_[level];
-      for (std::size_t i = 0; i < count; ++i) __builtin_prefetch(base + nodes[i] * kFanout);
+      for (std::size_t i = 0; i < count; ++i) {
+        __builtin_prefetch(base + nodes[i] * kFanout);
+      }
       for (std::size_t i = 0; i < count; ++i) {
         nodes[i] = nodes[i] * kFanout + ChooseChild(base + nodes[i] * kFanout, &remaining[i]);
       }

@@ -15,7 +15,10 @@
 // Layout: an 8-ary tree stored bottom-up, level by level, so that the eight
 // children of a node fill one 64-byte cache line and a tree over 10^6 leaves is
 // only 7 levels deep. Each level is padded to a multiple of 8 with zeros (sum)
-// and +inf (min); the padding is never returned by Find.
+// and +inf (min); the padding is never returned by Find. With AVX-512 a
+// node's eight cumulative sums are computed in one register. The batch forms
+// FindMany / SetMany overlap the cache misses of many leaves; use them on the
+// hot paths.
 //
 // Precision: every Set recomputes each ancestor from its children instead of
 // adding a delta, so rounding errors never accumulate over updates: Total() is

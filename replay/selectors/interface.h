@@ -37,7 +37,9 @@ class ItemSelector {
   // slots.size() == priorities.size().
   virtual void UpdateMany(std::span<const std::size_t> slots, std::span<const double> priorities) {
     AIRDROP_CHECK(slots.size() == priorities.size());
-    for (std::size_t i = 0; i < slots.size(); ++i) Update(slots[i], priorities[i]);
+    for (std::size_t i = 0; i < slots.size(); ++i) {
+      Update(slots[i], priorities[i]);
+    }
   }
   // Stops tracking the occupied `slot`.
   virtual void Delete(std::size_t slot) = 0;

@@ -27,7 +27,9 @@ void PrioritizedSelector::Update(std::size_t slot, double priority) {
 
 void PrioritizedSelector::UpdateMany(std::span<const std::size_t> slots,
                                      std::span<const double> priorities) {
-  for (std::size_t slot : slots) AIRDROP_CHECK(tree_.InUse(slot));
+  for (std::size_t slot : slots) {
+    AIRDROP_CHECK(tree_.InUse(slot));
+  }
   tree_.SetMany(slots, priorities);
 }
 
@@ -45,7 +47,7 @@ void PrioritizedSelector::Sample(Rng& rng, std::span<std::size_t> slots,
   AIRDROP_CHECK(total > 0.0);
   const std::size_t n = slots.size();
   const double segment = total / static_cast<double>(n);
-  std::array<double, kPrefixGroup> prefixes;
+  std::array<double, kPrefixGroup> prefixes{};
   for (std::size_t begin = 0; begin < n; begin += kPrefixGroup) {
     const std::size_t count = std::min(kPrefixGroup, n - begin);
     for (std::size_t i = 0; i < count; ++i) {
@@ -53,12 +55,16 @@ void PrioritizedSelector::Sample(Rng& rng, std::span<std::size_t> slots,
     }
     tree_.FindMany(std::span<const double>(prefixes.data(), count), slots.subspan(begin, count));
   }
-  for (std::size_t i = 0; i < n; ++i) probabilities[i] = tree_.Get(slots[i]) / total;
+  for (std::size_t i = 0; i < n; ++i) {
+    probabilities[i] = tree_.Get(slots[i]) / total;
+  }
 }
 
 double PrioritizedSelector::MinProbability() const {
   const double total = tree_.Total();
-  if (size_ == 0 || total <= 0.0) return 0.0;
+  if (size_ == 0 || total <= 0.0) {
+    return 0.0;
+  }
   return tree_.Min() / total;
 }
 

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "common/random.h"
+#include "common/status.h"
 #include "replay/rate_limiter.h"
 #include "replay/replay_table.h"
 #include "replay/selectors/prioritized.h"
@@ -21,16 +22,25 @@ constexpr std::size_t kItems = 1'000'000;
 constexpr std::size_t kBatch = 64;
 constexpr std::size_t kStateDim = 3;
 
-SumTree FilledTree(std::size_t capacity, Rng& rng) {
-  SumTree tree(capacity);
-  for (std::size_t i = 0; i < capacity; ++i) tree.Set(i, rng.Uniform(0.01, 2.0));
+// The 10^6-item tree and table are built once and shared, because the
+// benchmark library calls each function several times while it calibrates.
+// Benchmarks that update them keep them full and valid.
+SumTree& SharedTree() {
+  static SumTree tree = [] {
+    Rng rng(1);
+    SumTree filled(kItems);
+    for (std::size_t i = 0; i < kItems; ++i) {
+      filled.Set(i, rng.Uniform(0.01, 2.0));
+    }
+    return filled;
+  }();
   return tree;
 }
 
 // 64 stratified prefixes descended together, as PrioritizedSelector does.
 void BM_SumTreeSample64(benchmark::State& state) {
   Rng rng(1);
-  const SumTree tree = FilledTree(kItems, rng);
+  const SumTree& tree = SharedTree();
   std::vector<double> prefixes(kBatch);
   std::vector<std::size_t> leaves(kBatch);
   const double segment = tree.Total() / static_cast<double>(kBatch);
@@ -49,7 +59,7 @@ BENCHMARK(BM_SumTreeSample64);
 // The same 64 descents one after the other (Find), for comparison.
 void BM_SumTreeSample64Sequential(benchmark::State& state) {
   Rng rng(1);
-  const SumTree tree = FilledTree(kItems, rng);
+  const SumTree& tree = SharedTree();
   const double segment = tree.Total() / static_cast<double>(kBatch);
   for (auto _ : state) {
     std::size_t checksum = 0;
@@ -65,7 +75,8 @@ BENCHMARK(BM_SumTreeSample64Sequential);
 // Random leaves and priorities for `rounds` batches of 64, precomputed so
 // that the update benchmarks time only the tree.
 struct UpdateBatches {
-  UpdateBatches(std::size_t rounds, Rng& rng) : indices(rounds * kBatch), priorities(rounds * kBatch) {
+  UpdateBatches(std::size_t rounds, Rng& rng)
+      : indices(rounds * kBatch), priorities(rounds * kBatch) {
     for (std::size_t i = 0; i < indices.size(); ++i) {
       indices[i] = rng.UniformInt(kItems);
       priorities[i] = rng.Uniform(0.01, 2.0);
@@ -85,7 +96,7 @@ constexpr std::size_t kUpdateRounds = 1024;
 // 64 priority updates at random leaves (the learner's write-back), batched.
 void BM_SumTreeUpdate64(benchmark::State& state) {
   Rng rng(2);
-  SumTree tree = FilledTree(kItems, rng);
+  SumTree& tree = SharedTree();
   const UpdateBatches batches(kUpdateRounds, rng);
   std::size_t round = 0;
   for (auto _ : state) {
@@ -100,13 +111,15 @@ BENCHMARK(BM_SumTreeUpdate64);
 // The same 64 updates one Set at a time, for comparison.
 void BM_SumTreeUpdate64Sequential(benchmark::State& state) {
   Rng rng(2);
-  SumTree tree = FilledTree(kItems, rng);
+  SumTree& tree = SharedTree();
   const UpdateBatches batches(kUpdateRounds, rng);
   std::size_t round = 0;
   for (auto _ : state) {
     const std::span<const std::size_t> indices = batches.Indices(round);
     const std::span<const double> priorities = batches.Priorities(round);
-    for (std::size_t i = 0; i < kBatch; ++i) tree.Set(indices[i], priorities[i]);
+    for (std::size_t i = 0; i < kBatch; ++i) {
+      tree.Set(indices[i], priorities[i]);
+    }
     benchmark::ClobberMemory();
     round = (round + 1) % kUpdateRounds;
   }
@@ -121,7 +134,9 @@ void BM_SumTreeInsert(benchmark::State& state) {
   std::size_t next = 0;
   for (auto _ : state) {
     tree.Set(next, 1.0);
-    if (++next == kItems) next = 0;
+    if (++next == kItems) {
+      next = 0;
+    }
     benchmark::ClobberMemory();
   }
   state.SetItemsProcessed(state.iterations());
@@ -149,29 +164,41 @@ struct TableData {
   std::vector<std::uint8_t> terminals;
 };
 
-std::unique_ptr<ReplayTable> MakeTable() {
-  const ReplayTable::Options options{
-      .capacity = kItems, .state_dim = kStateDim, .action_dim = 1, .alpha = 0.5,
-      .priority_eps = 1e-4};
-  return std::move(ReplayTable::Create(options, SelectorKind::kPrioritized,
-                                       RateLimiter::Create(1.0, 1, 1e12).value()))
-      .value();
+const TableData& SharedData() {
+  static const TableData data(kItems);
+  return data;
+}
+
+// A full table of 10^6 transitions with random priorities.
+ReplayTable& SharedTable() {
+  static const std::unique_ptr<ReplayTable> table = [] {
+    const ReplayTable::Options options{.capacity = kItems,
+                                       .state_dim = kStateDim,
+                                       .action_dim = 1,
+                                       .alpha = 0.5,
+                                       .priority_eps = 1e-4};
+    std::unique_ptr<ReplayTable> filled =
+        std::move(ReplayTable::Create(options, SelectorKind::kPrioritized,
+                                      RateLimiter::Create(1.0, 1, 1e12).value()))
+            .value();
+    Rng rng(4);
+    std::vector<float> abs_td_errors(kItems);
+    for (float& e : abs_td_errors) {
+      e = static_cast<float>(rng.Uniform(0.0, 2.0));
+    }
+    AIRDROP_CHECK(filled->Insert(SharedData().View(0, kItems), abs_td_errors.data()).ok());
+    return filled;
+  }();
+  return *table;
 }
 
 // Full replay sample: selector, gather of all fields, importance weights.
 void BM_TableSample64(benchmark::State& state) {
-  std::unique_ptr<ReplayTable> table = MakeTable();
-  const TableData data(kItems);
+  ReplayTable& table = SharedTable();
   Rng rng(4);
-  std::vector<float> abs_td_errors(kItems);
-  for (float& e : abs_td_errors) e = static_cast<float>(rng.Uniform(0.0, 2.0));
-  if (!table->Insert(data.View(0, kItems), abs_td_errors.data()).ok()) {
-    state.SkipWithError("insert failed");
-    return;
-  }
   SampledBatch batch;
   for (auto _ : state) {
-    if (!table->Sample(kBatch, 0.4, rng, &batch).ok()) {
+    if (!table.Sample(kBatch, 0.4, rng, &batch).ok()) {
       state.SkipWithError("sample failed");
       break;
     }
@@ -183,18 +210,15 @@ BENCHMARK(BM_TableSample64);
 
 // Batches of 64 into a full table (so every insert also evicts).
 void BM_TableInsert64(benchmark::State& state) {
-  std::unique_ptr<ReplayTable> table = MakeTable();
-  const TableData data(kItems);
-  if (!table->Insert(data.View(0, kItems), nullptr).ok()) {
-    state.SkipWithError("insert failed");
-    return;
-  }
+  ReplayTable& table = SharedTable();
   Rng rng(5);
   std::vector<float> abs_td_errors(kBatch);
   std::size_t offset = 0;
   for (auto _ : state) {
-    for (float& e : abs_td_errors) e = static_cast<float>(rng.Uniform(0.0, 2.0));
-    if (!table->Insert(data.View(offset, kBatch), abs_td_errors.data()).ok()) {
+    for (float& e : abs_td_errors) {
+      e = static_cast<float>(rng.Uniform(0.0, 2.0));
+    }
+    if (!table.Insert(SharedData().View(offset, kBatch), abs_td_errors.data()).ok()) {
       state.SkipWithError("insert failed");
       break;
     }
@@ -206,12 +230,7 @@ BENCHMARK(BM_TableInsert64);
 
 // The learner's write-back through the table: 64 keys from a sample.
 void BM_TableUpdatePriorities64(benchmark::State& state) {
-  std::unique_ptr<ReplayTable> table = MakeTable();
-  const TableData data(kItems);
-  if (!table->Insert(data.View(0, kItems), nullptr).ok()) {
-    state.SkipWithError("insert failed");
-    return;
-  }
+  ReplayTable& table = SharedTable();
   // Precomputed random keys and errors, so the loop times only the update.
   constexpr std::size_t kRounds = 1024;
   Rng rng(6);
@@ -221,11 +240,15 @@ void BM_TableUpdatePriorities64(benchmark::State& state) {
     keys[i] = rng.UniformInt(kItems);
     abs_td_errors[i] = static_cast<float>(rng.Uniform(0.0, 2.0));
   }
+  const std::uint64_t oldest_key = table.inserts() - kItems;
+  for (std::uint64_t& key : keys) {
+    key += oldest_key;  // keys of items the table holds now
+  }
   std::size_t round = 0;
   for (auto _ : state) {
     const std::span<const std::uint64_t> batch_keys(keys.data() + round * kBatch, kBatch);
     const std::span<const float> batch_errors(abs_td_errors.data() + round * kBatch, kBatch);
-    if (!table->UpdatePriorities(batch_keys, batch_errors).ok()) {
+    if (!table.UpdatePriorities(batch_keys, batch_errors).ok()) {
       state.SkipWithError("update failed");
       break;
     }

@@ -2,11 +2,11 @@
 // that check sampled frequencies against P(i). Test-only helper.
 #pragma once
 
+#include <gtest/gtest.h>
+
 #include <cstddef>
 #include <cstdint>
 #include <span>
-
-#include <gtest/gtest.h>
 
 namespace airdrop::replay::testing {
 

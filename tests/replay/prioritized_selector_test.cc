@@ -1,11 +1,10 @@
-#include "replay/selectors/prioritized.h"
+#include <gtest/gtest.h>
 
 #include <cstdint>
 #include <vector>
 
-#include <gtest/gtest.h>
-
 #include "common/random.h"
+#include "replay/selectors/prioritized.h"
 #include "tests/replay/chi_square.h"
 
 namespace airdrop::replay {
@@ -47,13 +46,17 @@ TEST(PrioritizedSelectorTest, ReturnsProbabilityProportionalToPriority) {
 TEST(PrioritizedSelectorTest, StratifiedSamplingDrawsOnePerSegment) {
   constexpr std::size_t kSlots = 8;
   PrioritizedSelector selector(kSlots);
-  for (std::size_t slot = 0; slot < kSlots; ++slot) selector.Insert(slot, 2.0);
+  for (std::size_t slot = 0; slot < kSlots; ++slot) {
+    selector.Insert(slot, 2.0);
+  }
   Rng rng(42);
   std::vector<std::size_t> slots(kSlots);
   std::vector<double> probabilities(kSlots);
   for (int trial = 0; trial < 100; ++trial) {
     selector.Sample(rng, slots, probabilities);
-    for (std::size_t i = 0; i < kSlots; ++i) ASSERT_EQ(slots[i], i);
+    for (std::size_t i = 0; i < kSlots; ++i) {
+      ASSERT_EQ(slots[i], i);
+    }
   }
 }
 
@@ -73,14 +76,18 @@ TEST(PrioritizedSelectorTest, SampledFrequenciesMatchPriorities) {
   std::vector<std::uint64_t> counts(kSlots, 0);
   for (int batch = 0; batch < 3000; ++batch) {
     selector.Sample(rng, slots, probabilities);
-    for (std::size_t slot : slots) ++counts[slot];
+    for (std::size_t slot : slots) {
+      ++counts[slot];
+    }
   }
   EXPECT_LT(testing::ChiSquareStatistic(counts, expected), testing::kChiSquare999Df19);
 }
 
 TEST(PrioritizedSelectorTest, UpdateAndDeleteChangeWhatIsSampled) {
   PrioritizedSelector selector(5);
-  for (std::size_t slot = 0; slot < 5; ++slot) selector.Insert(slot, 1.0);
+  for (std::size_t slot = 0; slot < 5; ++slot) {
+    selector.Insert(slot, 1.0);
+  }
   selector.Update(1, 0.0);  // in use, but never drawn
   selector.Delete(3);
   selector.Update(4, 5.0);
@@ -89,10 +96,12 @@ TEST(PrioritizedSelectorTest, UpdateAndDeleteChangeWhatIsSampled) {
   std::vector<double> probabilities(1000);
   selector.Sample(rng, slots, probabilities);
   std::vector<int> counts(5, 0);
-  for (std::size_t slot : slots) ++counts[slot];
+  for (std::size_t slot : slots) {
+    ++counts[slot];
+  }
   EXPECT_EQ(counts[1], 0);
   EXPECT_EQ(counts[3], 0);
-  EXPECT_GT(counts[4], 600);  // 5 / 7 of the mass
+  EXPECT_GT(counts[4], 600);                  // 5 / 7 of the mass
   EXPECT_EQ(selector.MinProbability(), 0.0);  // slot 1 is in use with priority 0
 }
 

@@ -1,10 +1,10 @@
 #include "replay/rate_limiter.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <limits>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "common/random.h"
 
@@ -32,7 +32,8 @@ TEST(RateLimiterTest, CreateRejectsInvalidParameters) {
       {1.0, 1, nan, "error_buffer"},       {1.0, 1, -1.0, "error_buffer"},
   };
   for (const Case& c : cases) {
-    StatusOr<RateLimiter> limiter = RateLimiter::Create(c.samples_per_insert, c.min_size, c.error_buffer);
+    StatusOr<RateLimiter> limiter =
+        RateLimiter::Create(c.samples_per_insert, c.min_size, c.error_buffer);
     ASSERT_FALSE(limiter.ok()) << c.names;
     EXPECT_NE(limiter.status().message().find(std::string("rate_limiter.") + c.names),
               std::string::npos)
@@ -110,7 +111,9 @@ TEST(RateLimiterTest, RandomInterleavingStaysWithinTolerance) {
   Rng rng(5);
   for (int step = 0; step < 100000; ++step) {
     if (rng.Uniform() < 0.7) {  // the inserter is the faster side
-      if (limiter.CanInsert(1)) limiter.Insert(1);
+      if (limiter.CanInsert(1)) {
+        limiter.Insert(1);
+      }
     } else if (limiter.CanSample(1)) {
       limiter.Sample(1);
     }

@@ -1,5 +1,7 @@
 #include "replay/replay_table.h"
 
+#include <gtest/gtest.h>
+
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -9,8 +11,6 @@
 #include <string>
 #include <thread>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "common/random.h"
 #include "replay/beta_schedule.h"
@@ -53,14 +53,15 @@ struct Transitions {
 };
 
 ReplayTable::Options MakeOptions(std::size_t capacity, double alpha = 0.5) {
-  return {.capacity = capacity, .state_dim = kStateDim, .action_dim = 1, .alpha = alpha,
+  return {.capacity = capacity,
+          .state_dim = kStateDim,
+          .action_dim = 1,
+          .alpha = alpha,
           .priority_eps = 1e-4};
 }
 
 // A limiter that never gets in the way of raw Insert/Sample tests.
-RateLimiter PermissiveLimiter() {
-  return std::move(RateLimiter::Create(1.0, 1, 1e12)).value();
-}
+RateLimiter PermissiveLimiter() { return std::move(RateLimiter::Create(1.0, 1, 1e12)).value(); }
 
 std::unique_ptr<ReplayTable> MakeTable(std::size_t capacity, double alpha = 0.5,
                                        SelectorKind kind = SelectorKind::kPrioritized) {
@@ -121,7 +122,9 @@ TEST(ReplayTableTest, SampleReturnsTheStoredTransitions) {
   ASSERT_TRUE(table->Sample(32, 0.4, rng, &batch).ok());
   EXPECT_EQ(batch.size, 32u);
   EXPECT_EQ(table->samples(), 32u);
-  for (std::uint64_t key : batch.keys) EXPECT_LT(key, 40u);
+  for (std::uint64_t key : batch.keys) {
+    EXPECT_LT(key, 40u);
+  }
   ExpectRowsMatchKeys(batch);
 }
 
@@ -138,7 +141,9 @@ TEST(ReplayTableTest, EvictsOldestItemsFirst) {
   for (int i = 0; i < 50; ++i) {
     ASSERT_TRUE(table->Sample(5, 0.4, rng, &batch).ok());
     ExpectRowsMatchKeys(batch);
-    for (std::uint64_t key : batch.keys) ++seen[key];
+    for (std::uint64_t key : batch.keys) {
+      ++seen[key];
+    }
   }
   ASSERT_EQ(seen.size(), 5u);  // exactly keys 3..7 survive
   EXPECT_EQ(seen.begin()->first, 3u);
@@ -171,9 +176,8 @@ TEST(ReplayTableTest, RejectsNonFiniteFieldsAndStoresNothing) {
     std::size_t index;
     float value;
   };
-  const Case cases[] = {{"states", 7, nan},      {"actions", 2, inf}, {"rewards", 0, -inf},
-                        {"next_states", 11, nan}, {"priorities", 3, nan},
-                        {"priorities", 1, -0.5f}};
+  const Case cases[] = {{"states", 7, nan},       {"actions", 2, inf},    {"rewards", 0, -inf},
+                        {"next_states", 11, nan}, {"priorities", 3, nan}, {"priorities", 1, -0.5f}};
   std::unique_ptr<ReplayTable> table = MakeTable(10);
   ASSERT_TRUE(table->Insert(Transitions(0, 2).View(), nullptr).ok());
   std::uint64_t rejected = 0;
@@ -181,11 +185,21 @@ TEST(ReplayTableTest, RejectsNonFiniteFieldsAndStoresNothing) {
     Transitions data(2, 4);
     std::vector<float> priorities(4, 1.0f);
     const std::string field = c.field;
-    if (field == "states") data.states[c.index] = c.value;
-    if (field == "actions") data.actions[c.index] = c.value;
-    if (field == "rewards") data.rewards[c.index] = c.value;
-    if (field == "next_states") data.next_states[c.index] = c.value;
-    if (field == "priorities") priorities[c.index] = c.value;
+    if (field == "states") {
+      data.states[c.index] = c.value;
+    }
+    if (field == "actions") {
+      data.actions[c.index] = c.value;
+    }
+    if (field == "rewards") {
+      data.rewards[c.index] = c.value;
+    }
+    if (field == "next_states") {
+      data.next_states[c.index] = c.value;
+    }
+    if (field == "priorities") {
+      priorities[c.index] = c.value;
+    }
     const Status status = table->Insert(data.View(), priorities.data());
     ASSERT_FALSE(status.ok()) << field;
     const std::string expected_name = field + "[" + std::to_string(c.index) + "]";
@@ -245,7 +259,9 @@ TEST(ReplayTableTest, ImportanceWeightsMatchHandComputation) {
 TEST(ReplayTableTest, AlphaZeroGivesUniformSamplingAndUnitWeights) {
   std::unique_ptr<ReplayTable> table = MakeTable(10, /*alpha=*/0.0);
   std::vector<float> abs_td_errors(10);
-  for (std::size_t i = 0; i < 10; ++i) abs_td_errors[i] = static_cast<float>(i * i);
+  for (std::size_t i = 0; i < 10; ++i) {
+    abs_td_errors[i] = static_cast<float>(i * i);
+  }
   ASSERT_TRUE(table->Insert(Transitions(0, 10).View(), abs_td_errors.data()).ok());
   Rng rng(4);
   SampledBatch batch;
@@ -275,14 +291,18 @@ TEST(ReplayTableTest, SampledFrequenciesFollowPrioritiesToTheAlpha) {
     expected[i] = std::sqrt(static_cast<double>(abs_td_errors[i]) + 1e-4);
     total += expected[i];
   }
-  for (double& p : expected) p /= total;
+  for (double& p : expected) {
+    p /= total;
+  }
   ASSERT_TRUE(table->Insert(Transitions(0, kItems).View(), abs_td_errors.data()).ok());
   Rng rng(6);
   SampledBatch batch;
   std::vector<std::uint64_t> counts(kItems, 0);
   for (int i = 0; i < 8000; ++i) {
     ASSERT_TRUE(table->Sample(16, 0.4, rng, &batch).ok());
-    for (std::uint64_t key : batch.keys) ++counts[key];
+    for (std::uint64_t key : batch.keys) {
+      ++counts[key];
+    }
   }
   EXPECT_LT(testing::ChiSquareStatistic(counts, expected), testing::kChiSquare999Df19);
 }
@@ -330,7 +350,9 @@ TEST(ReplayTableTest, UpdatePrioritiesChangesSampling) {
   int key3 = 0;
   for (int round = 0; round < 250; ++round) {
     ASSERT_TRUE(table->Sample(4, 0.4, rng, &batch).ok());
-    for (std::uint64_t key : batch.keys) key3 += key == 3 ? 1 : 0;
+    for (std::uint64_t key : batch.keys) {
+      key3 += key == 3 ? 1 : 0;
+    }
   }
   EXPECT_GT(key3, 990);  // of 1000 draws; 9.0001 / 9.0004 of the mass
   EXPECT_NEAR(table->max_priority(), 9.0001, 1e-6);
@@ -370,7 +392,9 @@ TEST(ReplayTableTest, InvalidPriorityUpdateChangesNothing) {
   Rng rng(11);
   SampledBatch batch;
   ASSERT_TRUE(table->Sample(4, 0.4, rng, &batch).ok());
-  for (double probability : batch.probabilities) EXPECT_DOUBLE_EQ(probability, 0.25);
+  for (double probability : batch.probabilities) {
+    EXPECT_DOUBLE_EQ(probability, 0.25);
+  }
   EXPECT_EQ(table->max_priority(), 1.0);
 }
 
@@ -422,7 +446,7 @@ TEST(ReplayTableTest, TryInsertAndTrySampleFollowTheRateLimiter) {
   std::unique_ptr<ReplayTable> table = MakeRateLimitedTable();
   Rng rng(14);
   SampledBatch batch;
-  EXPECT_FALSE(table->TrySample(1, 0.4, rng, &batch).value());  // warming up
+  EXPECT_FALSE(table->TrySample(1, 0.4, rng, &batch).value());               // warming up
   EXPECT_TRUE(table->TryInsert(Transitions(0, 4).View(), nullptr).value());  // diff 4
   EXPECT_TRUE(table->TryInsert(Transitions(4, 2).View(), nullptr).value());  // diff 6 = max
   EXPECT_FALSE(table->TryInsert(Transitions(6, 1).View(), nullptr).value());
@@ -470,9 +494,8 @@ TEST(ReplayTableTest, WaitForSampleReturnsOnceEnoughItemsArrive) {
 TEST(ReplayTableTest, ConcurrentInsertAndSampleRespectTheLimiter) {
   constexpr std::size_t kBatch = 8;
   constexpr int kInsertBatches = 500;
-  StatusOr<std::unique_ptr<ReplayTable>> created =
-      ReplayTable::Create(MakeOptions(256), SelectorKind::kPrioritized,
-                          RateLimiter::Create(1.0, 64, 16.0).value());
+  StatusOr<std::unique_ptr<ReplayTable>> created = ReplayTable::Create(
+      MakeOptions(256), SelectorKind::kPrioritized, RateLimiter::Create(1.0, 64, 16.0).value());
   ASSERT_TRUE(created.ok());
   ReplayTable& table = **created;
   ASSERT_TRUE(table.rate_limiter().IsDeadlockFree(kBatch, kBatch));
@@ -484,11 +507,19 @@ TEST(ReplayTableTest, ConcurrentInsertAndSampleRespectTheLimiter) {
     std::vector<float> abs_td_errors(kBatch, 0.5f);
     while (!table.closed()) {
       StatusOr<bool> sampled = table.TrySample(kBatch, 0.4, rng, &batch, milliseconds(100));
-      if (!sampled.ok()) ++sampler_errors;
-      if (!sampled.ok() || !*sampled) continue;
+      if (!sampled.ok()) {
+        ++sampler_errors;
+      }
+      if (!sampled.ok() || !*sampled) {
+        continue;
+      }
       const double diff = table.rate_limiter().diff();
-      if (diff < 64.0 - 16.0) ++sampler_errors;
-      if (!table.UpdatePriorities(batch.keys, abs_td_errors).ok()) ++sampler_errors;
+      if (diff < 64.0 - 16.0) {
+        ++sampler_errors;
+      }
+      if (!table.UpdatePriorities(batch.keys, abs_td_errors).ok()) {
+        ++sampler_errors;
+      }
     }
   });
   int inserted_batches = 0;

@@ -1,12 +1,12 @@
 #include "replay/sum_tree.h"
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "common/random.h"
 #include "tests/replay/chi_square.h"
@@ -78,7 +78,9 @@ TEST(SumTreeTest, FindsEveryLeafForAnyCapacity) {
 TEST(SumTreeTest, FindSkipsZeroPriorityLeavesAtBoundaries) {
   SumTree tree(6);
   const double priorities[] = {0.0, 5.0, 0.0, 0.0, 3.0, 0.0};
-  for (std::size_t i = 0; i < 6; ++i) tree.Set(i, priorities[i]);
+  for (std::size_t i = 0; i < 6; ++i) {
+    tree.Set(i, priorities[i]);
+  }
   EXPECT_EQ(tree.Find(0.0), 1u);
   EXPECT_EQ(tree.Find(4.999), 1u);
   EXPECT_EQ(tree.Find(5.0), 4u);  // ranges are [lo, hi): 5 starts leaf 4
@@ -111,7 +113,9 @@ TEST(SumTreeTest, FindNeverReturnsZeroPriorityLeaf) {
   const double total = tree.Total();
   ASSERT_GT(total, 0.0);
   const double edges[] = {0.0, std::nextafter(total, 0.0), total, std::nextafter(total, kInfinity)};
-  for (double prefix : edges) EXPECT_GT(tree.Get(tree.Find(prefix)), 0.0) << prefix;
+  for (double prefix : edges) {
+    EXPECT_GT(tree.Get(tree.Find(prefix)), 0.0) << prefix;
+  }
   for (int i = 0; i < 100000; ++i) {
     const double prefix = rng.Uniform() * total * 1.000001;
     ASSERT_GT(tree.Get(tree.Find(prefix)), 0.0) << prefix;
@@ -139,7 +143,8 @@ TEST(SumTreeTest, FindMatchesLinearScan) {
     const std::size_t found = tree.Find(prefix);
     if (found != expected) {
       const double boundary = cumulative[std::min(found, expected)];
-      ASSERT_NEAR(prefix, boundary, 1e-12 * running) << "found " << found << " expected " << expected;
+      ASSERT_NEAR(prefix, boundary, 1e-12 * running)
+          << "found " << found << " expected " << expected;
     }
   }
 }
@@ -148,9 +153,13 @@ TEST(SumTreeTest, FindManyMatchesFind) {
   Rng rng(3);
   for (std::size_t capacity : {5, 1000, 100003}) {
     SumTree tree(capacity);
-    for (std::size_t i = 0; i < capacity; ++i) tree.Set(i, rng.Uniform() < 0.3 ? 0.0 : rng.Uniform());
+    for (std::size_t i = 0; i < capacity; ++i) {
+      tree.Set(i, rng.Uniform() < 0.3 ? 0.0 : rng.Uniform());
+    }
     std::vector<double> prefixes(150);  // more than one internal group of 64
-    for (double& prefix : prefixes) prefix = rng.Uniform(-0.1, 1.1) * tree.Total();
+    for (double& prefix : prefixes) {
+      prefix = rng.Uniform(-0.1, 1.1) * tree.Total();
+    }
     std::vector<std::size_t> leaves(prefixes.size());
     tree.FindMany(prefixes, leaves);
     for (std::size_t i = 0; i < prefixes.size(); ++i) {
@@ -176,9 +185,13 @@ TEST(SumTreeTest, SampledFrequenciesMatchPriorities) {
     total += expected[i];
     tree.Set(i, expected[i]);
   }
-  for (double& probability : expected) probability /= total;
+  for (double& probability : expected) {
+    probability /= total;
+  }
   std::vector<std::uint64_t> counts(kLeaves, 0);
-  for (int draw = 0; draw < kDraws; ++draw) ++counts[tree.Find(rng.Uniform() * tree.Total())];
+  for (int draw = 0; draw < kDraws; ++draw) {
+    ++counts[tree.Find(rng.Uniform() * tree.Total())];
+  }
   EXPECT_LT(testing::ChiSquareStatistic(counts, expected), testing::kChiSquare999Df49);
 }
 
@@ -217,7 +230,9 @@ TEST(SumTreeTest, MinMatchesBruteForceUnderRandomUpdates) {
       tree.Set(index, value[index]);
     }
     double brute_min = kInfinity;
-    for (double v : value) brute_min = std::min(brute_min, v);
+    for (double v : value) {
+      brute_min = std::min(brute_min, v);
+    }
     ASSERT_EQ(tree.Min(), brute_min) << "step " << step;
   }
 }
@@ -229,13 +244,17 @@ TEST(SumTreeTest, TotalStaysExactAfterTenMillionUpdates) {
   constexpr std::size_t kCapacity = 10007;
   Rng rng(99);
   SumTree tree(kCapacity);
-  for (std::size_t i = 0; i < kCapacity; ++i) tree.Set(i, rng.Uniform());
+  for (std::size_t i = 0; i < kCapacity; ++i) {
+    tree.Set(i, rng.Uniform());
+  }
   for (int step = 0; step < 10'000'000; ++step) {
     const double priority = rng.Uniform() < 0.01 ? 1e12 : 2.0 * rng.Uniform();
     tree.Set(rng.UniformInt(kCapacity), priority);
   }
   for (std::size_t i = 0; i < kCapacity; ++i) {
-    if (tree.Get(i) > 1e6) tree.Set(i, 2.0 * rng.Uniform());
+    if (tree.Get(i) > 1e6) {
+      tree.Set(i, 2.0 * rng.Uniform());
+    }
   }
   const long double exact = ReferenceTotal(tree);
   const double relative_error =

@@ -1,11 +1,10 @@
-#include "replay/selectors/uniform.h"
+#include <gtest/gtest.h>
 
 #include <cstdint>
 #include <vector>
 
-#include <gtest/gtest.h>
-
 #include "common/random.h"
+#include "replay/selectors/uniform.h"
 #include "tests/replay/chi_square.h"
 
 namespace airdrop::replay {
@@ -35,7 +34,9 @@ TEST(UniformSelectorTest, IgnoresPrioritiesAndSamplesUniformly) {
 
 TEST(UniformSelectorTest, DeletedSlotsAreNeverSampled) {
   UniformSelector selector(10);
-  for (std::size_t slot = 0; slot < 10; ++slot) selector.Insert(slot, 1.0);
+  for (std::size_t slot = 0; slot < 10; ++slot) {
+    selector.Insert(slot, 1.0);
+  }
   selector.Delete(3);
   selector.Delete(0);  // first of the dense array
   selector.Delete(9);  // last of the dense array
@@ -46,7 +47,9 @@ TEST(UniformSelectorTest, DeletedSlotsAreNeverSampled) {
   std::vector<double> probabilities(slots.size());
   selector.Sample(rng, slots, probabilities);
   std::vector<int> counts(10, 0);
-  for (std::size_t slot : slots) ++counts[slot];
+  for (std::size_t slot : slots) {
+    ++counts[slot];
+  }
   for (std::size_t slot = 0; slot < 10; ++slot) {
     if (slot == 0 || slot == 3 || slot == 9) {
       EXPECT_EQ(counts[slot], 0) << slot;
