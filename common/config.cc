@@ -894,6 +894,7 @@ Status Validate(const RunConfig& cfg) {
   p.Closed("reward.w_heading", reward.w_heading(), 0.0, 1e3);
   p.Closed("reward.w_distance", reward.w_distance(), 0.0, 1e3);
   p.Closed("reward.w_manoeuvre", reward.w_manoeuvre(), 0.0, 1e3);
+  p.Closed("reward.w_smoothness", reward.w_smoothness(), 0.0, 1e3);
 
   const AgentConfig& agent = cfg.agent();
   CheckHidden("agent.actor_hidden", agent.actor_hidden(), &p);

@@ -22,10 +22,10 @@ std::string EvalResult::ToJson() const {
   std::snprintf(buf, sizeof(buf),
                 "{\"episodes\": %lld, \"wins\": %lld, \"win_rate\": %.6f, \"ci95\": [%.6f, %.6f], "
                 "\"out_of_bounds\": %lld, \"timeouts\": %lld, \"mean_steps_to_win\": %.3f, "
-                "\"mean_reward\": %.6f}",
+                "\"mean_reward\": %.6f, \"mean_abs_action_change\": %.5f}",
                 static_cast<long long>(episodes), static_cast<long long>(wins), win_rate, ci95.lo,
                 ci95.hi, static_cast<long long>(out_of_bounds), static_cast<long long>(timeouts),
-                mean_steps_to_win, mean_reward);
+                mean_steps_to_win, mean_reward, mean_abs_action_change);
   return buf;
 }
 
@@ -60,6 +60,9 @@ EvalResult Evaluate(const EnvParams& params, const EvalOptions& options, const B
   StepOutput out;
   double steps_to_win = 0;
   double total_reward = 0;
+  double action_change = 0;
+  int64_t action_steps = 0;
+  std::vector<float> previous_action(static_cast<size_t>(width), 0.0f);
   int active = width;
   while (active > 0) {
     env.Observe(obs.data());
@@ -70,6 +73,13 @@ EvalResult Evaluate(const EnvParams& params, const EvalOptions& options, const B
       const size_t si = static_cast<size_t>(i);
       if (slot_episode[si] < 0) continue;
       slot_reward[si] += out.reward[si];
+      {
+        const float a = std::clamp(actions[si], -1.0f, 1.0f);
+        // The first step's change is measured from the initial overload 0.
+        action_change += std::abs(a - (env.state(i).steps == 1 ? 0.0f : previous_action[si]));
+        previous_action[si] = a;
+        ++action_steps;
+      }
       if (slot_trace[si] >= 0) {
         EpisodeTrace& t = result.traces[static_cast<size_t>(slot_trace[si])];
         t.states.push_back(env.state(i));
@@ -98,6 +108,7 @@ EvalResult Evaluate(const EnvParams& params, const EvalOptions& options, const B
   result.ci95 = Wilson95(result.wins, result.episodes);
   result.mean_steps_to_win = result.wins ? steps_to_win / static_cast<double>(result.wins) : 0.0;
   result.mean_reward = result.episodes ? total_reward / static_cast<double>(result.episodes) : 0.0;
+  result.mean_abs_action_change = action_steps ? action_change / static_cast<double>(action_steps) : 0.0;
   return result;
 }
 

@@ -40,6 +40,9 @@ struct EvalResult {
   WilsonInterval ci95;
   double mean_steps_to_win = 0;
   double mean_reward = 0;
+  // Mean |a_t - a_{t-1}| over all steps: 0 for a smooth policy, up to 2 for
+  // bang-bang chattering.
+  double mean_abs_action_change = 0;
   std::vector<EpisodeTrace> traces;  // the first `trace_episodes` episodes
   std::string ToJson() const;        // without traces
 };

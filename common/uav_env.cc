@@ -52,6 +52,7 @@ EnvParams EnvParams::FromConfig(const config::RunConfig& cfg) {
   p.w_heading = r.w_heading();
   p.w_distance = r.w_distance();
   p.w_manoeuvre = r.w_manoeuvre();
+  p.w_smoothness = r.w_smoothness();
   p.gamma = cfg.agent().gamma();
   return p;
 }
@@ -228,7 +229,11 @@ void VecEnv::Step(const float* actions, StepOutput* out) {
         shaping += params_.w_distance * DistanceFactor(range_before, range_after, step_length);
       }
     }
-    const double reward = shaping + (outcome == Outcome::kWin ? params_.win_reward : 0.0);
+    // Optional control-effort term (not in the paper): |change of a| / 2.
+    const double smoothness_cost =
+        params_.w_smoothness * std::abs(a - s.ns / params_.ny_max) * 0.5;
+    const double reward =
+        shaping - smoothness_cost + (outcome == Outcome::kWin ? params_.win_reward : 0.0);
 
     s = next;
     delta_psi_[i] = delta_psi_after;

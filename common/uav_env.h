@@ -50,6 +50,7 @@ struct EnvParams {
   double w_heading = 0.5;
   double w_distance = 0.0;
   double w_manoeuvre = 0.5;
+  double w_smoothness = 0.0;
   double gamma = 0.99;  // needed by pbrs
 
   static EnvParams FromConfig(const config::RunConfig& cfg);

@@ -106,4 +106,8 @@ if (( status != 0 )); then
 fi
 "$bin/learner/airdrop-eval" --policy "$out/policy.pb" --run-dir "$out" --wall-seconds "$wall" \
   --trace-csv "$out/trajectories.csv"
+if command -v gnuplot >/dev/null; then
+  gnuplot -e "run='$out'; task='$task'" "$root/deploy/plots/run.gp" 2>"$out/logs/gnuplot.log" \
+    && echo "figures: $out/curves.png $out/trajectories.png $out/parameters.png"
+fi
 echo "report: $out/report.json"

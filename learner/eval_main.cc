@@ -30,13 +30,16 @@ struct Options {
 Status WriteTraces(const std::string& path, const airdrop::EvalResult& r) {
   std::ofstream f(path);
   if (!f) return Status::Error("cannot write " + path);
-  f << "episode,step,x,z,psi,ns,target_x,target_z,action,reward,outcome\n";
+  f << "episode,step,x,z,psi_deg,ns,target_x,target_z,action,reward,outcome,last,psi_los_deg\n";
   for (const auto& t : r.traces) {
     for (size_t i = 0; i < t.states.size(); ++i) {
       const auto& s = t.states[i];
-      f << t.episode << ',' << i << ',' << s.x << ',' << s.z << ',' << s.psi << ',' << s.ns << ','
-        << s.target_x << ',' << s.target_z << ',' << (i > 0 ? t.actions[i - 1] : 0.0f) << ','
-        << (i > 0 ? t.rewards[i - 1] : 0.0f) << ',' << static_cast<int>(t.outcome) << '\n';
+      const double rad_to_deg = 180.0 / airdrop::kPi;
+      f << t.episode << ',' << i << ',' << s.x << ',' << s.z << ',' << s.psi * rad_to_deg << ',' << s.ns
+        << ',' << s.target_x << ',' << s.target_z << ',' << (i > 0 ? t.actions[i - 1] : 0.0f) << ','
+        << (i > 0 ? t.rewards[i - 1] : 0.0f) << ',' << static_cast<int>(t.outcome) << ','
+        << (i + 1 == t.states.size() ? 1 : 0) << ','
+        << airdrop::Azimuth(s.target_x - s.x, s.target_z - s.z) * rad_to_deg << '\n';
     }
   }
   return Status::Ok();

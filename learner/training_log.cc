@@ -15,7 +15,7 @@ StatusOr<EpisodeLog> EpisodeLog::Open(const std::string& path, int window) {
     log.file_ = std::make_unique<std::ofstream>(path);
     if (!*log.file_) return Status::Error("cannot write " + path);
     *log.file_ << "episode,actor,steps,outcome,win,total_reward,env_steps,updates,critic_loss,"
-                  "beta,win_rate_recent,wall_seconds\n";
+                  "beta,win_rate_recent,reward_recent,wall_seconds\n";
   }
   return log;
 }
@@ -27,24 +27,32 @@ void EpisodeLog::Add(const EpisodeRow& row, uint64_t env_steps, uint64_t updates
   wins_ += win ? 1 : 0;
   recent_.push_back(win ? 1 : 0);
   recent_wins_ += win ? 1 : 0;
+  recent_rewards_.push_back(row.total_reward);
+  recent_reward_sum_ += row.total_reward;
   if (static_cast<int>(recent_.size()) > window_) {
     recent_wins_ -= recent_.front();
     recent_.pop_front();
+    recent_reward_sum_ -= recent_rewards_.front();
+    recent_rewards_.pop_front();
   }
   if (file_) {
     static const char* kOutcome[] = {"running", "win", "out_of_bounds", "timeout"};
     char line[384];
-    std::snprintf(line, sizeof(line), "%llu,%u,%d,%s,%d,%.6f,%llu,%llu,%.6g,%.5f,%.4f,%.3f\n",
+    std::snprintf(line, sizeof(line), "%llu,%u,%d,%s,%d,%.6f,%llu,%llu,%.6g,%.5f,%.4f,%.6f,%.3f\n",
                   static_cast<unsigned long long>(row.episode), row.actor, row.steps,
                   kOutcome[static_cast<int>(row.outcome)], win ? 1 : 0, row.total_reward,
                   static_cast<unsigned long long>(env_steps), static_cast<unsigned long long>(updates),
-                  critic_loss, beta, recent_win_rate(), wall_seconds);
+                  critic_loss, beta, recent_win_rate(), recent_mean_reward(), wall_seconds);
     *file_ << line;
   }
 }
 
 double EpisodeLog::recent_win_rate() const {
   return recent_.empty() ? 0.0 : static_cast<double>(recent_wins_) / static_cast<double>(recent_.size());
+}
+
+double EpisodeLog::recent_mean_reward() const {
+  return recent_rewards_.empty() ? 0.0 : recent_reward_sum_ / static_cast<double>(recent_rewards_.size());
 }
 
 void EpisodeLog::Flush() {

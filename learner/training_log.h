@@ -35,6 +35,7 @@ class EpisodeLog {
   void Add(const EpisodeRow& row, uint64_t env_steps, uint64_t updates, double critic_loss,
            double beta, double wall_seconds);
   double recent_win_rate() const;
+  double recent_mean_reward() const;
   uint64_t episodes() const { return episodes_; }
   uint64_t wins() const { return wins_; }
   void Flush();
@@ -43,6 +44,8 @@ class EpisodeLog {
   std::unique_ptr<std::ofstream> file_;
   int window_ = 100;
   std::deque<uint8_t> recent_;
+  std::deque<double> recent_rewards_;
+  double recent_reward_sum_ = 0;
   int recent_wins_ = 0;
   uint64_t episodes_ = 0, wins_ = 0;
 };

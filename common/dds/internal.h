@@ -1,10 +1,10 @@
 // Helpers shared by the airdrop_dds sources; not part of the library's API.
 #pragma once
 
+#include <fastdds/rtps/common/Time_t.h>
+
 #include <chrono>
 #include <cstdint>
-
-#include <fastdds/rtps/common/Time_t.h>
 
 namespace airdrop::dds::internal {
 

@@ -4,18 +4,17 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/qos/TopicQos.hpp>
 #include <filesystem>
 #include <set>
 #include <stdexcept>
 #include <system_error>
 #include <utility>
 #include <vector>
-
-#include <fastdds/dds/domain/DomainParticipant.hpp>
-#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
-#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
-#include <fastdds/dds/topic/Topic.hpp>
-#include <fastdds/dds/topic/qos/TopicQos.hpp>
 
 #include "common/dds/topics.h"
 #include "common/status.h"
@@ -131,9 +130,9 @@ Participant::~Participant() {
   }
 }
 
-fdds::Topic* Participant::AcquireTopic(std::string_view topic_name, fdds::TypeSupport type) {
+fdds::Topic* Participant::AcquireTopic(std::string_view topic_name, const fdds::TypeSupport& type) {
   std::lock_guard<std::mutex> lock(mutex_);
-  const std::string type_name = type.get_type_name();
+  const std::string& type_name = type.get_type_name();
   if (auto it = topics_.find(topic_name); it != topics_.end()) {
     if (it->second.topic->get_type_name() != type_name) {
       throw std::runtime_error("airdrop::dds: topic '" + std::string(topic_name) +

@@ -10,12 +10,11 @@
 // everything else (creating endpoints from several threads) is thread-safe.
 #pragma once
 
+#include <fastdds/dds/topic/TypeSupport.hpp>
 #include <map>
 #include <mutex>
 #include <string>
 #include <string_view>
-
-#include <fastdds/dds/topic/TypeSupport.hpp>
 
 namespace eprosima::fastdds::dds {
 class DomainParticipant;
@@ -62,7 +61,7 @@ class Participant {
   // Throws std::runtime_error if the topic exists with another type or
   // cannot be created.
   eprosima::fastdds::dds::Topic* AcquireTopic(std::string_view topic_name,
-                                              eprosima::fastdds::dds::TypeSupport type);
+                                              const eprosima::fastdds::dds::TypeSupport& type);
   void ReleaseTopic(eprosima::fastdds::dds::Topic* topic);
 
  private:

@@ -1,9 +1,6 @@
 #include "common/dds/reader.h"
 
 #include <cstdio>
-#include <stdexcept>
-#include <utility>
-
 #include <fastdds/dds/core/condition/GuardCondition.hpp>
 #include <fastdds/dds/core/condition/WaitSet.hpp>
 #include <fastdds/dds/core/status/SubscriptionMatchedStatus.hpp>
@@ -14,6 +11,8 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <fastdds/dds/subscriber/qos/SubscriberQos.hpp>
+#include <stdexcept>
+#include <utility>
 
 #include "common/dds/internal.h"
 
@@ -26,15 +25,15 @@ using eprosima::fastrtps::types::ReturnCode_t;
 }  // namespace
 
 ReaderBase::ReaderBase(Participant& participant, std::string_view topic_name,
-                       std::string_view profile, fdds::TypeSupport type)
+                       std::string_view profile, const fdds::TypeSupport& type)
     : participant_(participant), topic_name_(topic_name) {
-  topic_ = participant_.AcquireTopic(topic_name, std::move(type));
+  topic_ = participant_.AcquireTopic(topic_name, type);
   fdds::DomainParticipant& native = participant_.native();
   try {
     subscriber_ = native.create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
     if (subscriber_ == nullptr) {
-      throw std::runtime_error("airdrop::dds: cannot create Subscriber for topic '" +
-                               topic_name_ + "'");
+      throw std::runtime_error("airdrop::dds: cannot create Subscriber for topic '" + topic_name_ +
+                               "'");
     }
     const std::string profile_name(profile);
     fdds::DataReaderQos qos;
@@ -49,8 +48,8 @@ ReaderBase::ReaderBase(Participant& participant, std::string_view topic_name,
       throw std::runtime_error("airdrop::dds: cannot create DataReader for topic '" + topic_name_ +
                                "' with profile '" + profile_name + "' (inconsistent QoS?)");
     }
-    read_condition_ = reader_->create_readcondition(
-        fdds::ANY_SAMPLE_STATE, fdds::ANY_VIEW_STATE, fdds::ANY_INSTANCE_STATE);
+    read_condition_ = reader_->create_readcondition(fdds::ANY_SAMPLE_STATE, fdds::ANY_VIEW_STATE,
+                                                    fdds::ANY_INSTANCE_STATE);
     if (read_condition_ == nullptr) {
       throw std::runtime_error("airdrop::dds: cannot create ReadCondition for topic '" +
                                topic_name_ + "'");

@@ -14,12 +14,11 @@
 
 #include <chrono>
 #include <cstddef>
+#include <fastdds/dds/topic/TypeSupport.hpp>
 #include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <fastdds/dds/topic/TypeSupport.hpp>
 
 #include "common/dds/participant.h"
 #include "common/dds/topics.h"
@@ -41,7 +40,7 @@ namespace detail {
 class ReaderBase {
  public:
   ReaderBase(Participant& participant, std::string_view topic_name, std::string_view profile,
-             eprosima::fastdds::dds::TypeSupport type);
+             const eprosima::fastdds::dds::TypeSupport& type);
   ~ReaderBase();
 
   ReaderBase(const ReaderBase&) = delete;

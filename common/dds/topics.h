@@ -44,8 +44,8 @@ inline constexpr TopicSpec kPriorityUpdates{"priority_updates", "airdrop/priorit
                                             "airdrop::msg::PriorityUpdate", kLosslessProfile};
 inline constexpr TopicSpec kWeights{"weights", "airdrop/weights", "airdrop::msg::ActorWeights",
                                     kLatestStateProfile};
-inline constexpr TopicSpec kEpisodes{"episodes", "airdrop/episodes",
-                                     "airdrop::msg::EpisodeResult", kLosslessProfile};
+inline constexpr TopicSpec kEpisodes{"episodes", "airdrop/episodes", "airdrop::msg::EpisodeResult",
+                                     kLosslessProfile};
 inline constexpr TopicSpec kControl{"control", "airdrop/control", "airdrop::msg::Control",
                                     kLatestStateProfile};
 inline constexpr TopicSpec kStatus{"status", "airdrop/status", "airdrop::msg::ProcessStatus",

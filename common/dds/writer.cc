@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <stdexcept>
-
 #include <fastdds/dds/core/condition/StatusCondition.hpp>
 #include <fastdds/dds/core/condition/WaitSet.hpp>
 #include <fastdds/dds/core/status/PublicationMatchedStatus.hpp>
@@ -12,6 +10,7 @@
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/publisher/qos/PublisherQos.hpp>
+#include <stdexcept>
 
 #include "common/dds/internal.h"
 
@@ -28,9 +27,9 @@ constexpr std::chrono::milliseconds kMaxWaitSlice{50};
 }  // namespace
 
 WriterBase::WriterBase(Participant& participant, std::string_view topic_name,
-                       std::string_view profile, fdds::TypeSupport type)
+                       std::string_view profile, const fdds::TypeSupport& type)
     : participant_(participant), topic_name_(topic_name) {
-  topic_ = participant_.AcquireTopic(topic_name, std::move(type));
+  topic_ = participant_.AcquireTopic(topic_name, type);
   fdds::DomainParticipant& native = participant_.native();
   try {
     publisher_ = native.create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
@@ -40,7 +39,8 @@ WriterBase::WriterBase(Participant& participant, std::string_view topic_name,
     }
     const std::string profile_name(profile);
     fdds::DataWriterQos qos;
-    if (publisher_->get_datawriter_qos_from_profile(profile_name, qos) != ReturnCode_t::RETCODE_OK) {
+    if (publisher_->get_datawriter_qos_from_profile(profile_name, qos) !=
+        ReturnCode_t::RETCODE_OK) {
       throw std::runtime_error("airdrop::dds: no data_writer profile '" + profile_name +
                                "' in QoS file '" + participant_.qos_file() + "' (topic '" +
                                topic_name_ + "')");
@@ -95,8 +95,8 @@ bool WriterBase::WaitForMatch(int count, std::chrono::nanoseconds timeout) const
       return false;
     }
     fdds::ConditionSeq active;
-    wait_set.wait(active, internal::ToDuration(std::min<std::chrono::nanoseconds>(
-                              deadline - now, kMaxWaitSlice)));
+    wait_set.wait(active, internal::ToDuration(
+                              std::min<std::chrono::nanoseconds>(deadline - now, kMaxWaitSlice)));
   }
 }
 

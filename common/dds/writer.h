@@ -1,20 +1,25 @@
 // Writer<T, PubSubType>: an RAII DataWriter for one topic, created from a QoS
 // profile of the project's XML file (common/dds/topics.h names them).
 //
-// Write() never drops silently. Under the "lossless" profile (RELIABLE,
-// KEEP_ALL, bounded history) a full history - readers not keeping up - makes
-// Write() block for the profile's max_blocking_time (100 ms) and then return
-// false; the caller owns that back-pressure (retry, slow down, or count a drop).
+// Write() never drops silently. Under the "lossless" and "transitions"
+// profiles (RELIABLE, KEEP_ALL, bounded history) a full history - readers not
+// keeping up - makes Write() block for at most the profile's
+// max_blocking_time (100 ms) and then return false; Fast DDS 2.9 often gives
+// up sooner (0.2-5 ms seen) when an acknowledgement arrives that frees no
+// room. Either way false means "not accepted": the caller owns that
+// back-pressure (retry, slow down, or count a drop).
+//
+// Destroying a Writer discards what readers have not acknowledged yet; call
+// WaitForAcknowledgments() first when the last samples matter.
 //
 // Thread-safety: all methods may be called from any thread concurrently.
 // The Participant must outlive the Writer.
 #pragma once
 
 #include <chrono>
+#include <fastdds/dds/topic/TypeSupport.hpp>
 #include <string>
 #include <string_view>
-
-#include <fastdds/dds/topic/TypeSupport.hpp>
 
 #include "common/dds/participant.h"
 #include "common/dds/topics.h"
@@ -32,7 +37,7 @@ namespace detail {
 class WriterBase {
  public:
   WriterBase(Participant& participant, std::string_view topic_name, std::string_view profile,
-             eprosima::fastdds::dds::TypeSupport type);
+             const eprosima::fastdds::dds::TypeSupport& type);
   ~WriterBase();
 
   WriterBase(const WriterBase&) = delete;
@@ -68,8 +73,8 @@ class Writer {
       : Writer(participant, topic.name, topic.profile) {}
 
   // Publishes `sample`. False means it was not accepted: back-pressure (the
-  // history stayed full for max_blocking_time) or an error. Never blocks for
-  // longer than the profile's max_blocking_time.
+  // history stayed full) or an error. Never blocks for longer than the
+  // profile's max_blocking_time.
   [[nodiscard]] bool Write(const T& sample) {
     // Fast DDS takes void*, but serialisation only reads the sample.
     return base_.Write(const_cast<T*>(&sample));

@@ -12,8 +12,12 @@
   Profiles (data_writer and data_reader of the same name go together):
     lossless      RELIABLE, KEEP_ALL, VOLATILE, bounded history. A full
                   history makes write() block up to max_blocking_time and then
-                  fail: back-pressure, never a silent drop. transitions,
-                  sample_requests, sample_batches, priority_updates, episodes.
+                  fail: back-pressure, never a silent drop. sample_requests,
+                  sample_batches, priority_updates, episodes.
+    transitions   lossless with short queues (writer 8, reader 16) so the
+                  replay's rate limiter reaches the actors within a few
+                  batches; 5 ms heartbeats, immediate acknowledgements.
+                  transitions.
     latest_state  RELIABLE, KEEP_LAST 1, TRANSIENT_LOCAL: a late joiner gets
                   the newest sample. weights, control.
     status        BEST_EFFORT, KEEP_LAST 4, VOLATILE. status.
@@ -116,10 +120,19 @@
           <kind>OFF</kind>
         </data_sharing>
       </qos>
+      <times>
+        <!-- Acknowledge a heartbeat at once instead of after Fast DDS's default
+             5 ms: with a short writer history every acknowledgement frees the
+             writer, and 5 ms per round capped transitions at ~90 k/s. -->
+        <heartbeatResponseDelay>
+          <sec>0</sec>
+          <nanosec>0</nanosec>
+        </heartbeatResponseDelay>
+      </times>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_reader>
 
-    <!-- ===================== latest_state ===================== -->
+    <!-- ===================== transitions ===================== -->
     <!-- transitions: lossless like the profile above, but with short queues
          (8 batches per writer, 16 at the replay), so the replay's rate
          limiter is felt by the actors as back-pressure within a few batches
@@ -188,8 +201,18 @@
           <kind>OFF</kind>
         </data_sharing>
       </qos>
+      <times>
+        <!-- Acknowledge a heartbeat at once instead of after Fast DDS's default
+             5 ms: with a short writer history every acknowledgement frees the
+             writer, and 5 ms per round capped transitions at ~90 k/s. -->
+        <heartbeatResponseDelay>
+          <sec>0</sec>
+          <nanosec>0</nanosec>
+        </heartbeatResponseDelay>
+      </times>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_reader>
+    <!-- ===================== latest_state ===================== -->
     <data_writer profile_name="latest_state">
       <topic>
         <historyQos>

@@ -47,9 +47,11 @@ class LineBuilder {
     Key(key);
     // uint8_t/octet would print as a character; widen every integer.
     if constexpr (std::is_integral_v<Number>) {
-      AppendNumber(line_, static_cast<std::conditional_t<std::is_signed_v<Number>, std::int64_t,
-                                                         std::uint64_t>>(value),
-                   format_);
+      AppendNumber(
+          line_,
+          static_cast<std::conditional_t<std::is_signed_v<Number>, std::int64_t, std::uint64_t>>(
+              value),
+          format_);
     } else {
       AppendNumber(line_, value, format_);
     }
@@ -89,10 +91,11 @@ class LineBuilder {
         line_ += ' ';
       }
       if constexpr (std::is_integral_v<Element>) {
-        AppendNumber(line_,
-                     static_cast<std::conditional_t<std::is_signed_v<Element>, std::int64_t,
-                                                    std::uint64_t>>(values[i]),
-                     format_);
+        AppendNumber(
+            line_,
+            static_cast<std::conditional_t<std::is_signed_v<Element>, std::int64_t, std::uint64_t>>(
+                values[i]),
+            format_);
       } else {
         AppendNumber(line_, values[i], format_);
       }

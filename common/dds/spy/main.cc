@@ -11,12 +11,11 @@
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <fastdds/dds/log/Log.hpp>
+#include <fastdds/dds/log/StdoutErrConsumer.hpp>
 #include <iostream>
 #include <memory>
 #include <thread>
-
-#include <fastdds/dds/log/Log.hpp>
-#include <fastdds/dds/log/StdoutErrConsumer.hpp>
 
 #include "common/dds/spy/spy.h"
 

@@ -4,13 +4,12 @@
 #include <charconv>
 #include <chrono>
 #include <cmath>
+#include <fastdds/dds/core/condition/GuardCondition.hpp>
+#include <fastdds/dds/core/condition/WaitSet.hpp>
 #include <limits>
 #include <ostream>
 #include <string_view>
 #include <system_error>
-
-#include <fastdds/dds/core/condition/GuardCondition.hpp>
-#include <fastdds/dds/core/condition/WaitSet.hpp>
 
 #include "common/dds/internal.h"
 #include "common/dds/messages.h"
@@ -50,9 +49,14 @@ class TypedTap final : public Spy::Tap {
 
  private:
   // A tool must never acknowledge a lossless stream: a slow or stopped spy
-  // would otherwise hold back the writers (see spy.h).
+  // would otherwise hold back the writers (see spy.h). Only the latest-state
+  // and status profiles are safe to share; everything else is watched with
+  // the best-effort monitor profile.
   static std::string_view ReaderProfile(const TopicSpec& topic) {
-    return topic.profile == kLosslessProfile ? kMonitorProfile : topic.profile;
+    if (topic.profile == kLatestStateProfile || topic.profile == kStatusProfile) {
+      return topic.profile;
+    }
+    return kMonitorProfile;
   }
 
   std::string_view short_name_;
@@ -67,12 +71,12 @@ std::unique_ptr<Spy::Tap> MakeTap(Participant& participant, const TopicSpec& top
         participant, topic);
   }
   if (name == kSampleRequests.short_name) {
-    return std::make_unique<TypedTap<msg::SampleRequest, msg::SampleRequestPubSubType>>(
-        participant, topic);
+    return std::make_unique<TypedTap<msg::SampleRequest, msg::SampleRequestPubSubType>>(participant,
+                                                                                        topic);
   }
   if (name == kSampleBatches.short_name) {
     return std::make_unique<TypedTap<msg::SampleBatch, msg::SampleBatchPubSubType>>(participant,
-                                                                                     topic);
+                                                                                    topic);
   }
   if (name == kPriorityUpdates.short_name) {
     return std::make_unique<TypedTap<msg::PriorityUpdate, msg::PriorityUpdatePubSubType>>(
@@ -80,18 +84,18 @@ std::unique_ptr<Spy::Tap> MakeTap(Participant& participant, const TopicSpec& top
   }
   if (name == kWeights.short_name) {
     return std::make_unique<TypedTap<msg::ActorWeights, msg::ActorWeightsPubSubType>>(participant,
-                                                                                       topic);
+                                                                                      topic);
   }
   if (name == kEpisodes.short_name) {
-    return std::make_unique<TypedTap<msg::EpisodeResult, msg::EpisodeResultPubSubType>>(
-        participant, topic);
+    return std::make_unique<TypedTap<msg::EpisodeResult, msg::EpisodeResultPubSubType>>(participant,
+                                                                                        topic);
   }
   if (name == kControl.short_name) {
     return std::make_unique<TypedTap<msg::Control, msg::ControlPubSubType>>(participant, topic);
   }
   if (name == kStatus.short_name) {
-    return std::make_unique<TypedTap<msg::ProcessStatus, msg::ProcessStatusPubSubType>>(
-        participant, topic);
+    return std::make_unique<TypedTap<msg::ProcessStatus, msg::ProcessStatusPubSubType>>(participant,
+                                                                                        topic);
   }
   AIRDROP_CHECK(false && "topic missing from MakeTap");
   return nullptr;
@@ -151,8 +155,7 @@ StatusOr<SpyOptions> ParseArgs(int argc, const char* const* argv) {
         return Status::Error("unknown topic '" + std::string(arg) + "' (known: " + KnownTopics() +
                              ")");
       }
-      if (std::find(options.topics.begin(), options.topics.end(), topic) ==
-          options.topics.end()) {
+      if (std::find(options.topics.begin(), options.topics.end(), topic) == options.topics.end()) {
         options.topics.push_back(topic);
       }
       continue;
@@ -241,7 +244,8 @@ StatusOr<SpyOptions> ParseArgs(int argc, const char* const* argv) {
 
 Spy::Spy(const SpyOptions& options, std::ostream& out)
     : options_(options), out_(out), stop_condition_(std::make_unique<fdds::GuardCondition>()) {
-  participant_ = std::make_unique<Participant>(options_.domain_id, "airdrop-spy", options_.qos_file);
+  participant_ =
+      std::make_unique<Participant>(options_.domain_id, "airdrop-spy", options_.qos_file);
   for (const TopicSpec* topic : options_.topics) {
     taps_.push_back(MakeTap(*participant_, *topic));
   }
@@ -252,10 +256,9 @@ Spy::~Spy() = default;
 std::uint64_t Spy::Run() {
   using Clock = std::chrono::steady_clock;
   const Clock::time_point deadline =
-      options_.duration_s
-          ? Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                               std::chrono::duration<double>(*options_.duration_s))
-          : Clock::time_point::max();
+      options_.duration_s ? Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                               std::chrono::duration<double>(*options_.duration_s))
+                          : Clock::time_point::max();
   const std::uint64_t limit = options_.count.value_or(std::numeric_limits<std::uint64_t>::max());
 
   // Local to Run(): destroyed, detaching every condition, before the readers are.

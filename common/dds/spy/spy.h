@@ -2,8 +2,9 @@
 // sample received, one line each (common/dds/spy/format.h), until stopped,
 // a sample count or a duration is reached.
 //
-// It never slows the system it watches: lossless topics are read with the
-// BEST_EFFORT "monitor" profile (no acknowledgements, so no back-pressure);
+// It never slows the system it watches: lossless topics (profiles "lossless"
+// and "transitions") are read with the BEST_EFFORT "monitor" profile (no
+// acknowledgements, so no back-pressure);
 // weights and control use "latest_state" (the newest sample arrives even if
 // published before the spy started); status uses "status".
 //
@@ -36,8 +37,8 @@ namespace airdrop::dds::spy {
 struct SpyOptions {
   int domain_id = -1;
   Format format = Format::kText;
-  std::optional<std::uint64_t> count;   // stop after this many samples in total
-  std::optional<double> duration_s;     // stop after this many seconds
+  std::optional<std::uint64_t> count;    // stop after this many samples in total
+  std::optional<double> duration_s;      // stop after this many seconds
   std::vector<const TopicSpec*> topics;  // default: all of kAllTopics
   std::string qos_file;                  // empty: ResolveQosFile's default
   bool help = false;                     // --help given: print Usage(), run nothing
