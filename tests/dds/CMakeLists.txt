@@ -19,6 +19,7 @@ target_compile_definitions(dds_integration_test PRIVATE
   AIRDROP_BURST_READER_PATH="$<TARGET_FILE:airdrop_dds_burst_reader>")
 add_dependencies(dds_integration_test airdrop-spy airdrop_dds_burst_reader)
 gtest_discover_tests(dds_integration_test
+  TEST_PREFIX "dds."
   PROPERTIES LABELS integration TIMEOUT 60)
 
 add_executable(dds_unit_test
@@ -28,4 +29,4 @@ target_include_directories(dds_unit_test PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(dds_unit_test PRIVATE airdrop_dds_spy GTest::gtest_main airdrop_options)
 target_compile_definitions(dds_unit_test PRIVATE
   AIRDROP_TEST_QOS_FILE="${PROJECT_SOURCE_DIR}/deploy/qos/airdrop_qos.xml")
-gtest_discover_tests(dds_unit_test PROPERTIES LABELS unit)
+gtest_discover_tests(dds_unit_test TEST_PREFIX "dds." PROPERTIES LABELS unit)

@@ -93,13 +93,12 @@ int main(int argc, char** argv) {
       last_at = Clock::now();
     }
     const double seconds = std::chrono::duration<double>(last_at - first_at).count();
-    std::printf("received=%llu expected=%llu errors=%llu writers_seen=%zu seconds=%.3f "
-                "transitions_per_s=%.0f first_error=\"%s\"\n",
-                static_cast<unsigned long long>(received),
-                static_cast<unsigned long long>(expected),
-                static_cast<unsigned long long>(errors), next_sequence.size(), seconds,
-                seconds > 0 ? static_cast<double>(transitions) / seconds : 0.0,
-                first_error.c_str());
+    std::printf(
+        "received=%llu expected=%llu errors=%llu writers_seen=%zu seconds=%.3f "
+        "transitions_per_s=%.0f first_error=\"%s\"\n",
+        static_cast<unsigned long long>(received), static_cast<unsigned long long>(expected),
+        static_cast<unsigned long long>(errors), next_sequence.size(), seconds,
+        seconds > 0 ? static_cast<double>(transitions) / seconds : 0.0, first_error.c_str());
     std::fflush(stdout);
     return received == expected && errors == 0 && next_sequence.size() == writers ? 0 : 1;
   } catch (const std::exception& error) {

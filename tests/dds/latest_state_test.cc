@@ -27,14 +27,14 @@ msg::ActorWeights MakeWeights(unsigned long long version) {
 }
 
 TEST(LatestState, LateReaderGetsOnlyTheNewestWeights) {
-  const int domain = testing::TestDomainId(2);
-  Participant learner(domain, "learner");
+  const testing::TestDomain domain(2);
+  Participant learner(domain.id(), "learner");
   WeightsWriter writer(learner, kWeights);
   for (unsigned long long version = 1; version <= 5; ++version) {
     ASSERT_TRUE(writer.Write(MakeWeights(version)));
   }
 
-  Participant late_actor(domain, "late-actor");
+  Participant late_actor(domain.id(), "late-actor");
   WeightsReader reader(late_actor, kWeights);
   std::vector<msg::ActorWeights> received;
   const auto deadline = std::chrono::steady_clock::now() + seconds(10);
@@ -52,8 +52,8 @@ TEST(LatestState, LateReaderGetsOnlyTheNewestWeights) {
 }
 
 TEST(LatestState, ReaderWakeInterruptsWait) {
-  const int domain = testing::TestDomainId(3);
-  Participant participant(domain, "waker");
+  const testing::TestDomain domain(3);
+  Participant participant(domain.id(), "waker");
   ControlReader reader(participant, kControl);
   const auto start = std::chrono::steady_clock::now();
   reader.Wake();

@@ -20,17 +20,17 @@ namespace {
 using std::chrono::seconds;
 using Clock = std::chrono::steady_clock;
 
-constexpr std::uint32_t kTransitionsPerBatch = 64;
-constexpr std::uint32_t kStateDim = 3;
-constexpr std::uint32_t kActionDim = 1;
+constexpr std::size_t kTransitionsPerBatch = 64;
+constexpr std::size_t kStateDim = 3;
+constexpr std::size_t kActionDim = 1;
 
 msg::TransitionBatch MakeBatch(const std::string& actor_id, std::uint32_t actor_index) {
   msg::TransitionBatch batch;
   batch.actor_id(actor_id);
   batch.actor_index(actor_index);
   batch.task(2);
-  batch.state_dim(kStateDim);
-  batch.count(kTransitionsPerBatch);
+  batch.state_dim(static_cast<std::uint32_t>(kStateDim));
+  batch.count(static_cast<std::uint32_t>(kTransitionsPerBatch));
   batch.states().assign(kTransitionsPerBatch * kStateDim, 0.5f);
   batch.actions().assign(kTransitionsPerBatch * kActionDim, 0.25f);
   batch.rewards().assign(kTransitionsPerBatch, -1.0f);
@@ -42,8 +42,8 @@ msg::TransitionBatch MakeBatch(const std::string& actor_id, std::uint32_t actor_
 // Publishes `batches` batches numbered 0.. (contents as burst_reader_main.cc
 // checks them), retrying every write that meets back-pressure. Returns the
 // number of retries, or -1 if it could not finish in time.
-long long PublishBurst(TransitionWriter& writer, msg::TransitionBatch& batch,
-                       std::uint64_t batches, Clock::time_point give_up) {
+long long PublishBurst(TransitionWriter& writer, msg::TransitionBatch& batch, std::uint64_t batches,
+                       Clock::time_point give_up) {
   long long retries = 0;
   for (std::uint64_t sequence = 0; sequence < batches; ++sequence) {
     batch.sequence_number(sequence);
@@ -62,11 +62,11 @@ long long PublishBurst(TransitionWriter& writer, msg::TransitionBatch& batch,
 
 TEST(LosslessBurst, EveryBatchArrivesOnceAndInOrderInAnotherProcess) {
   constexpr std::uint64_t kBatches = 20000;
-  const int domain = testing::TestDomainId(0);
+  const testing::TestDomain domain(0);
   testing::Subprocess reader_process(
-      {AIRDROP_BURST_READER_PATH, std::to_string(domain), "1", std::to_string(kBatches)});
+      {AIRDROP_BURST_READER_PATH, domain.str(), "1", std::to_string(kBatches)});
 
-  Participant participant(domain, "burst-writer");
+  Participant participant(domain.id(), "burst-writer");
   TransitionWriter writer(participant, kTransitions);
   ASSERT_TRUE(writer.WaitForMatch(1, seconds(10))) << "the reader process never matched";
 
@@ -83,21 +83,23 @@ TEST(LosslessBurst, EveryBatchArrivesOnceAndInOrderInAnotherProcess) {
       << reader_process.stdout_text();
 
   const double rate = static_cast<double>(kBatches * kTransitionsPerBatch) / write_seconds;
-  std::printf("[ burst    ] wrote %llu batches x %u transitions in %.3f s = %.0f transitions/s, "
-              "%lld back-pressure retries\n[ burst    ] reader: %s",
-              static_cast<unsigned long long>(kBatches), kTransitionsPerBatch, write_seconds, rate,
-              retries, reader_process.stdout_text().c_str());
-  ::testing::Test::RecordProperty("transitions_per_s", std::to_string(static_cast<long long>(rate)));
+  std::printf(
+      "[ burst    ] wrote %llu batches x %zu transitions in %.3f s = %.0f transitions/s, "
+      "%lld back-pressure retries\n[ burst    ] reader: %s",
+      static_cast<unsigned long long>(kBatches), kTransitionsPerBatch, write_seconds, rate, retries,
+      reader_process.stdout_text().c_str());
+  ::testing::Test::RecordProperty("transitions_per_s",
+                                  std::to_string(static_cast<long long>(rate)));
   ::testing::Test::RecordProperty("back_pressure_retries", std::to_string(retries));
 }
 
 TEST(LosslessBurst, TwoWritersAreEachInOrder) {
   constexpr std::uint64_t kBatchesPerWriter = 5000;
-  const int domain = testing::TestDomainId(1);
-  testing::Subprocess reader_process({AIRDROP_BURST_READER_PATH, std::to_string(domain), "2",
-                                      std::to_string(kBatchesPerWriter)});
+  const testing::TestDomain domain(1);
+  testing::Subprocess reader_process(
+      {AIRDROP_BURST_READER_PATH, domain.str(), "2", std::to_string(kBatchesPerWriter)});
 
-  Participant participant(domain, "burst-writers");
+  Participant participant(domain.id(), "burst-writers");
   TransitionWriter writer_a(participant, kTransitions);
   TransitionWriter writer_b(participant, kTransitions);
   ASSERT_TRUE(writer_a.WaitForMatch(1, seconds(10)));

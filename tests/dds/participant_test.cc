@@ -1,4 +1,6 @@
 // Participant and endpoint construction failures name what failed.
+#include "common/dds/participant.h"
+
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -7,7 +9,6 @@
 #include <string>
 
 #include "common/dds/messages.h"
-#include "common/dds/participant.h"
 #include "tests/dds/test_util.h"
 
 namespace airdrop::dds {
@@ -23,8 +24,9 @@ std::string ErrorOf(const std::function<void()>& action) {
 }
 
 TEST(Participant, MissingQosFileIsNamed) {
+  const testing::TestDomain domain(7);
   const std::string message =
-      ErrorOf([] { Participant participant(testing::TestDomainId(7), "p", "/nonexistent/q.xml"); });
+      ErrorOf([&] { Participant participant(domain.id(), "p", "/nonexistent/q.xml"); });
   EXPECT_NE(message.find("/nonexistent/q.xml"), std::string::npos) << message;
 }
 
@@ -34,7 +36,8 @@ TEST(Participant, DomainOutOfRangeIsRejected) {
 }
 
 TEST(Participant, MissingProfileIsNamed) {
-  Participant participant(testing::TestDomainId(8), "profile-test");
+  const testing::TestDomain domain(8);
+  Participant participant(domain.id(), "profile-test");
   const std::string message =
       ErrorOf([&] { TransitionWriter writer(participant, kTransitions.name, "no_such_profile"); });
   EXPECT_NE(message.find("no_such_profile"), std::string::npos) << message;
@@ -44,7 +47,8 @@ TEST(Participant, MissingProfileIsNamed) {
 }
 
 TEST(Participant, WriterAndReaderShareATopicInOneParticipant) {
-  Participant participant(testing::TestDomainId(9), "loopback");
+  const testing::TestDomain domain(9);
+  Participant participant(domain.id(), "loopback");
   SampleRequestWriter writer(participant, kSampleRequests);
   SampleRequestReader reader(participant, kSampleRequests);
   ASSERT_TRUE(writer.WaitForMatch(1, std::chrono::seconds(5)));
@@ -62,7 +66,8 @@ TEST(Participant, WriterAndReaderShareATopicInOneParticipant) {
 }
 
 TEST(Participant, TopicWithAnotherTypeIsRefused) {
-  Participant participant(testing::TestDomainId(10), "types");
+  const testing::TestDomain domain(10);
+  Participant participant(domain.id(), "types");
   SampleRequestWriter writer(participant, kSampleRequests);
   const std::string message =
       ErrorOf([&] { ControlWriter wrong(participant, kSampleRequests.name, kLosslessProfile); });

@@ -83,10 +83,9 @@ struct AllWriters {
 };
 
 TEST(Spy, PrintsEveryTopicAsJsonLines) {
-  const int domain = testing::TestDomainId(4);
-  testing::Subprocess spy(
-      {AIRDROP_SPY_PATH, "--domain", std::to_string(domain), "--json", "--count", "24"});
-  Participant participant(domain, "spy-test-publisher");
+  const testing::TestDomain domain(4);
+  testing::Subprocess spy({AIRDROP_SPY_PATH, "--domain", domain.str(), "--json", "--count", "24"});
+  Participant participant(domain.id(), "spy-test-publisher");
   AllWriters writers(participant);
   ASSERT_TRUE(writers.WaitForMatch(seconds(10))) << spy.stderr_text();
 
@@ -125,16 +124,16 @@ TEST(Spy, PrintsEveryTopicAsJsonLines) {
 }
 
 TEST(Spy, SeesNewestWeightsPublishedBeforeItStarted) {
-  const int domain = testing::TestDomainId(5);
-  Participant participant(domain, "spy-test-learner");
+  const testing::TestDomain domain(5);
+  Participant participant(domain.id(), "spy-test-learner");
   WeightsWriter writer(participant, kWeights);
   for (unsigned long long version = 1; version <= 5; ++version) {
     msg::ActorWeights weights;
     weights.version(version);
     ASSERT_TRUE(writer.Write(weights));
   }
-  testing::Subprocess spy({AIRDROP_SPY_PATH, "--domain", std::to_string(domain), "--count", "1",
-                           "--duration", "10", "weights"});
+  testing::Subprocess spy(
+      {AIRDROP_SPY_PATH, "--domain", domain.str(), "--count", "1", "--duration", "10", "weights"});
   const auto exit_code = spy.Finish(seconds(15));
   ASSERT_TRUE(exit_code.has_value());
   EXPECT_EQ(*exit_code, 0) << spy.stderr_text();
@@ -142,10 +141,10 @@ TEST(Spy, SeesNewestWeightsPublishedBeforeItStarted) {
 }
 
 TEST(Spy, StopsCleanlyOnSigint) {
-  const int domain = testing::TestDomainId(6);
-  testing::Subprocess spy({AIRDROP_SPY_PATH, "--domain", std::to_string(domain), "status"});
+  const testing::TestDomain domain(6);
+  testing::Subprocess spy({AIRDROP_SPY_PATH, "--domain", domain.str(), "status"});
   // Once its reader matches, the spy has its signals blocked and is running.
-  Participant participant(domain, "spy-test-status");
+  Participant participant(domain.id(), "spy-test-status");
   StatusWriter writer(participant, kStatus);
   ASSERT_TRUE(writer.WaitForMatch(1, seconds(10)));
   spy.Signal(SIGINT);

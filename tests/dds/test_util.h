@@ -1,4 +1,4 @@
-// Helpers for the DDS tests: a per-process DDS domain id, shared-memory
+// Helpers for the DDS tests: a DDS domain id of the test's own, shared-memory
 // cleanup, and a child process whose output is captured and which is always
 // killed when the test is done with it. Not thread-safe; test code only.
 #pragma once
@@ -7,14 +7,19 @@
 #include <poll.h>
 #include <signal.h>
 #include <spawn.h>
+#include <sys/file.h>
+#include <sys/stat.h>
 #include <sys/types.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <optional>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -24,13 +29,69 @@ extern char** environ;
 
 namespace airdrop::dds::testing {
 
-// A domain id for this test process: tests that run in parallel (ctest -j
-// runs every test in its own process) must not share a domain. 100..199,
-// inside the 0..232 that the default port mapping allows. `salt` separates
-// tests within one process.
-inline int TestDomainId(int salt = 0) {
-  return 100 + static_cast<int>((static_cast<long>(getpid()) + 37L * salt) % 100);
-}
+// A DDS domain id held for as long as this object lives: tests that run in
+// parallel (ctest -j runs every test in its own process) must not share a
+// domain. Ids 100..199 (inside the 0..232 the default port mapping allows;
+// tests/cluster leases the others), starting at one derived from the process
+// id and `salt`, skipping ids that another test holds (an flock in
+// /tmp/airdrop-dds-test-domains) or that some participant already uses (its
+// discovery port 7400 + 250 * id is bound).
+class TestDomain {
+ public:
+  explicit TestDomain(int salt = 0) {
+    const std::string dir = "/tmp/airdrop-dds-test-domains";
+    mkdir(dir.c_str(), 0777);
+    const int start = static_cast<int>((static_cast<long>(getpid()) + 37L * salt) % 100);
+    for (int i = 0; i < 100; ++i) {
+      const int id = 100 + (start + i) % 100;
+      const std::string lock = dir + "/" + std::to_string(id) + ".lock";
+      const int fd = open(lock.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+      if (fd < 0) {
+        continue;
+      }
+      if (flock(fd, LOCK_EX | LOCK_NB) != 0 || UdpPortBound(7400 + 250 * id)) {
+        close(fd);
+        continue;
+      }
+      id_ = id;
+      fd_ = fd;
+      return;
+    }
+    throw std::runtime_error("no free DDS domain id in 100..199 for the dds tests");
+  }
+  ~TestDomain() { close(fd_); }  // releases the flock
+
+  TestDomain(const TestDomain&) = delete;
+  TestDomain& operator=(const TestDomain&) = delete;
+
+  int id() const { return id_; }
+  std::string str() const { return std::to_string(id_); }
+
+ private:
+  static bool UdpPortBound(int port) {
+    char suffix[8];
+    std::snprintf(suffix, sizeof(suffix), ":%04X", port);
+    for (const char* table : {"/proc/net/udp", "/proc/net/udp6"}) {
+      std::ifstream file(table);
+      std::string line;
+      std::getline(file, line);  // header
+      while (std::getline(file, line)) {
+        std::istringstream fields(line);
+        std::string slot;
+        std::string local_address;
+        fields >> slot >> local_address;
+        if (local_address.size() > 5 &&
+            local_address.compare(local_address.size() - 5, 5, suffix) == 0) {
+          return true;
+        }
+      }
+    }
+    return false;
+  }
+
+  int id_ = -1;
+  int fd_ = -1;
+};
 
 // `fastdds shm clean`: removes shared-memory segments left in /dev/shm by
 // killed Fast DDS processes (live ones are kept). Quiet; a missing tool is fine.

@@ -1,0 +1,85 @@
+#!/usr/bin/env bash
+# The paper's comparison and the ablations on the local cluster (SPEC 4-5):
+#   main:    both tasks x {UER, PER} x seeds, 2 actors, the paper's schedule
+#   reward:  both tasks x seeds with reward.mode=paper (PER); pbrs = main PER
+#   actors:  both tasks x {1, 4, 8} actors x seeds (PER); 2 actors = main PER
+# Each run is followed by the 1000-episode Monte-Carlo test on evaluation
+# seed 990000, which training never uses. Runs already finished (their
+# report.json exists) are skipped, so an interrupted run resumes. At the end
+# the tables (results.md) and figures (*.png) are written into DIR.
+#
+# Usage: deploy/experiments.sh [--seeds N] [--out DIR] [--parts main,reward,actors] [--no-build]
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+seeds=5 out="$root/runs/experiments" parts="main,reward,actors" build=1
+while [[ $# -gt 0 ]]; do
+  case "$1" in
+    --seeds) seeds="$2"; shift 2 ;;
+    --out) out="$2"; shift 2 ;;
+    --parts) parts="$2"; shift 2 ;;
+    --no-build) build=0; shift ;;
+    -h|--help) sed -n '2,12p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    *) echo "experiments.sh: unknown flag $1" >&2; exit 2 ;;
+  esac
+done
+[[ "$seeds" =~ ^[1-9][0-9]*$ ]] || { echo "experiments.sh: --seeds must be a positive integer" >&2; exit 2; }
+if (( build )); then
+  "$root/deploy/install_deps.sh"
+  "$root/deploy/build.sh" release
+fi
+bin="${AIRDROP_BIN:-$root/build/release}"
+mkdir -p "$out"
+
+# The list of runs: name|task|replay|actors|extra --set flags
+runs=()
+for task in turn_round guidance; do
+  if [[ ",$parts," == *",main,"* ]]; then
+    for replay in uniform per; do
+      for ((s = 1; s <= seeds; s++)); do runs+=("main/$task-$replay-s$s|$task|$replay|2|"); done
+    done
+  fi
+  if [[ ",$parts," == *",reward,"* ]]; then
+    # The paper's shaping: Eq. 15 (turn round: w_h h + w_m m), Eq. 16 (guidance: w_d q + w_m m).
+    extra="--set reward.mode=paper"
+    [[ $task == guidance ]] && extra+=" --set reward.w_heading=0"
+    for ((s = 1; s <= seeds; s++)); do runs+=("reward/$task-paper-s$s|$task|per|2|$extra"); done
+  fi
+  if [[ ",$parts," == *",actors,"* ]]; then
+    for a in 1 4 8; do
+      for ((s = 1; s <= seeds; s++)); do runs+=("actors/$task-a$a-s$s|$task|per|$a|"); done
+    done
+  fi
+done
+
+total=${#runs[@]} k=0 failures=0
+for r in "${runs[@]}"; do
+  IFS='|' read -r name task replay actors extra <<<"$r"
+  k=$((k + 1))
+  dir="$out/$name"
+  if [[ -f "$dir/report.json" ]]; then
+    echo "[$k/$total] $name: done already"
+    continue
+  fi
+  seed="${name##*-s}"
+  domain=$((150 + k % 80))
+  echo "[$k/$total] $name: training ($task, $replay, $actors actors, seed $seed)"
+  # shellcheck disable=SC2086
+  if AIRDROP_BIN="$bin" "$root/deploy/run_local.sh" --no-build --task "$task" --replay "$replay" \
+      --actors "$actors" --seed "$seed" --domain "$domain" --out "$dir" $extra >"$out/.last.log" 2>&1; then
+    grep -E "^Monte-Carlo" "$out/.last.log" | sed "s/^/[$k\/$total] $name: /"
+  else
+    failures=$((failures + 1))
+    echo "[$k/$total] $name: FAILED (log: $dir/logs, $out/.last.log)"
+    cp "$out/.last.log" "$dir.failed.log" 2>/dev/null || true
+  fi
+done
+
+for task in turn_round guidance; do
+  "$bin/learner/airdrop-eval" --baseline proportional --task "$task" --json >"$out/baseline-$task.json"
+done
+python3 "$root/deploy/experiments_summary.py" "$out"
+if command -v gnuplot >/dev/null; then
+  gnuplot -e "dir='$out'" "$root/deploy/plots/experiments.gp"
+fi
+echo "results: $out/results.md; figures: $out/*.png; $failures failed run(s)"
+exit $(( failures > 0 ))
