@@ -115,17 +115,19 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
       bool got = false;
       while (weights.TakeNext(weights_msg)) got = true;
       if (got && weights_msg.version() > weight_version) {
-        Status s = worker.policy().SetFlatParams(weights_msg.layer_sizes(), weights_msg.activations(),
-                                                 weights_msg.params().data(), weights_msg.params().size());
-        if (s.ok() && weights_msg.task() == static_cast<uint8_t>(cfg.task())) {
+        // Task first: weights of the other task must not touch the policy.
+        Status s = weights_msg.task() == static_cast<uint8_t>(cfg.task())
+                       ? worker.policy().SetFlatParams(weights_msg.layer_sizes(), weights_msg.activations(),
+                                                       weights_msg.params().data(), weights_msg.params().size())
+                       : Status::Error("task " + std::to_string(weights_msg.task()) + " is not this actor's");
+        if (s.ok()) {
           if (summary.weight_updates_applied() == 0) summary.set_weight_version_first(weights_msg.version());
           weight_version = weights_msg.version();
           summary.set_weight_version_last(weight_version);
           summary.set_weight_updates_applied(summary.weight_updates_applied() + 1);
         } else {
           summary.set_weights_rejected(summary.weights_rejected() + 1);
-          note = "rejected weights v" + std::to_string(weights_msg.version()) + ": " +
-                 (s.ok() ? std::string("task mismatch") : s.message());
+          note = "rejected weights v" + std::to_string(weights_msg.version()) + ": " + s.message();
           spdlog::warn("{}: {}", name, note);
         }
       }

@@ -3,6 +3,14 @@
 #   main:    both tasks x {UER, PER} x seeds, 2 actors, the paper's schedule
 #   reward:  both tasks x seeds with reward.mode=paper (PER); pbrs = main PER
 #   actors:  both tasks x {1, 4, 8} actors x seeds (PER); 2 actors = main PER
+#   td3:     both tasks x seeds with TD3's twin critics, target smoothing and
+#            delayed actor updates (PER), an improvement beside the paper's
+#   best:    both tasks x seeds, PER, testing the best validated policy
+#            (schedule.keep_best_policy) instead of the last one (not in the
+#            default --parts; add it with --parts best)
+# Every run validates its policy every 50 (turn round) / 100 (guidance)
+# episodes on validation seeds, for the time-to-96.8 % figure; validation
+# only logs (the tested policy is the final one, as in the paper).
 # Each run is followed by the 1000-episode Monte-Carlo test on evaluation
 # seed 990000, which training never uses. Runs already finished (their
 # report.json exists) are skipped, so an interrupted run resumes. At the end
@@ -11,7 +19,7 @@
 # Usage: deploy/experiments.sh [--seeds N] [--out DIR] [--parts main,reward,actors] [--no-build]
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-seeds=5 out="$root/runs/experiments" parts="main,reward,actors" build=1
+seeds=5 out="$root/runs/experiments" parts="main,reward,actors,td3" build=1
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --seeds) seeds="$2"; shift 2 ;;
@@ -44,6 +52,13 @@ for task in turn_round guidance; do
     [[ $task == guidance ]] && extra+=" --set reward.w_heading=0"
     for ((s = 1; s <= seeds; s++)); do runs+=("reward/$task-paper-s$s|$task|per|2|$extra"); done
   fi
+  if [[ ",$parts," == *",td3,"* ]]; then
+    extra="--set agent.twin_critics=true --set agent.target_noise=0.2 --set agent.policy_delay=2"
+    for ((s = 1; s <= seeds; s++)); do runs+=("td3/$task-td3-s$s|$task|per|2|$extra"); done
+  fi
+  if [[ ",$parts," == *",best,"* ]]; then
+    for ((s = 1; s <= seeds; s++)); do runs+=("best/$task-best-s$s|$task|per|2|--set schedule.keep_best_policy=true"); done
+  fi
   if [[ ",$parts," == *",actors,"* ]]; then
     for a in 1 4 8; do
       for ((s = 1; s <= seeds; s++)); do runs+=("actors/$task-a$a-s$s|$task|per|$a|"); done
@@ -62,11 +77,14 @@ for r in "${runs[@]}"; do
   fi
   seed="${name##*-s}"
   domain=$((150 + k % 80))
+  every=100
+  [[ $task == turn_round ]] && every=50
+  extra+=" --set schedule.validate_every_episodes=$every"
   echo "[$k/$total] $name: training ($task, $replay, $actors actors, seed $seed)"
   # shellcheck disable=SC2086
   if AIRDROP_BIN="$bin" "$root/deploy/run_local.sh" --no-build --task "$task" --replay "$replay" \
       --actors "$actors" --seed "$seed" --domain "$domain" --out "$dir" $extra >"$out/.last.log" 2>&1; then
-    grep -E "^Monte-Carlo" "$out/.last.log" | sed "s/^/[$k\/$total] $name: /"
+    grep -E "^Monte-Carlo" "$out/.last.log" | sed "s#^#[$k/$total] $name: #" || true
   else
     failures=$((failures + 1))
     echo "[$k/$total] $name: FAILED (log: $dir/logs, $out/.last.log)"

@@ -63,8 +63,10 @@ int RunLearner(const config::RunConfig& cfg, const LearnerOptions& options) {
     FillWeights(ddpg.actor(), 0, task, &weights_msg);
     (void)weights.Write(weights_msg);  // version 0 (actors start with it anyway)
 
-    // Wait for the replay service before asking it for anything.
-    while (requests.MatchedSubscriptions() == 0 || batches.MatchedPublications() == 0) {
+    // Wait for the replay service before asking it for anything; writer-side
+    // matches matter (a reader may see a writer before the writer sees it).
+    while (requests.MatchedSubscriptions() == 0 || batches.MatchedPublications() == 0 ||
+           priorities.MatchedSubscriptions() == 0) {
       if (Shutdown::Requested()) return 130;
       requests.WaitForMatch(1, std::chrono::milliseconds(100));
     }
@@ -81,6 +83,10 @@ int RunLearner(const config::RunConfig& cfg, const LearnerOptions& options) {
     double critic_loss = 0, beta = cfg.replay().beta0();
     auto next_progress = Clock::now() + std::chrono::duration<double>(options.progress_period_s);
     auto next_status = Clock::now();
+    auto last_batch = Clock::now();
+    // Long enough for the rate limiter to wait for actors, short enough to
+    // recover quickly from a lost request.
+    const auto kRequestTimeout = std::chrono::seconds(5);
     uint64_t updates_at_last_progress = 0, steps_at_last_progress = 0;
     double time_at_last_progress = 0;
 
@@ -115,7 +121,7 @@ int RunLearner(const config::RunConfig& cfg, const LearnerOptions& options) {
                  episode.total_reward()},
                 env_steps, static_cast<uint64_t>(ddpg.updates()), critic_loss, beta, elapsed());
         ++episodes_done;
-        keeper.MaybeValidate(episodes_done, &ddpg.actor(), static_cast<uint64_t>(ddpg.updates()));
+        keeper.MaybeValidate(episodes_done, &ddpg.actor(), static_cast<uint64_t>(ddpg.updates()), elapsed());
       }
       if (episodes_done >= budget) break;
       while (in_flight < static_cast<uint64_t>(options.requests_in_flight)) {
@@ -125,7 +131,16 @@ int RunLearner(const config::RunConfig& cfg, const LearnerOptions& options) {
         ++next_request;
         ++in_flight;
       }
+      if (in_flight > 0 && Clock::now() - last_batch > kRequestTimeout) {
+        // Nothing answered for a long time: the requests may have been lost
+        // (e.g. a replay restarted). Ask again; late answers are still used.
+        spdlog::warn("learner: no sample batch for {}s; re-sending requests",
+                     std::chrono::duration<double>(kRequestTimeout).count());
+        in_flight = 0;
+        last_batch = Clock::now();
+      }
       if (batches.Wait(std::chrono::milliseconds(5)) && batches.TakeNext(batch)) {
+        last_batch = Clock::now();
         if (in_flight > 0) --in_flight;
         const size_t n = batch.count();
         const bool shape_ok = batch.state_dim() == static_cast<uint32_t>(state_dim) && n >= 1 &&

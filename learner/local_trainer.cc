@@ -113,7 +113,7 @@ StatusOr<RunSummary> LocalTrainer::Run(const std::function<void(const Progress&)
       log.Add({episodes, 0, e.steps, e.outcome, e.total_reward}, worker_->env_steps(),
               static_cast<uint64_t>(ddpg_->updates()), critic_loss, beta, elapsed());
       ++episodes;
-      keeper.MaybeValidate(episodes, &ddpg_->actor(), static_cast<uint64_t>(ddpg_->updates()));
+      keeper.MaybeValidate(episodes, &ddpg_->actor(), static_cast<uint64_t>(ddpg_->updates()), elapsed());
       if (on_progress && (episodes % log_every == 0 || episodes == budget)) {
         progress = {episodes, worker_->env_steps(), static_cast<uint64_t>(ddpg_->updates()),
                     log.recent_win_rate(), critic_loss, elapsed(), keeper.last_win_rate()};

@@ -65,25 +65,36 @@ BestPolicyKeeper::BestPolicyKeeper(const config::RunConfig& cfg, const std::stri
   next_ = every_;
   options_.episodes = cfg.schedule().validate_episodes();
   options_.seed = cfg.schedule().validation_seed();
+  keep_best_ = cfg.schedule().keep_best_policy();
   if (every_ > 0 && !csv_path.empty()) {
     csv_ = std::make_unique<std::ofstream>(csv_path);
-    *csv_ << "episode,updates,win_rate,best_win_rate\n";
+    *csv_ << "episode,updates,win_rate,best_win_rate,wall_seconds\n";
   }
 }
 
-bool BestPolicyKeeper::MaybeValidate(uint64_t episodes_done, Mlp* policy, uint64_t updates) {
+double BestPolicyKeeper::first_time_at_or_above(double rate) const {
+  for (const auto& [seconds, win_rate] : history_) {
+    if (win_rate >= rate) return seconds;
+  }
+  return -1.0;
+}
+
+bool BestPolicyKeeper::MaybeValidate(uint64_t episodes_done, Mlp* policy, uint64_t updates,
+                                     double wall_seconds) {
   if (every_ == 0 || episodes_done < next_) return false;
   while (next_ <= episodes_done) next_ += every_;
   const EvalResult r = Evaluate(params_, options_, MlpPolicy(policy));
   last_win_rate_ = r.win_rate;
+  history_.emplace_back(wall_seconds, r.win_rate);
   // Ties go to the later policy: it has trained longer on more data.
   if (r.win_rate >= best_win_rate_) {
     best_win_rate_ = r.win_rate;
     best_episode_ = episodes_done;
-    best_ = *policy;
+    if (keep_best_) best_ = *policy;
   }
   if (csv_) {
-    *csv_ << episodes_done << ',' << updates << ',' << r.win_rate << ',' << best_win_rate_ << '\n';
+    *csv_ << episodes_done << ',' << updates << ',' << r.win_rate << ',' << best_win_rate_ << ','
+          << wall_seconds << '\n';
     csv_->flush();
   }
   return true;

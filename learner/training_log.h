@@ -58,9 +58,11 @@ class BestPolicyKeeper {
   bool enabled() const { return every_ > 0; }
   // Call after each finished episode; validates when a period boundary passes.
   // Returns true if it ran a validation.
-  bool MaybeValidate(uint64_t episodes_done, Mlp* policy, uint64_t updates);
-  // The best policy seen (or nullopt when disabled / never validated).
+  bool MaybeValidate(uint64_t episodes_done, Mlp* policy, uint64_t updates, double wall_seconds);
+  // The best policy seen, if schedule.keep_best_policy (else nullopt).
   const std::optional<Mlp>& best() const { return best_; }
+  // Wall time at which validation first reached `rate` (-1: never).
+  double first_time_at_or_above(double rate) const;
   double best_win_rate() const { return best_win_rate_; }
   uint64_t best_episode() const { return best_episode_; }
   double last_win_rate() const { return last_win_rate_; }
@@ -74,6 +76,8 @@ class BestPolicyKeeper {
   double best_win_rate_ = -1.0;
   double last_win_rate_ = -1.0;
   uint64_t best_episode_ = 0;
+  bool keep_best_ = false;
+  std::vector<std::pair<double, double>> history_;  // (wall seconds, win rate)
   std::unique_ptr<std::ofstream> csv_;
 };
 

@@ -102,14 +102,15 @@ int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& o
           stored = table.Insert(view, prio);
         }
         std::lock_guard<std::mutex> lock(summary_mutex);
+        // Per-actor sequences must have no gaps: a gap is data lost in
+        // transit. A rejected batch arrived, so it advances the sequence too.
+        uint64_t& expected = next_sequence[b.actor_id()];
+        if (b.sequence_number() > expected) {
+          CountDropped(&summary, "sequence gap (lost in transit)", (b.sequence_number() - expected) * n);
+        }
+        expected = std::max(expected, b.sequence_number() + 1);
         if (stored.ok()) {
           received += n;
-          // Per-actor sequences must have no gaps: a gap is data lost in transit.
-          uint64_t& expected = next_sequence[b.actor_id()];
-          if (b.sequence_number() > expected) {
-            CountDropped(&summary, "sequence gap (lost in transit)", (b.sequence_number() - expected) * n);
-          }
-          expected = b.sequence_number() + 1;
         } else {
           const size_t claimed = shape.ok() ? n : std::min<size_t>(b.rewards().size(), n);
           summary.set_batches_rejected(summary.batches_rejected() + 1);
@@ -165,6 +166,12 @@ int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& o
         out.next_states(sampled.next_states);
         out.terminals(sampled.terminals);
         out.weights(sampled.importance_weights);
+        // A learner's reader can match this writer before this writer has
+        // matched it (discovery is not symmetric); a sample written then
+        // would reach no one, so wait for the writer-side match.
+        while (batches.MatchedSubscriptions() == 0 && !stop_serving) {
+          batches.WaitForMatch(1, std::chrono::milliseconds(100));
+        }
         while (!batches.Write(out) && !stop_serving) {
         }
         ++served;
