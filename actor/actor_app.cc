@@ -59,8 +59,18 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
     summary.set_role("actor");
 
     // Publishing before the replay and the learner listen would lose data.
+    // A monitor (airdrop-spy) also matches as a reader, so matching alone
+    // does not prove they are there: wait for their status messages too.
+    dds::StatusReader peers(participant, dds::kStatus);
+    msg::ProcessStatus peer;
+    bool seen_replay = false, seen_learner = false;
     const auto match_deadline = Clock::now() + std::chrono::duration<double>(options.match_timeout_s);
-    while (!(transitions.MatchedSubscriptions() > 0 && episodes.MatchedSubscriptions() > 0)) {
+    while (!(seen_replay && seen_learner && transitions.MatchedSubscriptions() > 0 &&
+             episodes.MatchedSubscriptions() > 0)) {
+      while (peers.TakeNext(peer)) {
+        seen_replay = seen_replay || peer.role() == "replay";
+        seen_learner = seen_learner || peer.role() == "learner";
+      }
       if (Shutdown::Requested()) return 130;
       if (Clock::now() > match_deadline) {
         spdlog::error("{}: no replay service / learner matched within {}s on domain {}", name,

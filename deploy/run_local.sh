@@ -80,8 +80,9 @@ echo "airdrop: task=$task replay=$replay actors=$actors seed=$seed domain=$domai
 start=$(date +%s.%N)
 "$bin/replay/airdrop-replay" --domain "$domain" --out "$out" "${run_args[@]}" >"$out/logs/replay.log" 2>&1 &
 pids+=($!)
+# Process substitution (not a pipe) so that $! is the learner itself.
 "$bin/learner/airdrop-learner" --domain "$domain" --out "$out" "${run_args[@]}" 2>"$out/logs/learner.err" \
-  | tee "$out/logs/learner.log" &
+  > >(tee "$out/logs/learner.log") &
 learner_pid=$!
 pids+=($learner_pid)
 actor_pids=()

@@ -65,8 +65,13 @@ int RunLearner(const config::RunConfig& cfg, const LearnerOptions& options) {
 
     // Wait for the replay service before asking it for anything; writer-side
     // matches matter (a reader may see a writer before the writer sees it).
-    while (requests.MatchedSubscriptions() == 0 || batches.MatchedPublications() == 0 ||
+    // A monitor also matches as a reader, so wait for the replay's status too.
+    dds::StatusReader peers(participant, dds::kStatus);
+    msg::ProcessStatus peer;
+    bool seen_replay = false;
+    while (!seen_replay || requests.MatchedSubscriptions() == 0 || batches.MatchedPublications() == 0 ||
            priorities.MatchedSubscriptions() == 0) {
+      while (peers.TakeNext(peer)) seen_replay = seen_replay || peer.role() == "replay";
       if (Shutdown::Requested()) return 130;
       requests.WaitForMatch(1, std::chrono::milliseconds(100));
     }

@@ -44,6 +44,28 @@ Status CheckBatchShape(const msg::TransitionBatch& b, const config::RunConfig& c
   }
   return Status::Ok();
 }
+// Rejects the whole batch if any value is not finite, before any part of
+// it is stored (inserts are chunked below).
+Status CheckBatchValues(const msg::TransitionBatch& b) {
+  auto check = [](const std::vector<float>& v, const char* name) -> Status {
+    for (size_t i = 0; i < v.size(); ++i) {
+      if (!std::isfinite(v[i])) {
+        return Status::Error(std::string(name) + "[" + std::to_string(i) + "] is " + (std::isnan(v[i]) ? "nan" : "inf"));
+      }
+    }
+    return Status::Ok();
+  };
+  for (const Status& s : {check(b.states(), "states"), check(b.next_states(), "next_states"),
+                          check(b.actions(), "actions"), check(b.rewards(), "rewards")}) {
+    if (!s.ok()) return s;
+  }
+  for (size_t i = 0; i < b.priorities().size(); ++i) {
+    if (!std::isfinite(b.priorities()[i]) || b.priorities()[i] < 0) {
+      return Status::Error("priorities[" + std::to_string(i) + "] is not a finite non-negative value");
+    }
+  }
+  return Status::Ok();
+}
 }  // namespace
 
 int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& options) {
@@ -77,7 +99,12 @@ int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& o
     std::thread ingest([&] {
       msg::TransitionBatch b;
       auto last_data = Clock::now();
+      bool drain_started = false;
       while (true) {
+        if (draining && !drain_started) {
+          drain_started = true;
+          last_data = Clock::now();  // the drain's quiet time counts from its start
+        }
         if (draining) {
           const double idle = std::chrono::duration<double>(Clock::now() - last_data).count();
           if (idle > options.drain_idle_s) break;
@@ -90,16 +117,24 @@ int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& o
         const replay::TransitionBatchView view{n, state_dim, 1, b.states().data(), b.actions().data(),
                                                b.rewards().data(), b.next_states().data(),
                                                b.terminals().data()};
-        Status stored = shape;
-        if (shape.ok()) {
+        Status stored = shape.ok() ? CheckBatchValues(b) : shape;
+        if (stored.ok()) {
           const float* prio = b.priorities().empty() ? nullptr : b.priorities().data();
-          // The limiter holds the batch (and so the stream) back until the
-          // learner has consumed enough; after stop nothing consumes, and
-          // accepted data is stored regardless.
-          while (!draining && !Shutdown::Requested() &&
-                 !table.WaitUntilCanInsert(n, std::chrono::milliseconds(50))) {
+          // Insert in chunks of at most one learner batch, so a message of
+          // any size fits the limiter's window. The limiter holds each chunk
+          // (and so the stream) back until the learner has consumed enough;
+          // after stop nothing consumes, and accepted data is stored anyway.
+          const size_t chunk = static_cast<size_t>(cfg.replay().batch_size());
+          for (size_t off = 0; stored.ok() && off < n; off += chunk) {
+            const size_t c = std::min(chunk, n - off);
+            const replay::TransitionBatchView part{
+                c, state_dim, 1, view.states + off * state_dim, view.actions + off, view.rewards + off,
+                view.next_states + off * state_dim, view.terminals + off};
+            while (!draining && !Shutdown::Requested() &&
+                   !table.WaitUntilCanInsert(c, std::chrono::milliseconds(50))) {
+            }
+            stored = table.Insert(part, prio ? prio + off : nullptr);
           }
-          stored = table.Insert(view, prio);
         }
         std::lock_guard<std::mutex> lock(summary_mutex);
         // Per-actor sequences must have no gaps: a gap is data lost in
