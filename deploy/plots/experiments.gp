@@ -1,6 +1,6 @@
 # Figures of deploy/experiments.sh: gnuplot -e "dir='DIR'" experiments.gp
 if (!exists("dir")) dir = "runs/experiments"
-set terminal pngcairo size 1400,1000 font "DejaVu Sans,11"
+set terminal pngcairo size 1400,1000 font "DejaVu Sans,11" noenhanced
 set grid
 do for [task in "turn_round guidance"] {
   f = dir."/plot_curves_".task.".dat"
@@ -28,7 +28,7 @@ do for [task in "turn_round guidance"] {
 
   a = dir."/plot_actors_".task.".dat"
   set output dir."/actors_".task.".png"
-  set terminal pngcairo size 1400,500 font "DejaVu Sans,11"
+  set terminal pngcairo size 1400,500 font "DejaVu Sans,11" noenhanced
   set multiplot layout 1,2 title "PER-DDPG, ".task.": Monte-Carlo win rate against training cost, by actor count"
   set ylabel "MC win rate"
   set yrange [*:1.0]
@@ -38,6 +38,6 @@ do for [task in "turn_round guidance"] {
   set xlabel "environment steps"
   plot for [n in "1 2 4 8"] a using ($1==n+0 ? $3 : 1/0):4 with points pt 7 ps 1.5 title n." actor".(n eq "1" ? "" : "s")
   unset multiplot
-  set terminal pngcairo size 1400,1000 font "DejaVu Sans,11"
+  set terminal pngcairo size 1400,1000 font "DejaVu Sans,11" noenhanced
   set autoscale y
 }

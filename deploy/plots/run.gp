@@ -4,13 +4,14 @@
 if (!exists("run")) run = "."
 if (!exists("task")) task = "guidance"
 set datafile separator ","
+tname = (task eq "turn_round" ? "turn round" : task)
 metrics = run."/metrics.csv"
 traj = run."/trajectories.csv"
 set terminal pngcairo size 1400,900 font "DejaVu Sans,11"
 
 # --- training curves (paper Figs. 7-9 / 14-16) ---
 set output run."/curves.png"
-set multiplot layout 3,1 title "airdrop training, ".task." (".run.")"
+set multiplot layout 3,1 title "airdrop training, ".tname
 set key off
 set grid
 set xlabel "episode"
