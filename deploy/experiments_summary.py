@@ -134,3 +134,20 @@ for task in ["turn_round", "guidance"]:
         for r in sorted(runs.values(), key=lambda r: r["actors"]):
             if r["task"] == task and r["replay"] == "per" and r["part"] in ("main", "actors"):
                 f.write(f"{r['actors']} {r['wall_seconds']:.2f} {r['env_steps']} {r['eval']['win_rate']:.4f}\n")
+
+# Validation win rate over training, by actor count (seed 1 of each), against
+# wall seconds and environment steps.
+for task in ["turn_round", "guidance"]:
+    with open(os.path.join(out, f"plot_actor_curves_{task}.dat"), "w") as f:
+        for a in [1, 2, 4, 8]:
+            rs = group(lambda r: r["task"] == task and r["replay"] == "per" and r["actors"] == a and
+                       r["part"] in ("main", "actors") and r["seed_num"] == 1)
+            f.write(f"# actors {a}\n")
+            if rs:
+                r = rs[0]
+                steps_at = {int(m["episode"]) + 1: int(m["env_steps"]) for m in read_metrics(r)}
+                with open(os.path.join(r["dir"], "validation.csv")) as v:
+                    for row in csv.DictReader(v):
+                        e = int(row["episode"])
+                        f.write(f"{a} {row['wall_seconds']} {steps_at.get(e, 0)} {row['win_rate']}\n")
+            f.write("\n\n")

@@ -27,16 +27,23 @@ do for [task in "turn_round guidance"] {
   unset multiplot
 
   a = dir."/plot_actors_".task.".dat"
+  c = dir."/plot_actor_curves_".task.".dat"
   set output dir."/actors_".task.".png"
-  set terminal pngcairo size 1400,500 font "DejaVu Sans,11" noenhanced
-  set multiplot layout 1,2 title "PER-DDPG, ".task.": Monte-Carlo win rate against training cost, by actor count"
-  set ylabel "MC win rate"
-  set yrange [*:1.0]
+  set terminal pngcairo size 1400,900 font "DejaVu Sans,11" noenhanced
+  set multiplot layout 2,2 title "PER-DDPG, ".task.", by actor count: validation win rate during training (seed 1) and final MC win rate (all seeds)"
   set key bottom right
+  set ylabel "validation win rate"
+  set yrange [0:1.02]
   set xlabel "wall seconds"
-  plot for [n in "1 2 4 8"] a using ($1==n+0 ? $2 : 1/0):4 with points pt 7 ps 1.5 title n." actor".(n eq "1" ? "" : "s")
+  plot for [i=0:3] c index i using 2:4 with linespoints pt 7 ps 0.5 lw 2 title word("1 2 4 8", i+1)." actor(s)"
   set xlabel "environment steps"
-  plot for [n in "1 2 4 8"] a using ($1==n+0 ? $3 : 1/0):4 with points pt 7 ps 1.5 title n." actor".(n eq "1" ? "" : "s")
+  plot for [i=0:3] c index i using 3:4 with linespoints pt 7 ps 0.5 lw 2 title word("1 2 4 8", i+1)." actor(s)"
+  set ylabel "MC win rate (final policy)"
+  set yrange [*:1.0]
+  set xlabel "wall seconds"
+  plot for [n in "1 2 4 8"] a using ($1==n+0 ? $2 : 1/0):4 with points pt 7 ps 1.5 title n." actor(s)"
+  set xlabel "environment steps"
+  plot for [n in "1 2 4 8"] a using ($1==n+0 ? $3 : 1/0):4 with points pt 7 ps 1.5 title n." actor(s)"
   unset multiplot
   set terminal pngcairo size 1400,1000 font "DejaVu Sans,11" noenhanced
   set autoscale y
