@@ -189,9 +189,15 @@ Status Mlp::SetFlatParams(const std::vector<uint32_t>& layer_sizes,
                           size_t count) {
   const std::vector<uint32_t> mine = LayerSizes();
   if (layer_sizes != mine) {
-    std::string got, want;
-    for (uint32_t s : layer_sizes) got += (got.empty() ? "" : "x") + std::to_string(s);
-    for (uint32_t s : mine) want += (want.empty() ? "" : "x") + std::to_string(s);
+    auto join = [](const std::vector<uint32_t>& sizes) {
+      std::string text;
+      for (size_t i = 0; i < sizes.size(); ++i) {
+        if (i > 0) text.push_back('x');
+        text.append(std::to_string(sizes[i]));
+      }
+      return text;
+    };
+    const std::string got = join(layer_sizes), want = join(mine);
     return Status::Error("layer sizes " + got + " do not match the network's " + want);
   }
   if (activations != Activations()) return Status::Error("activations do not match the network's");
