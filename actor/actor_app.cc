@@ -61,7 +61,7 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
     // Publishing before the replay and the learner listen would lose data.
     // A monitor (airdrop-spy) also matches as a reader, so matching alone
     // does not prove they are there: wait for their status messages too.
-    dds::StatusReader peers(participant, dds::kStatus);
+    dds::StatusReader peers(participant, dds::kStatus.name, dds::kPeersProfile);
     msg::ProcessStatus peer;
     bool seen_replay = false, seen_learner = false;
     const auto match_deadline = Clock::now() + std::chrono::duration<double>(options.match_timeout_s);

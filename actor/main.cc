@@ -12,6 +12,8 @@ int main(int argc, char** argv) {
       "Simulates UAV episodes with the current policy plus OU noise and publishes transitions over DDS.");
   airdrop::cli::RunFlags run;
   run.Register(&parser);
+  airdrop::cli::ProcessFlags process;
+  process.Register(&parser, "folder for the exit summary actor-I.json");
   airdrop::ActorOptions o;
   parser.AddValue("index", "I", "actor index (0..9999): its exploration stream and name actor-I",
                   [&](const std::string& v) {
@@ -20,21 +22,6 @@ int main(int argc, char** argv) {
                     o.index = static_cast<int>(*n);
                     return Status::Ok();
                   });
-  parser.AddValue("domain", "D", "DDS domain id (0..232, default 0)", [&](const std::string& v) {
-    auto n = airdrop::cli::ParseInt(v, 0, 232);
-    if (!n.ok()) return n.status();
-    o.domain = static_cast<int>(*n);
-    return Status::Ok();
-  });
-  parser.AddValue("qos", "FILE", "Fast DDS XML QoS profiles (default deploy/qos/airdrop_qos.xml)",
-                  [&](const std::string& v) {
-                    o.qos_file = v;
-                    return Status::Ok();
-                  });
-  parser.AddValue("out", "DIR", "folder for the exit summary actor-I.json", [&](const std::string& v) {
-    o.out_dir = v;
-    return Status::Ok();
-  });
   parser.AddValue("noise-scale", "X", "multiplies the OU sigma for this actor (default 1)",
                   [&](const std::string& v) {
                     auto x = airdrop::cli::ParseDouble(v);
@@ -59,6 +46,9 @@ int main(int argc, char** argv) {
                   });
   int code = 0;
   if (!parser.Parse(argc, argv, &code)) return code;
+  o.domain = process.domain;
+  o.qos_file = process.qos_file;
+  if (!process.out_dir.empty()) o.out_dir = process.out_dir;
   auto cfg = run.Build();
   if (!cfg.ok()) {
     std::fprintf(stderr, "airdrop-actor: %s\n", cfg.status().message().c_str());

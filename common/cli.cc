@@ -166,6 +166,24 @@ void RunFlags::Register(FlagParser* parser) {
   });
 }
 
+void ProcessFlags::Register(FlagParser* parser, const std::string& out_help) {
+  parser->AddValue("domain", "D", "DDS domain id (0..232, default 0)", [this](const std::string& v) {
+    auto n = ParseInt(v, 0, 232);
+    if (!n.ok()) return n.status();
+    domain = static_cast<int>(*n);
+    return Status::Ok();
+  });
+  parser->AddValue("qos", "FILE", "Fast DDS XML QoS profiles (default deploy/qos/airdrop_qos.xml)",
+                   [this](const std::string& v) {
+                     qos_file = v;
+                     return Status::Ok();
+                   });
+  parser->AddValue("out", "DIR", out_help, [this](const std::string& v) {
+    out_dir = v;
+    return Status::Ok();
+  });
+}
+
 StatusOr<config::RunConfig> RunFlags::Build() const {
   return config::BuildConfig(config_file_, task_, overrides_);
 }

@@ -66,4 +66,13 @@ class RunFlags {
   std::vector<std::string> overrides_;
 };
 
+// The flags every cluster process shares: --domain, --qos, --out.
+struct ProcessFlags {
+  int domain = 0;
+  std::string qos_file;
+  std::string out_dir;
+  // `out_help` says what the process writes into --out.
+  void Register(FlagParser* parser, const std::string& out_help);
+};
+
 }  // namespace airdrop::cli

@@ -66,7 +66,7 @@ int RunLearner(const config::RunConfig& cfg, const LearnerOptions& options) {
     // Wait for the replay service before asking it for anything; writer-side
     // matches matter (a reader may see a writer before the writer sees it).
     // A monitor also matches as a reader, so wait for the replay's status too.
-    dds::StatusReader peers(participant, dds::kStatus);
+    dds::StatusReader peers(participant, dds::kStatus.name, dds::kPeersProfile);
     msg::ProcessStatus peer;
     bool seen_replay = false;
     while (!seen_replay || requests.MatchedSubscriptions() == 0 || batches.MatchedPublications() == 0 ||
@@ -210,15 +210,8 @@ int RunLearner(const config::RunConfig& cfg, const LearnerOptions& options) {
     progress_line(true);
     log.Flush();
 
-    Mlp policy = ddpg.actor();
-    std::string source = "final";
-    if (keeper.best()) {
-      policy.CopyParamsFrom(*keeper.best());
-      char buf[128];
-      std::snprintf(buf, sizeof(buf), "best validation %.4f at episode %llu", keeper.best_win_rate(),
-                    static_cast<unsigned long long>(keeper.best_episode()));
-      source = buf;
-    }
+    std::string source;
+    const Mlp policy = keeper.ChoosePolicy(ddpg.actor(), &source);
     model::CheckpointProto checkpoint = ddpg.ToCheckpoint();
     checkpoint.set_episodes(episodes_done);
     checkpoint.set_env_steps(env_steps);

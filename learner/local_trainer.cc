@@ -123,16 +123,9 @@ StatusOr<RunSummary> LocalTrainer::Run(const std::function<void(const Progress&)
   }
   log.Flush();
 
-  // The chosen policy: the best on validation if enabled, else the last.
-  Mlp policy = ddpg_->actor();
-  std::string source = "final";
-  if (keeper.best()) {
-    policy.CopyParamsFrom(*keeper.best());
-    char buf[128];
-    std::snprintf(buf, sizeof(buf), "best validation %.4f at episode %llu", keeper.best_win_rate(),
-                  static_cast<unsigned long long>(keeper.best_episode()));
-    source = buf;
-  }
+  // The chosen policy: the best on validation if kept, else the last.
+  std::string source;
+  Mlp policy = keeper.ChoosePolicy(ddpg_->actor(), &source);
   const double train_seconds = elapsed();
   EvalOptions eval_options;
   eval_options.episodes = cfg_.eval().episodes();

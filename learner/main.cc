@@ -11,21 +11,9 @@ int main(int argc, char** argv) {
                                   "DDPG learner: trains on batches from airdrop-replay and broadcasts actor weights.");
   airdrop::cli::RunFlags run;
   run.Register(&parser);
+  airdrop::cli::ProcessFlags process;
+  process.Register(&parser, "output folder (metrics, checkpoint, policy, learner.json)");
   airdrop::LearnerOptions o;
-  parser.AddValue("domain", "D", "DDS domain id (0..232, default 0)", [&](const std::string& v) {
-    auto n = airdrop::cli::ParseInt(v, 0, 232);
-    if (!n.ok()) return n.status();
-    o.domain = static_cast<int>(*n);
-    return Status::Ok();
-  });
-  parser.AddValue("qos", "FILE", "Fast DDS XML QoS profiles", [&](const std::string& v) {
-    o.qos_file = v;
-    return Status::Ok();
-  });
-  parser.AddValue("out", "DIR", "output folder (metrics, checkpoint, policy, learner.json)", [&](const std::string& v) {
-    o.out_dir = v;
-    return Status::Ok();
-  });
   parser.AddValue("weights-period", "N", "learner updates between weight broadcasts (default 1)",
                   [&](const std::string& v) {
                     auto n = airdrop::cli::ParseInt(v, 1, 1000000);
@@ -42,6 +30,9 @@ int main(int argc, char** argv) {
   });
   int code = 0;
   if (!parser.Parse(argc, argv, &code)) return code;
+  o.domain = process.domain;
+  o.qos_file = process.qos_file;
+  if (!process.out_dir.empty()) o.out_dir = process.out_dir;
   auto cfg = run.Build();
   if (!cfg.ok()) {
     std::fprintf(stderr, "airdrop-learner: %s\n", cfg.status().message().c_str());

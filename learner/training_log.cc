@@ -72,6 +72,19 @@ BestPolicyKeeper::BestPolicyKeeper(const config::RunConfig& cfg, const std::stri
   }
 }
 
+Mlp BestPolicyKeeper::ChoosePolicy(const Mlp& last, std::string* source) const {
+  Mlp policy = last;
+  *source = "final";
+  if (best_) {
+    policy.CopyParamsFrom(*best_);
+    char buf[128];
+    std::snprintf(buf, sizeof(buf), "best validation %.4f at episode %llu", best_win_rate_,
+                  static_cast<unsigned long long>(best_episode_));
+    *source = buf;
+  }
+  return policy;
+}
+
 double BestPolicyKeeper::first_time_at_or_above(double rate) const {
   for (const auto& [seconds, win_rate] : history_) {
     if (win_rate >= rate) return seconds;

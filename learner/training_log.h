@@ -61,6 +61,9 @@ class BestPolicyKeeper {
   bool MaybeValidate(uint64_t episodes_done, Mlp* policy, uint64_t updates, double wall_seconds);
   // The best policy seen, if schedule.keep_best_policy (else nullopt).
   const std::optional<Mlp>& best() const { return best_; }
+  // The policy to test: the best validated one if kept, else `last`; sets
+  // *source to "final" or "best validation <rate> at episode <n>".
+  Mlp ChoosePolicy(const Mlp& last, std::string* source) const;
   // Wall time at which validation first reached `rate` (-1: never).
   double first_time_at_or_above(double rate) const;
   double best_win_rate() const { return best_win_rate_; }

@@ -22,6 +22,9 @@ inline constexpr std::string_view kStatusProfile = "status";
 // Reader only: BEST_EFFORT KEEP_LAST, for tools that must never slow a
 // lossless stream down (they never acknowledge).
 inline constexpr std::string_view kMonitorProfile = "monitor";
+// Reader only, status topic: RELIABLE, TRANSIENT_LOCAL, so a starting
+// process sees every peer's latest status at once.
+inline constexpr std::string_view kPeersProfile = "peers";
 
 // A topic: its short name (airdrop-spy's argument), its DDS name, the IDL
 // type carried, and the profile its writers and readers use.

@@ -305,11 +305,14 @@
         </resourceLimitsQos>
       </topic>
       <qos>
+        <!-- Reliable and transient-local so that a process starting up
+             (the "peers" reader) gets every peer's latest status at once;
+             KEEP_LAST never blocks, and best-effort monitors still match. -->
         <reliability>
-          <kind>BEST_EFFORT</kind>
+          <kind>RELIABLE</kind>
         </reliability>
         <durability>
-          <kind>VOLATILE</kind>
+          <kind>TRANSIENT_LOCAL</kind>
         </durability>
         <publishMode>
           <kind>SYNCHRONOUS</kind>
@@ -340,6 +343,37 @@
         </reliability>
         <durability>
           <kind>VOLATILE</kind>
+        </durability>
+        <data_sharing>
+          <kind>OFF</kind>
+        </data_sharing>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+
+    <!-- peers (reader only, status topic): how actors and the learner learn
+         that the replay and the learner are up. A monitor such as
+         airdrop-spy also matches as a reader, so a matched writer alone does
+         not prove they are there. -->
+    <data_reader profile_name="peers">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>64</depth>
+        </historyQos>
+        <resourceLimitsQos>
+          <max_samples>64</max_samples>
+          <max_instances>1</max_instances>
+          <max_samples_per_instance>64</max_samples_per_instance>
+          <allocated_samples>64</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>TRANSIENT_LOCAL</kind>
         </durability>
         <data_sharing>
           <kind>OFF</kind>

@@ -25,6 +25,8 @@ target_compile_definitions(cluster_test PRIVATE
   # run_local.sh's AIRDROP_BIN: it expects <dir>/actor/airdrop-actor etc.
   AIRDROP_BINARY_DIR="${PROJECT_BINARY_DIR}")
 add_dependencies(cluster_test airdrop-actor airdrop-replay airdrop-learner airdrop-eval airdrop-spy)
+# RUN_SERIAL: the shutdown test checks /dev/shm for leftovers, which other
+# tests' participants would add to if they ran beside it under ctest -j.
 gtest_discover_tests(cluster_test
   TEST_PREFIX "cluster."
-  PROPERTIES LABELS integration TIMEOUT 300)
+  PROPERTIES LABELS integration TIMEOUT 300 RUN_SERIAL TRUE)
