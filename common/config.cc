@@ -866,6 +866,7 @@ Status Validate(const RunConfig& cfg) {
   p.OpenClosed("env.win_heading_deg", env.win_heading_deg(), 0.0, 180.0);
   p.AtLeast("env.turn_round_min_target_m", env.turn_round_min_target_m(), 0.0);
   p.Above("env.drop_radius_m", env.drop_radius_m(), 0.0);
+  p.Above("env.edge_ray_range_m", env.edge_ray_range_m(), 0.0);
   p.AtLeast("env.guidance_min_range_m", env.guidance_min_range_m(), 0.0);
   p.Above("env.guidance_max_range_m", env.guidance_max_range_m(), 0.0);
   if (env.guidance_min_range_m() >= env.guidance_max_range_m()) {
@@ -895,6 +896,7 @@ Status Validate(const RunConfig& cfg) {
   p.Closed("reward.w_distance", reward.w_distance(), 0.0, 1e3);
   p.Closed("reward.w_manoeuvre", reward.w_manoeuvre(), 0.0, 1e3);
   p.Closed("reward.w_smoothness", reward.w_smoothness(), 0.0, 1e3);
+  p.Closed("reward.out_of_bounds_penalty", reward.out_of_bounds_penalty(), 0.0, 1e3);
 
   const AgentConfig& agent = cfg.agent();
   CheckHidden("agent.actor_hidden", agent.actor_hidden(), &p);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "common/random.h"
 #include "common/status.h"
@@ -53,6 +54,9 @@ EnvParams EnvParams::FromConfig(const config::RunConfig& cfg) {
   p.w_distance = r.w_distance();
   p.w_manoeuvre = r.w_manoeuvre();
   p.w_smoothness = r.w_smoothness();
+  p.out_of_bounds_penalty = r.out_of_bounds_penalty();
+  p.observe_edges = e.observe_edges();
+  p.edge_ray_range_m = e.edge_ray_range_m();
   p.gamma = cfg.agent().gamma();
   return p;
 }
@@ -72,6 +76,17 @@ UavState Propagate(const UavState& s, double ns, const EnvParams& p) {
   n.psi = WrapTwoPi(s.psi + sweep);
   n.ns = ns;
   return n;
+}
+
+double RayToBoundary(double x, double z, double psi, double size) {
+  if (x < 0 || x > size || z < 0 || z > size) return 0.0;
+  const double dx = std::cos(psi), dz = std::sin(psi);
+  double t = std::numeric_limits<double>::infinity();
+  if (dx > 1e-12) t = std::min(t, (size - x) / dx);
+  if (dx < -1e-12) t = std::min(t, -x / dx);
+  if (dz > 1e-12) t = std::min(t, (size - z) / dz);
+  if (dz < -1e-12) t = std::min(t, -z / dz);
+  return t;
 }
 
 double HeadingError(const UavState& s) {
@@ -138,20 +153,30 @@ void VecEnv::SetState(int i, const UavState& state) {
   over_[static_cast<size_t>(i)] = 0;
 }
 
-void VecEnv::WriteObservation(double delta_psi, double range, double ns, float* obs) const {
+void VecEnv::WriteObservation(const UavState& s, double delta_psi, double range, float* obs) const {
+  const double ns = s.ns;
   if (params_.task == config::GUIDANCE) {
     obs[0] = static_cast<float>(range / params_.guidance_max_range_m);
     obs[1] = static_cast<float>(delta_psi / kPi);
     obs[2] = static_cast<float>(ns / params_.ny_max);
+    obs += 3;
   } else {
     obs[0] = static_cast<float>(delta_psi / kPi);
     obs[1] = static_cast<float>(ns / params_.ny_max);
+    obs += 2;
+  }
+  if (params_.observe_edges) {
+    for (double offset : {0.0, -0.25 * kPi, 0.25 * kPi}) {
+      const double d = RayToBoundary(s.x, s.z, s.psi + offset, params_.airspace_m);
+      obs[0] = static_cast<float>(std::min(1.0, d / params_.edge_ray_range_m));
+      ++obs;
+    }
   }
 }
 
 void VecEnv::ObserveOne(int i, float* obs) const {
   const size_t si = static_cast<size_t>(i);
-  WriteObservation(delta_psi_[si], range_[si], states_[si].ns, obs);
+  WriteObservation(states_[si], delta_psi_[si], range_[si], obs);
 }
 
 void VecEnv::Observe(float* obs) const {
@@ -232,14 +257,16 @@ void VecEnv::Step(const float* actions, StepOutput* out) {
     // Optional control-effort term (not in the paper): |change of a| / 2.
     const double smoothness_cost =
         params_.w_smoothness * std::abs(a - s.ns / params_.ny_max) * 0.5;
-    const double reward =
-        shaping - smoothness_cost + (outcome == Outcome::kWin ? params_.win_reward : 0.0);
+    const double terminal_reward = outcome == Outcome::kWin           ? params_.win_reward
+                                   : outcome == Outcome::kOutOfBounds ? -params_.out_of_bounds_penalty
+                                                                      : 0.0;
+    const double reward = shaping - smoothness_cost + terminal_reward;
 
     s = next;
     delta_psi_[i] = delta_psi_after;
     range_[i] = range_after;
     float* obs = out->next_obs.data() + i * static_cast<size_t>(dim);
-    WriteObservation(delta_psi_after, range_after, next.ns, obs);
+    WriteObservation(next, delta_psi_after, range_after, obs);
     out->reward[i] = static_cast<float>(reward);
     out->terminal[i] = terminal ? 1 : 0;
     out->done[i] = outcome != Outcome::kNone ? 1 : 0;

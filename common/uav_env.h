@@ -51,10 +51,13 @@ struct EnvParams {
   double w_distance = 0.0;
   double w_manoeuvre = 0.5;
   double w_smoothness = 0.0;
+  double out_of_bounds_penalty = 0.0;
+  bool observe_edges = false;
+  double edge_ray_range_m = 10000.0;
   double gamma = 0.99;  // needed by pbrs
 
   static EnvParams FromConfig(const config::RunConfig& cfg);
-  int obs_dim() const { return task == config::GUIDANCE ? 3 : 2; }
+  int obs_dim() const { return (task == config::GUIDANCE ? 3 : 2) + (observe_edges ? 3 : 0); }
 };
 
 // The physical state of one UAV and its target.
@@ -73,6 +76,9 @@ enum class Outcome : uint8_t { kNone = 0, kWin = 1, kOutOfBounds = 2, kTimeout =
 // along a circular arc (a straight line when ns == 0). Positive ns turns
 // clockwise. Returns the new state (steps is not touched).
 UavState Propagate(const UavState& s, double ns, const EnvParams& p);
+
+// Distance from (x, z) along azimuth `psi` to the airspace boundary (0 if outside).
+double RayToBoundary(double x, double z, double psi, double size);
 
 // Heading error delta_psi = wrap(psi_LOS - psi) in (-pi, pi] and LOS range.
 double HeadingError(const UavState& s);
@@ -124,7 +130,7 @@ class VecEnv {
 
  private:
   double Potential(double delta_psi, double range, double ns) const;
-  void WriteObservation(double delta_psi, double range, double ns, float* obs) const;
+  void WriteObservation(const UavState& s, double delta_psi, double range, float* obs) const;
 
   EnvParams params_;
   std::vector<UavState> states_;

@@ -1,5 +1,7 @@
 #include "learner/ddpg.h"
 
+#include "common/uav_env.h"
+
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -8,7 +10,7 @@ namespace airdrop {
 
 DdpgOptions DdpgOptions::FromConfig(const config::RunConfig& cfg) {
   DdpgOptions o;
-  o.state_dim = cfg.task() == config::GUIDANCE ? 3 : 2;
+  o.state_dim = EnvParams::FromConfig(cfg).obs_dim();
   const auto& a = cfg.agent();
   o.actor_hidden.assign(a.actor_hidden().begin(), a.actor_hidden().end());
   o.critic_hidden.assign(a.critic_hidden().begin(), a.critic_hidden().end());

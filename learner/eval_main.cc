@@ -125,7 +125,7 @@ int main(int argc, char** argv) {
       return 2;
     }
     actor = std::move(net.value());
-    if (actor.input_dim() != (cfg.task() == airdrop::config::GUIDANCE ? 3 : 2) || actor.output_dim() != 1) {
+    if (actor.input_dim() != airdrop::EnvParams::FromConfig(cfg).obs_dim() || actor.output_dim() != 1) {
       std::fprintf(stderr, "airdrop-eval: %s: network shape does not fit task %s\n", o.policy.c_str(),
                    airdrop::config::TaskName(cfg.task()).c_str());
       return 2;

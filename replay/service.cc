@@ -14,6 +14,7 @@
 #include "common/process_summary.h"
 #include "common/random.h"
 #include "common/shutdown.h"
+#include "common/uav_env.h"
 #include "replay/beta_schedule.h"
 #include "replay/table_config.h"
 
@@ -71,7 +72,7 @@ Status CheckBatchValues(const msg::TransitionBatch& b) {
 int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& options) {
   const auto start = Clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
-  const size_t state_dim = cfg.task() == config::GUIDANCE ? 3 : 2;
+  const size_t state_dim = static_cast<size_t>(EnvParams::FromConfig(cfg).obs_dim());
   auto table_or = replay::MakeReplayTable(cfg, static_cast<int>(state_dim));
   if (!table_or.ok()) {
     spdlog::error("replay: {}", table_or.status().message());

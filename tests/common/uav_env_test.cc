@@ -305,3 +305,60 @@ TEST(VecEnv, NanActionIsCountedAndTreatedAsZero) {
 
 }  // namespace
 }  // namespace airdrop
+
+namespace airdrop {
+namespace {
+
+TEST(EdgeObservation, RaysMeasureDistanceToTheBoundary) {
+  EXPECT_NEAR(RayToBoundary(90000, 50000, 0.0, 100000), 10000, 1e-6);          // North
+  EXPECT_NEAR(RayToBoundary(90000, 50000, kPi, 100000), 90000, 1e-6);          // South
+  EXPECT_NEAR(RayToBoundary(50000, 99000, 0.5 * kPi, 100000), 1000, 1e-6);     // East
+  EXPECT_NEAR(RayToBoundary(50000, 50000, 0.25 * kPi, 100000), 50000 * std::sqrt(2.0), 1e-6);
+  EXPECT_EQ(RayToBoundary(-1, 50000, 0.0, 100000), 0.0);
+}
+
+TEST(EdgeObservation, AppendsThreeClippedRays) {
+  EnvParams p;
+  p.task = config::GUIDANCE;
+  p.observe_edges = true;
+  p.edge_ray_range_m = 10000;
+  ASSERT_EQ(p.obs_dim(), 6);
+  VecEnv env(p, 1);
+  UavState s;
+  s.x = 95000;  // 5 km from the North edge, heading North
+  s.z = 50000;
+  s.psi = 0.0;
+  s.target_x = 60000;
+  s.target_z = 50000;
+  env.SetState(0, s);
+  float obs[6];
+  env.ObserveOne(0, obs);
+  EXPECT_NEAR(obs[3], 0.5f, 1e-6f);                          // ahead: 5 km / 10 km
+  EXPECT_NEAR(obs[4], 5000 * std::sqrt(2.0) / 10000, 1e-5);  // 45 degrees left
+  EXPECT_NEAR(obs[5], 5000 * std::sqrt(2.0) / 10000, 1e-5);  // 45 degrees right
+  p.observe_edges = false;
+  EXPECT_EQ(p.obs_dim(), 3);
+}
+
+TEST(VecEnv, OutOfBoundsPenaltyIsTheTerminalReward) {
+  EnvParams p = TurnRound();
+  p.reward_mode = config::PAPER;
+  p.w_heading = 0;
+  p.w_manoeuvre = 0;
+  p.out_of_bounds_penalty = 2.0;
+  VecEnv env(p, 1);
+  UavState s;
+  s.x = p.airspace_m - 50.0;
+  s.z = 50000;
+  s.target_x = 0;
+  s.target_z = 50000;
+  env.SetState(0, s);
+  StepOutput out;
+  const float a = 0.0f;
+  env.Step(&a, &out);
+  EXPECT_EQ(out.outcome[0], Outcome::kOutOfBounds);
+  EXPECT_FLOAT_EQ(out.reward[0], -2.0f);
+}
+
+}  // namespace
+}  // namespace airdrop
