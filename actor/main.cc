@@ -44,16 +44,9 @@ int main(int argc, char** argv) {
                     o.match_timeout_s = *x;
                     return Status::Ok();
                   });
-  int code = 0;
-  if (!parser.Parse(argc, argv, &code)) return code;
-  o.domain = process.domain;
-  o.qos_file = process.qos_file;
-  if (!process.out_dir.empty()) o.out_dir = process.out_dir;
-  auto cfg = run.Build();
-  if (!cfg.ok()) {
-    std::fprintf(stderr, "airdrop-actor: %s\n", cfg.status().message().c_str());
-    return 2;
-  }
-  airdrop::Shutdown::InstallSignalHandlers();
-  return airdrop::RunActor(*cfg, o);
+  return airdrop::cli::ParseAndRun(parser, run, process, o, argc, argv, "airdrop-actor",
+                                   [](const airdrop::config::RunConfig& cfg, const auto& options) {
+                                     airdrop::Shutdown::InstallSignalHandlers();
+                                     return airdrop::RunActor(cfg, options);
+                                   });
 }

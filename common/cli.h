@@ -5,6 +5,7 @@
 // Thread-safety: none; used by main() before any thread starts.
 #pragma once
 
+#include <cstdio>
 #include <functional>
 #include <map>
 #include <string>
@@ -74,5 +75,26 @@ struct ProcessFlags {
   // `out_help` says what the process writes into --out.
   void Register(FlagParser* parser, const std::string& out_help);
 };
+
+// The common tail of a cluster process's main: parses argv, copies the
+// process flags into `options` (which has domain, qos_file and out_dir;
+// out_dir keeps its default unless --out is given), builds the validated
+// configuration and calls run(config, options). Returns the exit code:
+// 0 after --help, 2 on a usage or configuration error, else run's.
+template <typename Options, typename Run>
+int ParseAndRun(FlagParser& parser, const RunFlags& run_flags, const ProcessFlags& process, Options& options,
+                int argc, char** argv, const char* program, Run run) {
+  int code = 0;
+  if (!parser.Parse(argc, argv, &code)) return code;
+  options.domain = process.domain;
+  options.qos_file = process.qos_file;
+  if (!process.out_dir.empty()) options.out_dir = process.out_dir;
+  auto cfg = run_flags.Build();
+  if (!cfg.ok()) {
+    std::fprintf(stderr, "%s: %s\n", program, cfg.status().message().c_str());
+    return 2;
+  }
+  return run(*cfg, options);
+}
 
 }  // namespace airdrop::cli

@@ -15,16 +15,9 @@ int main(int argc, char** argv) {
   airdrop::cli::ProcessFlags process;
   process.Register(&parser, "folder for the exit summary replay.json");
   airdrop::ReplayServiceOptions o;
-  int code = 0;
-  if (!parser.Parse(argc, argv, &code)) return code;
-  o.domain = process.domain;
-  o.qos_file = process.qos_file;
-  if (!process.out_dir.empty()) o.out_dir = process.out_dir;
-  auto cfg = run.Build();
-  if (!cfg.ok()) {
-    std::fprintf(stderr, "airdrop-replay: %s\n", cfg.status().message().c_str());
-    return 2;
-  }
-  airdrop::Shutdown::InstallSignalHandlers();
-  return airdrop::RunReplayService(*cfg, o);
+  return airdrop::cli::ParseAndRun(parser, run, process, o, argc, argv, "airdrop-replay",
+                                   [](const airdrop::config::RunConfig& cfg, const auto& options) {
+                                     airdrop::Shutdown::InstallSignalHandlers();
+                                     return airdrop::RunReplayService(cfg, options);
+                                   });
 }
