@@ -39,6 +39,7 @@ struct TaskDefaults {
   double w_heading;
   double w_distance;
   double w_manoeuvre;
+  int32_t validate_every;
 };
 
 // ===========================================================================
@@ -73,6 +74,7 @@ TaskDefaults TaskDefaultsFor(Task task) {
       .w_heading     = pick(0.5,            0.5),                   // w_h, SPEC 3
       .w_distance    = pick(0.0,            0.5),                   // w_d, SPEC 3 
       .w_manoeuvre   = pick(0.5,            0.5),                   // w_m, SPEC 3 
+      .validate_every = pick(50,           100),                   // keep_best_policy (README)
   };
   // clang-format on
 }
@@ -723,6 +725,9 @@ void ResolveDefaults(RunConfig* cfg) {
   if (!schedule->has_episodes()) {
     schedule->set_episodes(d.episodes);
   }
+  if (!schedule->has_validate_every_episodes()) {
+    schedule->set_validate_every_episodes(d.validate_every);
+  }
 
   ReplayConfig* replay = cfg->mutable_replay();
   if (!replay->has_learn_every()) {
@@ -945,6 +950,10 @@ Status Validate(const RunConfig& cfg) {
   p.Closed("schedule.envs_per_actor", schedule.envs_per_actor(), 1, 65536);
   p.AtLeast("schedule.log_every_episodes", schedule.log_every_episodes(), 1);
   p.AtLeast("schedule.validate_every_episodes", schedule.validate_every_episodes(), 0);
+  if (schedule.keep_best_policy() && schedule.validate_every_episodes() == 0) {
+    p.Add("schedule.keep_best_policy needs schedule.validate_every_episodes > 0 (set one, or "
+          "schedule.keep_best_policy=false for the final policy)");
+  }
   p.AtLeast("schedule.validate_episodes", schedule.validate_episodes(), 1);
 
   p.AtLeast("eval.episodes", cfg.eval().episodes(), 1);

@@ -6,11 +6,13 @@
 #   td3:     both tasks x seeds with TD3's twin critics, target smoothing and
 #            delayed actor updates (PER), an improvement beside the paper's
 #   best:    both tasks x seeds, PER, testing the best validated policy
-#            (schedule.keep_best_policy) instead of the last one (not in the
-#            default --parts; add it with --parts best)
+#            (schedule.keep_best_policy) instead of the last one
+#   smooth:  guidance x seeds, PER, with a small control-effort cost
+#            (reward.w_smoothness=0.002) against the bang-bang chatter
 # Every run validates its policy every 50 (turn round) / 100 (guidance)
-# episodes on validation seeds, for the time-to-96.8 % figure; validation
-# only logs (the tested policy is the final one, as in the paper).
+# episodes on validation seeds, for the time-to-96.8 % figure. Except in
+# `best`, validation only logs: the tested policy is the final one, as in
+# the paper (schedule.keep_best_policy=false, though the default is true).
 # Each run is followed by the 1000-episode Monte-Carlo test on evaluation
 # seed 990000, which training never uses. Runs already finished (their
 # report.json exists) are skipped, so an interrupted run resumes. At the end
@@ -19,14 +21,14 @@
 # Usage: deploy/experiments.sh [--seeds N] [--out DIR] [--parts main,reward,actors] [--no-build]
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-seeds=5 out="$root/runs/experiments" parts="main,reward,actors,td3" build=1
+seeds=5 out="$root/runs/experiments" parts="main,reward,actors,td3,best,smooth" build=1
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --seeds) seeds="$2"; shift 2 ;;
     --out) out="$2"; shift 2 ;;
     --parts) parts="$2"; shift 2 ;;
     --no-build) build=0; shift ;;
-    -h|--help) sed -n '2,12p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,20p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "experiments.sh: unknown flag $1" >&2; exit 2 ;;
   esac
 done
@@ -59,6 +61,9 @@ for task in turn_round guidance; do
   if [[ ",$parts," == *",best,"* ]]; then
     for ((s = 1; s <= seeds; s++)); do runs+=("best/$task-best-s$s|$task|per|2|--set schedule.keep_best_policy=true"); done
   fi
+  if [[ ",$parts," == *",smooth,"* && $task == guidance ]]; then
+    for ((s = 1; s <= seeds; s++)); do runs+=("smooth/$task-smooth-s$s|$task|per|2|--set reward.w_smoothness=0.002"); done
+  fi
   if [[ ",$parts," == *",actors,"* ]]; then
     for a in 1 4 8; do
       for ((s = 1; s <= seeds; s++)); do runs+=("actors/$task-a$a-s$s|$task|per|$a|"); done
@@ -80,6 +85,7 @@ for r in "${runs[@]}"; do
   every=100
   [[ $task == turn_round ]] && every=50
   extra+=" --set schedule.validate_every_episodes=$every"
+  [[ $name == best/* ]] || extra+=" --set schedule.keep_best_policy=false"
   echo "[$k/$total] $name: training ($task, $replay, $actors actors, seed $seed)"
   # shellcheck disable=SC2086
   if AIRDROP_BIN="$bin" "$root/deploy/run_local.sh" --no-build --task "$task" --replay "$replay" \

@@ -84,6 +84,9 @@ for task in ["turn_round", "guidance"]:
     r = row_for("PER + TD3 (twin critics, target smoothing, policy delay 2)", group(lambda r: r["part"] == "td3" and r["task"] == task))
     if r:
         lines.append(r)
+    r = row_for("PER-DDPG, control-effort cost (reward.w_smoothness=0.002)", group(lambda r: r["part"] == "smooth" and r["task"] == task))
+    if r:
+        lines.append(r)
     for a in [1, 4, 8]:
         r = row_for(f"PER-DDPG, {a} actor{'s' if a > 1 else ''}", group(lambda r: r["part"] == "actors" and r["task"] == task and r["actors"] == a))
         if r:
@@ -95,7 +98,7 @@ for task in ["turn_round", "guidance"]:
     lines.append("")
     # Smoothness of the learned control: mean |a_t - a_{t-1}|.
     sm = []
-    for part, lab in [("main", "PER"), ("td3", "PER + TD3")]:
+    for part, lab in [("main", "PER"), ("td3", "PER + TD3"), ("smooth", "PER + w_smoothness 0.002")]:
         rs = group(lambda r: r["part"] == part and r["task"] == task and r["replay"] == "per")
         vals = [r["eval"].get("mean_abs_action_change") for r in rs if "mean_abs_action_change" in r["eval"]]
         if vals:

@@ -1,5 +1,6 @@
-// End-to-end learning on the core, in one process: the paper's schedule and
-// the default configuration must reach the win rates.
+// End-to-end learning on the core, in one process: with the paper's schedule
+// the faithful PER-DDPG (final policy) and the default configuration (best
+// validated policy) must reach the issues' win rates.
 #include <gtest/gtest.h>
 
 #include "common/config.h"
@@ -20,22 +21,31 @@ EvalResult TrainAndEvaluate(config::Task task, uint64_t seed, std::vector<std::s
   return summary->eval;
 }
 
+const std::vector<std::string> kFinalPolicy = {"schedule.keep_best_policy=false"};
+
 TEST(Learning, TurnRoundReachesNinetyPercentWithinPaperBudget) {
   for (uint64_t seed : {1, 2, 3}) {
-    const EvalResult r = TrainAndEvaluate(config::TURN_ROUND, seed);
+    const EvalResult r = TrainAndEvaluate(config::TURN_ROUND, seed, kFinalPolicy);
     EXPECT_EQ(r.episodes, 1000);
     EXPECT_GE(r.win_rate, 0.90) << "seed " << seed;
   }
 }
 
 TEST(Learning, UniformReplayAlsoLearnsTurnRound) {
-  const EvalResult r = TrainAndEvaluate(config::TURN_ROUND, 4, {"replay.prioritized=false"});
+  const EvalResult r = TrainAndEvaluate(config::TURN_ROUND, 4, {"replay.prioritized=false", kFinalPolicy[0]});
   EXPECT_GE(r.win_rate, 0.85);
 }
 
 TEST(Learning, GuidanceReachesPaperWinRateWithinBudget) {
-  const EvalResult r = TrainAndEvaluate(config::GUIDANCE, 1);
+  const EvalResult r = TrainAndEvaluate(config::GUIDANCE, 1, kFinalPolicy);
   EXPECT_GE(r.win_rate, 0.968);
+}
+
+TEST(Learning, DefaultConfigurationBeatsThePaperOnTurnRound) {
+  for (uint64_t seed : {1, 2, 3}) {
+    const EvalResult r = TrainAndEvaluate(config::TURN_ROUND, seed);
+    EXPECT_GE(r.win_rate, 0.953) << "seed " << seed;  // paper's PER-DDPG, Table 5
+  }
 }
 
 }  // namespace
