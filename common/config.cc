@@ -40,6 +40,7 @@ struct TaskDefaults {
   double w_distance;
   double w_manoeuvre;
   int32_t validate_every;
+  bool twin_critics;
 };
 
 // ===========================================================================
@@ -75,6 +76,7 @@ TaskDefaults TaskDefaultsFor(Task task) {
       .w_distance    = pick(0.0,            0.5),                   // w_d, SPEC 3 
       .w_manoeuvre   = pick(0.5,            0.5),                   // w_m, SPEC 3 
       .validate_every = pick(50,           100),                   // keep_best_policy (README)
+      .twin_critics  = pick(false,          true),                  // README, "Stable guidance"
   };
   // clang-format on
 }
@@ -747,6 +749,9 @@ void ResolveDefaults(RunConfig* cfg) {
   }
 
   AgentConfig* agent = cfg->mutable_agent();
+  if (!agent->has_twin_critics()) {
+    agent->set_twin_critics(d.twin_critics);
+  }
   if (agent->actor_hidden_size() == 0) {
     agent->mutable_actor_hidden()->Add(d.actor_hidden.begin(), d.actor_hidden.end());
   }
@@ -918,6 +923,7 @@ Status Validate(const RunConfig& cfg) {
   p.AtLeast("agent.target_noise_clip", agent.target_noise_clip(), 0.0);
   p.AtLeast("agent.grad_clip_norm", agent.grad_clip_norm(), 0.0);
   p.Above("agent.reward_scale", agent.reward_scale(), 0.0);
+  p.Closed("agent.policy_smoothness", agent.policy_smoothness(), 0.0, 1e3);
 
   const NoiseConfig& noise = cfg.noise();
   p.AtLeast("noise.kappa", noise.kappa(), 0.0);

@@ -28,6 +28,7 @@ DdpgOptions DdpgOptions::FromConfig(const config::RunConfig& cfg) {
   o.target_noise_clip = static_cast<float>(a.target_noise_clip());
   o.grad_clip_norm = static_cast<float>(a.grad_clip_norm());
   o.reward_scale = static_cast<float>(a.reward_scale());
+  o.policy_smoothness = static_cast<float>(a.policy_smoothness());
   o.init_seed = a.init_seed();
   return o;
 }
@@ -60,6 +61,7 @@ Ddpg::Ddpg(const DdpgOptions& options) : options_(options), rng_(options.init_se
   target_input_ = Matrix::Zero(options_.state_dim + 1, options_.max_batch);
   grad_q_ = Matrix::Zero(1, options_.max_batch);
   targets_ = Vector::Zero(options_.max_batch);
+  next_policy_action_ = Vector::Zero(options_.max_batch);
 }
 
 Status Ddpg::ValidateBatch(const TrainingBatch& b) const {
@@ -163,6 +165,10 @@ Status Ddpg::Update(const TrainingBatch& b, std::vector<float>* abs_td, UpdateSt
   ++updates_;
   if (updates_ % options_.policy_delay == 0) {
     // Actor step: ascend Q(s, mu(s)) through dQ/da (Eq. 26).
+    if (options_.policy_smoothness > 0.0f) {
+      // mu(s') first: the Backward below needs the activations of mu(s).
+      next_policy_action_.head(n) = actor_.Forward(next_states).row(0).transpose();
+    }
     auto action = actor_.Forward(states);
     critic_input_.row(dim).head(n) = action;
     auto q_pi = critic_.Forward(critic_input_.leftCols(n));
@@ -172,6 +178,13 @@ Status Ddpg::Update(const TrainingBatch& b, std::vector<float>* abs_td, UpdateSt
     // Copy dQ/da into contiguous scratch: a row of a column-major block would
     // make Eigen::Ref materialise (allocate) a temporary.
     grad_q_.leftCols(n) = input_grad.row(dim);
+    if (options_.policy_smoothness > 0.0f) {
+      // d/dmu(s) of mean over the batch of lambda (mu(s) - mu(s'))^2, mu(s') fixed.
+      const float scale = 2.0f * options_.policy_smoothness / static_cast<float>(n);
+      for (Eigen::Index j = 0; j < n; ++j) {
+        if (!b.terminals[j]) grad_q_(0, j) += scale * (action(0, j) - next_policy_action_[j]);
+      }
+    }
     actor_.Backward(grad_q_.leftCols(n), /*param_grads=*/true, /*input_grad=*/false);
     ClipAndStep(&actor_, &actor_opt_);
     local.actor_updated = true;

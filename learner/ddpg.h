@@ -50,6 +50,7 @@ struct DdpgOptions {
   float target_noise_clip = 0.5f;
   float grad_clip_norm = 0.0f;
   float reward_scale = 1.0f;
+  float policy_smoothness = 0.0f;  // CAPS-style temporal term; 0 = off
   uint64_t init_seed = 1;
 
   static DdpgOptions FromConfig(const config::RunConfig& cfg);
@@ -106,6 +107,7 @@ class Ddpg {
   Matrix target_input_;      // (state_dim + 1) x max_batch
   Matrix grad_q_;            // 1 x max_batch
   Vector targets_;           // max_batch
+  Vector next_policy_action_;  // max_batch: mu(s') for the smoothness term
 };
 
 }  // namespace airdrop

@@ -90,7 +90,7 @@ TEST(ConfigDefaults, SharedValuesMatchSpec) {
     EXPECT_EQ(cfg.agent().critic_lr(), 1e-3);
     EXPECT_EQ(cfg.agent().gamma(), 0.99);
     EXPECT_EQ(cfg.agent().tau(), 0.005);
-    EXPECT_FALSE(cfg.agent().twin_critics());
+    EXPECT_EQ(cfg.agent().twin_critics(), task == GUIDANCE);  // README, "Stable guidance"
     EXPECT_EQ(cfg.agent().policy_delay(), 1);
     EXPECT_EQ(cfg.agent().target_noise(), 0.0);
     EXPECT_EQ(cfg.agent().grad_clip_norm(), 0.0);

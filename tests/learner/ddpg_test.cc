@@ -155,5 +155,42 @@ TEST(Ddpg, TwinCriticsAndCheckpointRoundTrip) {
   EXPECT_FALSE(mismatched.LoadCheckpoint(ddpg.ToCheckpoint()).ok());
 }
 
+
+TEST(Ddpg, PolicySmoothnessPullsNeighbouringActionsTogether) {
+  // States s and s' alternate between two points; the critic's reward is
+  // flat, so without the smoothness term the actor's outputs there barely
+  // move, with it they meet. Terminal transitions are exempt.
+  auto gap_after = [](float lambda, bool terminal) {
+    DdpgOptions o = SmallOptions();
+    o.policy_smoothness = lambda;
+    o.actor_lr = 1e-2f;
+    Ddpg ddpg(o);
+    const int n = 8;
+    std::vector<float> s(n * 2), s2(n * 2), act(n, 0.0f), r(n, 0.0f);
+    for (int j = 0; j < n; ++j) {
+      const float x = j % 2 ? 0.9f : -0.9f;
+      s[2 * j] = x, s[2 * j + 1] = 0.0f;
+      s2[2 * j] = -x, s2[2 * j + 1] = 0.0f;
+    }
+    std::vector<uint8_t> t(n, terminal ? 1 : 0);
+    std::vector<float> td;
+    UpdateStats st;
+    for (int k = 0; k < 300; ++k) {
+      EXPECT_TRUE(ddpg.Update({n, 2, s.data(), act.data(), r.data(), s2.data(), t.data(), nullptr}, &td, &st).ok());
+    }
+    const float a[2] = {0.9f, 0.0f}, b[2] = {-0.9f, 0.0f};
+    return std::abs(ddpg.Act(a) - ddpg.Act(b));
+  };
+  const float initial = [] {
+    Ddpg ddpg(SmallOptions());
+    const float a[2] = {0.9f, 0.0f}, b[2] = {-0.9f, 0.0f};
+    return std::abs(ddpg.Act(a) - ddpg.Act(b));
+  }();
+  ASSERT_GT(initial, 0.05f);
+  EXPECT_GT(gap_after(0.0f, false), 0.5f * initial);  // the control: no term
+  EXPECT_LT(gap_after(10.0f, false), 0.2f * initial);
+  EXPECT_GT(gap_after(10.0f, true), 0.5f * initial);
+}
+
 }  // namespace
 }  // namespace airdrop

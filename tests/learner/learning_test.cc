@@ -21,23 +21,24 @@ EvalResult TrainAndEvaluate(config::Task task, uint64_t seed, std::vector<std::s
   return summary->eval;
 }
 
-const std::vector<std::string> kFinalPolicy = {"schedule.keep_best_policy=false"};
+// The paper's PER-DDPG: final policy, one critic.
+const std::vector<std::string> kPaper = {"schedule.keep_best_policy=false", "agent.twin_critics=false"};
 
 TEST(Learning, TurnRoundReachesNinetyPercentWithinPaperBudget) {
   for (uint64_t seed : {1, 2, 3}) {
-    const EvalResult r = TrainAndEvaluate(config::TURN_ROUND, seed, kFinalPolicy);
+    const EvalResult r = TrainAndEvaluate(config::TURN_ROUND, seed, kPaper);
     EXPECT_EQ(r.episodes, 1000);
     EXPECT_GE(r.win_rate, 0.90) << "seed " << seed;
   }
 }
 
 TEST(Learning, UniformReplayAlsoLearnsTurnRound) {
-  const EvalResult r = TrainAndEvaluate(config::TURN_ROUND, 4, {"replay.prioritized=false", kFinalPolicy[0]});
+  const EvalResult r = TrainAndEvaluate(config::TURN_ROUND, 4, {"replay.prioritized=false", kPaper[0], kPaper[1]});
   EXPECT_GE(r.win_rate, 0.85);
 }
 
 TEST(Learning, GuidanceReachesPaperWinRateWithinBudget) {
-  const EvalResult r = TrainAndEvaluate(config::GUIDANCE, 1, kFinalPolicy);
+  const EvalResult r = TrainAndEvaluate(config::GUIDANCE, 1, kPaper);
   EXPECT_GE(r.win_rate, 0.968);
 }
 
@@ -46,6 +47,14 @@ TEST(Learning, DefaultConfigurationBeatsThePaperOnTurnRound) {
     const EvalResult r = TrainAndEvaluate(config::TURN_ROUND, seed);
     EXPECT_GE(r.win_rate, 0.953) << "seed " << seed;  // paper's PER-DDPG, Table 5
   }
+}
+
+TEST(Learning, DefaultConfigurationBeatsThePaperOnGuidance) {
+  // Twin critics and the best validated policy. With the paper's single
+  // critic, seed 2's training win rate collapses to 0 for a while before it
+  // recovers (README, "Stable guidance").
+  const EvalResult r = TrainAndEvaluate(config::GUIDANCE, 2);
+  EXPECT_GE(r.win_rate, 0.968);  // paper's PER-DDPG, Table 9
 }
 
 }  // namespace
