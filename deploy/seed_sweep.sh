@@ -55,6 +55,7 @@ print(f"{'seed':>4} {'MC wins':>8} {'train mean':>10} {'train min':>9} {'chatter
 for s, wins, mean, lo, ch, pol in rows:
     print(f"{s:>4} {wins:>8} {mean:>10.3f} {lo:>9.2f} {ch:>7.3f}  {pol}")
 med = lambda i: statistics.median(r[i] for r in rows)
-print(f"median {med(1):>6.0f} {med(2):>10.3f} {med(3):>9.2f} {med(4):>7.3f}; seeds whose training collapsed "
-      f"(min < 0.5): {sum(r[3] < 0.5 for r in rows)}/{n}")
+print(f"median {med(1):>6.0f} {med(2):>10.3f} {med(3):>9.2f} {med(4):>7.3f}")
+print(f"mean MC win rate {statistics.fmean(r[1] for r in rows) / 10:.1f} %; seeds below 95 %: "
+      f"{sum(r[1] < 950 for r in rows)}/{n}; seeds whose training collapsed (min < 0.5): {sum(r[3] < 0.5 for r in rows)}/{n}")
 PY
