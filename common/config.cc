@@ -52,9 +52,10 @@ struct TaskDefaults {
 //   replay.min_size = replay.batch_size,
 //   replay.samples_per_insert_tolerance = 2 * replay.batch_size.
 //
-// The reward rows are provisional: SPEC 3 asks for the mode and weights with
-// the best Monte-Carlo win rate. Its probe saw turn round reach 98.5 % with
-// pbrs (Phi = 0.5 h + 0.5 m), and guidance learn (then collapse) with paper.
+// The reward rows follow SPEC 3: the mode and weights with the best
+// Monte-Carlo win rate. For turn round, Phi = 0.25 h + 0.25 m beat SPEC's
+// probe's 0.5 h + 0.5 m over 40 in-process seeds (98.5 % against 95.6 %
+// mean, no seed below 95 % against 4; deploy/seed_sweep.sh, README).
 // ===========================================================================
 TaskDefaults TaskDefaultsFor(Task task) {
   const auto pick = [task](auto turn_round, auto guidance) {
@@ -72,9 +73,9 @@ TaskDefaults TaskDefaultsFor(Task task) {
       .actor_hidden  = pick(Sizes{32, 64},  Sizes{32, 64, 64}),     // SPEC 4 / Tables 4, 8
       .critic_hidden = pick(Sizes{32, 64},  Sizes{32, 64, 64, 64}), // SPEC 4 / Tables 3, 7
       .reward_mode   = pick(PBRS,           PBRS),                  // SPEC 3: chosen by MC win rate (README)
-      .w_heading     = pick(0.5,            0.5),                   // w_h, SPEC 3
+      .w_heading     = pick(0.25,           0.5),                   // w_h, SPEC 3; README
       .w_distance    = pick(0.0,            0.5),                   // w_d, SPEC 3 
-      .w_manoeuvre   = pick(0.5,            0.5),                   // w_m, SPEC 3 
+      .w_manoeuvre   = pick(0.25,           0.5),                   // w_m, SPEC 3; README
       .validate_every = pick(50,           100),                   // keep_best_policy (README)
       .twin_critics  = pick(false,          true),                  // README, "Stable guidance"
   };

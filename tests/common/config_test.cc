@@ -121,8 +121,8 @@ TEST(ConfigDefaults, TurnRoundTaskValuesMatchSpec) {
   EXPECT_EQ(Sizes(cfg.agent().actor_hidden()), (std::vector<int32_t>{32, 64}));
   EXPECT_EQ(Sizes(cfg.agent().critic_hidden()), (std::vector<int32_t>{32, 64}));
   EXPECT_EQ(cfg.reward().mode(), PBRS);
-  EXPECT_EQ(cfg.reward().w_heading(), 0.5);
-  EXPECT_EQ(cfg.reward().w_manoeuvre(), 0.5);
+  EXPECT_EQ(cfg.reward().w_heading(), 0.25);  // chosen by MC win rate (README)
+  EXPECT_EQ(cfg.reward().w_manoeuvre(), 0.25);
   EXPECT_EQ(cfg.reward().w_distance(), 0.0);
 }
 

@@ -24,17 +24,17 @@ EvalResult TrainAndEvaluate(config::Task task, uint64_t seed, std::vector<std::s
 // The paper's PER-DDPG: final policy, one critic.
 const std::vector<std::string> kPaper = {"schedule.keep_best_policy=false", "agent.twin_critics=false"};
 
-TEST(Learning, TurnRoundReachesNinetyPercentWithinPaperBudget) {
+TEST(Learning, TurnRoundBeatsThePaperWithinItsBudget) {
   for (uint64_t seed : {1, 2, 3}) {
     const EvalResult r = TrainAndEvaluate(config::TURN_ROUND, seed, kPaper);
     EXPECT_EQ(r.episodes, 1000);
-    EXPECT_GE(r.win_rate, 0.90) << "seed " << seed;
+    EXPECT_GE(r.win_rate, 0.953) << "seed " << seed;  // paper, Table 5
   }
 }
 
 TEST(Learning, UniformReplayAlsoLearnsTurnRound) {
   const EvalResult r = TrainAndEvaluate(config::TURN_ROUND, 4, {"replay.prioritized=false", kPaper[0], kPaper[1]});
-  EXPECT_GE(r.win_rate, 0.85);
+  EXPECT_GE(r.win_rate, 0.929);  // paper UER-DDPG, Table 5
 }
 
 TEST(Learning, GuidanceReachesPaperWinRateWithinBudget) {
