@@ -82,34 +82,20 @@ lines = ["# airdrop experiments", "",
 for task in ["turn_round", "guidance"]:
     lines += [f"## {task}", "", header]
     base_path = os.path.join(out, f"baseline-{task}.json")
-    for replay, label in [("uniform", "UER-DDPG (paper schedule, 2 actors)"), ("per", "PER-DDPG (paper schedule, 2 actors)")]:
-        r = row_for(label, group(lambda r: r["part"] == "main" and r["task"] == task and r["replay"] == replay), PAPER[(task, replay)])
-        if r:
-            lines.append(r)
-    r = row_for("PER-DDPG, reward mode `paper`", group(lambda r: r["part"] == "reward" and r["task"] == task))
-    if r:
-        lines.append(r)
-    r = row_for("PER-DDPG, best validated policy (schedule.keep_best_policy)", group(lambda r: r["part"] == "best" and r["task"] == task))
-    if r:
-        lines.append(r)
-    r = row_for("PER + TD3 (twin critics, target smoothing, policy delay 2)", group(lambda r: r["part"] == "td3" and r["task"] == task))
-    if r:
-        lines.append(r)
-    r = row_for("PER + twin critics only", group(lambda r: r["part"] == "twin" and r["task"] == task))
-    if r:
-        lines.append(r)
-    r = row_for("**default configuration** (PER, best validated policy" + (", twin critics" if task == "guidance" else "") + ")",
-                group(lambda r: r["part"] == "default" and r["task"] == task))
-    if r:
-        lines.append(r)
-    r = row_for("default + policy smoothness (agent.policy_smoothness=0.01)", group(lambda r: r["part"] == "caps" and r["task"] == task))
-    if r:
-        lines.append(r)
-    r = row_for("PER-DDPG, control-effort cost (reward.w_smoothness=0.002)", group(lambda r: r["part"] == "smooth" and r["task"] == task))
-    if r:
-        lines.append(r)
-    for a in [1, 4, 8]:
-        r = row_for(f"PER-DDPG, {a} actor{'s' if a > 1 else ''}", group(lambda r: r["part"] == "actors" and r["task"] == task and r["actors"] == a))
+    # (label, part, extra condition, paper figure): one table row each, if it has runs.
+    rows = [("UER-DDPG (paper schedule, 2 actors)", "main", lambda r: r["replay"] == "uniform", PAPER[(task, "uniform")]),
+            ("PER-DDPG (paper schedule, 2 actors)", "main", lambda r: r["replay"] == "per", PAPER[(task, "per")]),
+            ("PER-DDPG, reward mode `paper`", "reward", None, None),
+            ("PER-DDPG, best validated policy (schedule.keep_best_policy)", "best", None, None),
+            ("PER + TD3 (twin critics, target smoothing, policy delay 2)", "td3", None, None),
+            ("PER + twin critics only", "twin", None, None),
+            ("**default configuration** (PER, best validated policy" + (", twin critics" if task == "guidance" else "") + ")",
+             "default", None, None),
+            ("default + policy smoothness (agent.policy_smoothness=0.01)", "caps", None, None),
+            ("PER-DDPG, control-effort cost (reward.w_smoothness=0.002)", "smooth", None, None)]
+    rows += [(f"PER-DDPG, {a} actor{'s' if a > 1 else ''}", "actors", lambda r, a=a: r["actors"] == a, None) for a in [1, 4, 8]]
+    for label, part, cond, paper in rows:
+        r = row_for(label, group(lambda r: r["part"] == part and r["task"] == task and (cond is None or cond(r))), paper)
         if r:
             lines.append(r)
     if os.path.exists(base_path):

@@ -110,6 +110,15 @@ class ClusterTest : public ::testing::Test {
     return o;
   }
 
+  // airdrop-replay alone on `domain` for turn_round, writing into `out`
+  // (created here); the test process plays the actors.
+  SpawnOptions TurnRoundReplay(const DomainLease& domain, const std::string& out) const {
+    std::filesystem::create_directories(out);
+    return Process(Paths::Replay(),
+                   {"--domain", domain.str(), "--qos", Paths::QosFile(), "--out", out, "--task", "turn_round"},
+                   "replay");
+  }
+
   struct BurstRun {
     bool learner_finished = false;
     std::string diagnostics;
@@ -412,11 +421,8 @@ struct RogueActor {
 TEST_F(ClusterTest, BadTransitionsRejectedAndCounted) {
   DomainLease domain;
   const std::string out = Path("replay-out");
-  std::filesystem::create_directories(out);
   RogueActor rogue(domain.id());
-  Child replay(Process(Paths::Replay(),
-                       {"--domain", domain.str(), "--qos", Paths::QosFile(), "--out", out, "--task", "turn_round"},
-                       "replay"));
+  Child replay(TurnRoundReplay(domain, out));
   ASSERT_TRUE(rogue.transitions.WaitForMatch(1, seconds(15))) << replay.Output();
 
   std::vector<msg::TransitionBatch> bad;
@@ -492,11 +498,8 @@ TEST_F(ClusterTest, BadTransitionsRejectedAndCounted) {
 TEST_F(ClusterTest, RejectedBatchIsNotCountedAgainAsSequenceGap) {
   DomainLease domain;
   const std::string out = Path("replay-out");
-  std::filesystem::create_directories(out);
   RogueActor rogue(domain.id());
-  Child replay(Process(Paths::Replay(),
-                       {"--domain", domain.str(), "--qos", Paths::QosFile(), "--out", out, "--task", "turn_round"},
-                       "replay"));
+  Child replay(TurnRoundReplay(domain, out));
   ASSERT_TRUE(rogue.transitions.WaitForMatch(1, seconds(15))) << replay.Output();
   msg::TransitionBatch corrupt = ValidBatch("actor-0", 1, 8);
   corrupt.rewards()[3] = std::numeric_limits<float>::quiet_NaN();
@@ -525,11 +528,8 @@ TEST_F(ClusterTest, RejectedBatchIsNotCountedAgainAsSequenceGap) {
 TEST_F(ClusterTest, ReplayDrainsEverythingAcceptedAfterLongBackPressure) {
   DomainLease domain;
   const std::string out = Path("replay-out");
-  std::filesystem::create_directories(out);
   RogueActor rogue(domain.id());
-  Child replay(Process(Paths::Replay(),
-                       {"--domain", domain.str(), "--qos", Paths::QosFile(), "--out", out, "--task", "turn_round"},
-                       "replay"));
+  Child replay(TurnRoundReplay(domain, out));
   ASSERT_TRUE(rogue.transitions.WaitForMatch(1, seconds(15))) << replay.Output();
   // The limiter admits 96 transitions without sampling (min_size 32 +
   // tolerance 64); 12 batches of 32 = 384 fit in the DDS queues (8 at the
