@@ -2,12 +2,15 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
 #include <thread>
 
 #include "actor/rollout.h"
 #include "common/dds/messages.h"
 #include "common/dds/participant.h"
+#include "common/dds/peer_watch.h"
+#include "common/incarnation.h"
 #include "common/process_summary.h"
 #include "common/shutdown.h"
 #include "learner/ddpg.h"
@@ -17,21 +20,14 @@ namespace airdrop {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-constexpr auto kStatusPeriod = std::chrono::seconds(1);
-
-// Writes until accepted; false only if shutdown came first.
-template <typename WriterT, typename Msg>
-bool WriteReliably(WriterT& writer, const Msg& msg, bool* stop_requested) {
-  while (!writer.Write(msg)) {
-    if (Shutdown::Requested() || *stop_requested) return false;
-  }
-  return true;
-}
+constexpr auto kStatusPeriod = std::chrono::milliseconds(250);
+constexpr uint32_t kStopCommand = 1;
 
 }  // namespace
 
 int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
   const std::string name = "actor-" + std::to_string(options.index);
+  const uint64_t incarnation = NewIncarnation();
   const auto start = Clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
   try {
@@ -41,6 +37,10 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
     dds::StatusWriter status(participant, dds::kStatus);
     dds::WeightsReader weights(participant, dds::kWeights);
     dds::ControlReader control(participant, dds::kControl);
+    // Data goes only to a live replay, and episodes only to a live learner:
+    // without either the actor pauses (it never publishes into the void).
+    dds::PeerWatch peers(participant, name, incarnation, {"replay", "learner"},
+                         PeerTrackerOptions{1.5, options.peer_timeout_s});
 
     const EnvParams params = EnvParams::FromConfig(cfg);
     // The initial policy equals the learner's initial actor (same init seed),
@@ -48,56 +48,43 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
     Ddpg initial(DdpgOptions::FromConfig(cfg));
     Mlp policy = initial.actor();
     const auto& n = cfg.noise();
+    // A restarted actor explores new episodes, not those its earlier life
+    // already flew.
+    const uint64_t stream_seed =
+        options.restart == 0 ? cfg.seed() : DeriveSeed(cfg.seed(), static_cast<uint64_t>(options.restart));
     RolloutWorker worker(params, cfg.schedule().envs_per_actor(),
                          OuOptions{n.kappa(), n.mu(), n.sigma() * options.noise_scale, n.dt()},
-                         cfg.seed(), static_cast<uint64_t>(options.index), std::move(policy));
+                         stream_seed,
+                         static_cast<uint64_t>(options.index), std::move(policy));
     const size_t publish_batch = static_cast<size_t>(
         options.publish_batch > 0 ? options.publish_batch : cfg.replay().batch_size());
 
     model::ProcessSummary summary;
     summary.set_process(name);
     summary.set_role("actor");
-
-    // Publishing before the replay and the learner listen would lose data.
-    // A monitor (airdrop-spy) also matches as a reader, so matching alone
-    // does not prove they are there: wait for their status messages too.
-    dds::StatusReader peers(participant, dds::kStatus.name, dds::kPeersProfile);
-    msg::ProcessStatus peer;
-    bool seen_replay = false, seen_learner = false;
-    const auto match_deadline = Clock::now() + std::chrono::duration<double>(options.match_timeout_s);
-    while (!(seen_replay && seen_learner && transitions.MatchedSubscriptions() > 0 &&
-             episodes.MatchedSubscriptions() > 0)) {
-      while (peers.TakeNext(peer)) {
-        seen_replay = seen_replay || peer.role() == "replay";
-        seen_learner = seen_learner || peer.role() == "learner";
-      }
-      if (Shutdown::Requested()) return 130;
-      if (Clock::now() > match_deadline) {
-        spdlog::error("{}: no replay service / learner matched within {}s on domain {}", name,
-                      options.match_timeout_s, options.domain);
-        return 3;
-      }
-      transitions.WaitForMatch(1, std::chrono::milliseconds(100));
-    }
-    spdlog::info("{}: matched replay and learner on domain {}", name, options.domain);
+    summary.set_incarnation(incarnation);
 
     msg::TransitionBatch batch_msg;
     batch_msg.actor_id(name);
     batch_msg.actor_index(static_cast<uint32_t>(options.index));
+    batch_msg.incarnation(incarnation);
     batch_msg.task(static_cast<uint8_t>(cfg.task()));
     msg::EpisodeResult episode_msg;
     episode_msg.actor_id(name);
     episode_msg.actor_index(static_cast<uint32_t>(options.index));
+    episode_msg.incarnation(incarnation);
     msg::ActorWeights weights_msg;
     msg::Control control_msg;
     msg::ProcessStatus status_msg;
     status_msg.process(name);
     status_msg.role("actor");
     status_msg.index(static_cast<uint32_t>(options.index));
+    status_msg.incarnation(incarnation);
 
     TransitionBuffer buffer;
     std::vector<EpisodeRecord> finished;
-    uint64_t sequence = 0, weight_version = 0, episodes_done = 0, wins = 0, sent = 0;
+    uint64_t sequence = 0, weight_version = 0, learner_incarnation = 0, episodes_done = 0, wins = 0,
+             sent = 0;
     bool stop = false;
     std::string note;
     auto next_status = Clock::now();
@@ -113,34 +100,85 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
       status_msg.queue_depth(static_cast<uint32_t>(buffer.size()));
       status_msg.rate(elapsed() > 0 ? static_cast<double>(worker.env_steps()) / elapsed() : 0.0);
       status_msg.note(note);
-      (void)status.Write(status_msg);  // best effort by design
+      (void)status.Write(status_msg);  // KEEP_LAST: never blocks
+    };
+    // Heartbeat, control and peers: called from every loop, including the
+    // waits, so a paused or back-pressured actor still answers and stops.
+    auto service = [&] {
+      if (Clock::now() >= next_status) {
+        publish_status();
+        next_status = Clock::now() + kStatusPeriod;
+      }
+      while (control.TakeNext(control_msg)) {
+        if (control_msg.command() == kStopCommand) stop = true;
+      }
+      peers.Poll();
+    };
+    auto apply_weights = [&] {
+      bool got = false;
+      while (weights.TakeNext(weights_msg)) got = true;  // newest only
+      // A restarted or resumed learner's weights are taken at once, even if
+      // its version count is behind the old learner's.
+      const bool new_learner = weights_msg.learner_incarnation() != learner_incarnation;
+      if (!got || !(new_learner || weights_msg.version() > weight_version)) return;
+      // Task first: weights of the other task must not touch the policy.
+      Status s = weights_msg.task() == static_cast<uint8_t>(cfg.task())
+                     ? worker.policy().SetFlatParams(weights_msg.layer_sizes(), weights_msg.activations(),
+                                                     weights_msg.params().data(),
+                                                     weights_msg.params().size())
+                     : Status::Error("task " + std::to_string(weights_msg.task()) + " is not this actor's");
+      if (s.ok()) {
+        if (summary.weight_updates_applied() == 0) summary.set_weight_version_first(weights_msg.version());
+        weight_version = weights_msg.version();
+        learner_incarnation = weights_msg.learner_incarnation();
+        summary.set_weight_version_last(weight_version);
+        summary.set_weight_updates_applied(summary.weight_updates_applied() + 1);
+      } else {
+        summary.set_weights_rejected(summary.weights_rejected() + 1);
+        note = "rejected weights v" + std::to_string(weights_msg.version()) + ": " + s.message();
+        spdlog::warn("{}: {}", name, note);
+      }
+    };
+    // Pauses while the replay or the learner is missing (a lost peer is
+    // noticed within 1.5 s of its last heartbeat); false if the actor must
+    // stop instead (stop, signal, or the peer timeout).
+    auto wait_for_peers = [&] {
+      while (!peers.AllAlive() || !transitions.MatchedSubscriptions() ||
+             !episodes.MatchedSubscriptions()) {
+        if (stop || Shutdown::Requested() || peers.gave_up()) return false;
+        Shutdown::SleepFor(std::chrono::milliseconds(20));
+        service();
+      }
+      return !(stop || Shutdown::Requested());
+    };
+    // Writes until accepted (a refused write is back-pressure), pausing for
+    // a lost peer; false only if the actor must stop first.
+    auto write_reliably = [&](auto& writer, const auto& msg) {
+      auto backoff = std::chrono::microseconds(100);
+      while (true) {
+        if (!wait_for_peers()) return false;
+        if (writer.Write(msg)) return true;
+        service();
+        std::this_thread::sleep_for(backoff);
+        backoff = std::min(backoff * 2, std::chrono::microseconds(20000));
+      }
     };
 
-    while (!stop && !Shutdown::Requested()) {
-      while (control.TakeNext(control_msg)) {
-        if (control_msg.command() == 1) stop = true;
+    service();
+    if (!wait_for_peers()) {
+      if (peers.gave_up()) {
+        spdlog::error("{}: {}", name, peers.give_up_message());
+        return 4;
       }
-      if (stop) break;
-      // Newest weights only; a mismatched message is rejected, weights kept.
-      bool got = false;
-      while (weights.TakeNext(weights_msg)) got = true;
-      if (got && weights_msg.version() > weight_version) {
-        // Task first: weights of the other task must not touch the policy.
-        Status s = weights_msg.task() == static_cast<uint8_t>(cfg.task())
-                       ? worker.policy().SetFlatParams(weights_msg.layer_sizes(), weights_msg.activations(),
-                                                       weights_msg.params().data(), weights_msg.params().size())
-                       : Status::Error("task " + std::to_string(weights_msg.task()) + " is not this actor's");
-        if (s.ok()) {
-          if (summary.weight_updates_applied() == 0) summary.set_weight_version_first(weights_msg.version());
-          weight_version = weights_msg.version();
-          summary.set_weight_version_last(weight_version);
-          summary.set_weight_updates_applied(summary.weight_updates_applied() + 1);
-        } else {
-          summary.set_weights_rejected(summary.weights_rejected() + 1);
-          note = "rejected weights v" + std::to_string(weights_msg.version()) + ": " + s.message();
-          spdlog::warn("{}: {}", name, note);
-        }
-      }
+      return 130;
+    }
+    spdlog::info("{}: matched replay and learner on domain {} (incarnation {})", name, options.domain,
+                 IncarnationHex(incarnation));
+
+    while (!stop && !Shutdown::Requested() && !peers.gave_up()) {
+      service();
+      if (stop || !wait_for_peers()) break;
+      apply_weights();
 
       finished.clear();
       worker.Step(&buffer, &finished);
@@ -153,10 +191,11 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
         episode_msg.weight_version(weight_version);
         ++episodes_done;
         wins += e.outcome == Outcome::kWin ? 1 : 0;
-        if (!WriteReliably(episodes, episode_msg, &stop)) break;
+        if (!write_reliably(episodes, episode_msg)) break;
       }
       if (buffer.size() >= publish_batch) {
         batch_msg.sequence_number(sequence);
+        batch_msg.first_transition(sent);
         batch_msg.state_dim(static_cast<uint32_t>(buffer.state_dim));
         batch_msg.count(static_cast<uint32_t>(buffer.size()));
         batch_msg.weight_version(weight_version);
@@ -165,32 +204,18 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
         batch_msg.rewards(buffer.rewards);
         batch_msg.next_states(buffer.next_states);
         batch_msg.terminals(buffer.terminals);
-        // Refused writes are back-pressure from the replay's rate limiter.
-        bool accepted = transitions.Write(batch_msg);
-        while (!accepted && !Shutdown::Requested()) {
-          while (control.TakeNext(control_msg)) {
-            if (control_msg.command() == 1) stop = true;
-          }
-          if (stop) break;
-          accepted = transitions.Write(batch_msg);
-        }
-        if (accepted) {
+        if (write_reliably(transitions, batch_msg)) {
           sent += buffer.size();
           ++sequence;
-        } else {
-          summary.set_transitions_unsent(summary.transitions_unsent() + buffer.size());
+          buffer.clear();
         }
-        buffer.clear();
-      }
-      if (Clock::now() >= next_status) {
-        publish_status();
-        next_status += kStatusPeriod;
       }
     }
     summary.set_transitions_unsent(summary.transitions_unsent() + buffer.size());
-    // Let the reliable streams deliver what was accepted before leaving.
-    transitions.WaitForAcknowledgments(std::chrono::seconds(10));
-    episodes.WaitForAcknowledgments(std::chrono::seconds(10));
+    // Let the reliable streams deliver what was accepted before leaving
+    // (bounded: a dead replay never acknowledges).
+    transitions.WaitForAcknowledgments(std::chrono::seconds(5));
+    episodes.WaitForAcknowledgments(std::chrono::seconds(2));
     summary.set_wall_seconds(elapsed());
     summary.set_env_steps(worker.env_steps());
     summary.set_episodes(episodes_done);
@@ -199,13 +224,20 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
     note = "stopped";
     publish_status();
     if (!options.out_dir.empty()) {
-      if (Status s = WriteSummaryJson(options.out_dir + "/" + name + ".json", summary); !s.ok()) {
+      // One file per incarnation: a restarted actor never overwrites the
+      // accounting of its earlier life.
+      const std::string path = options.out_dir + "/" + name + "." + IncarnationHex(incarnation) + ".json";
+      if (Status s = WriteSummaryJson(path, summary); !s.ok()) {
         spdlog::error("{}: {}", name, s.message());
         return 1;
       }
     }
     spdlog::info("{}: stopped after {} env steps, {} episodes, {} transitions sent, weights v{}", name,
                  worker.env_steps(), episodes_done, sent, weight_version);
+    if (peers.gave_up()) {
+      spdlog::error("{}: {}", name, peers.give_up_message());
+      return 4;
+    }
     return Shutdown::Requested() && !stop ? 130 : 0;
   } catch (const std::exception& e) {
     spdlog::error("{}: {}", name, e.what());

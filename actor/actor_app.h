@@ -1,10 +1,14 @@
 // airdrop-actor's logic: a RolloutWorker whose transitions, episode results
 // and status go out over DDS, and whose policy follows the learner's weights.
-// It starts once a replay service and a learner are matched (so nothing is
-// published into the void), publishes lossless batches (a refused write is
-// back-pressure: it retries, it never drops), applies the newest weights
-// whose shapes match (others are rejected and counted), and stops on the
-// learner's Control stop or a signal, writing DIR/actor-<i>.json.
+// It runs only while a replay service and a learner are alive (their
+// heartbeats, checked by PeerWatch; a lost peer pauses it within 1.5 s, so
+// nothing is published into the void), publishes lossless batches (a refused
+// write is back-pressure: it retries with backoff, it never drops), applies
+// the newest weights whose shapes match (others are rejected and counted;
+// a new learner incarnation's are taken at once), and stops on the learner's
+// Control stop or a signal, writing DIR/actor-<i>.<incarnation>.json.
+// Exit codes: 0 stopped, 1 error, 4 a peer missing for peer_timeout_s,
+// 130 signal.
 // Thread-safety: Run() blocks its thread; one call per object.
 #pragma once
 
@@ -21,7 +25,9 @@ struct ActorOptions {
   std::string out_dir;          // summary file; empty = none
   double noise_scale = 1.0;     // multiplies noise.sigma (Ape-X style per-actor exploration)
   int publish_batch = 0;        // transitions per message; 0 = replay.batch_size
-  double match_timeout_s = 60;  // wait for replay and learner this long
+  double peer_timeout_s = 300;  // exit 4 when the replay or learner is missing this long
+  bool resume = false;          // accepted for symmetry: actors keep no state
+  int restart = 0;              // times this actor index was restarted before (new episodes)
 };
 
 // Returns the process exit code.

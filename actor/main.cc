@@ -37,11 +37,11 @@ int main(int argc, char** argv) {
                     o.publish_batch = static_cast<int>(*n);
                     return Status::Ok();
                   });
-  parser.AddValue("match-timeout", "SEC", "give up if no replay/learner appears (default 60)",
+  parser.AddValue("restart", "N", "times this actor index was restarted before (it then explores new episodes)",
                   [&](const std::string& v) {
-                    auto x = airdrop::cli::ParseDouble(v);
-                    if (!x.ok()) return x.status();
-                    o.match_timeout_s = *x;
+                    auto n = airdrop::cli::ParseInt(v, 0, 1000000);
+                    if (!n.ok()) return n.status();
+                    o.restart = static_cast<int>(*n);
                     return Status::Ok();
                   });
   return airdrop::cli::ParseAndRun(parser, run, process, o, argc, argv, "airdrop-actor",

@@ -2,7 +2,7 @@
 # Knows nothing of DDS (that lives in common/dds, built only with DDS).
 
 set(AIRDROP_GEN_DIR ${PROJECT_BINARY_DIR}/gen)
-set(_protos config model)
+set(_protos config model replay_state replay_service)
 set(_proto_srcs)
 foreach(_p IN LISTS _protos)
   set(_out_cc ${AIRDROP_GEN_DIR}/common/proto/${_p}.pb.cc)
@@ -31,6 +31,9 @@ add_library(airdrop_common STATIC
   mlp.cc
   adam.cc
   evaluation.cc
+  file_io.cc
+  checkpoint_file.cc
+  peer_tracker.cc
 )
 target_include_directories(airdrop_common PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(airdrop_common

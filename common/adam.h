@@ -1,12 +1,16 @@
 // Adam optimiser (Kingma & Ba 2015) for an Mlp: keeps first and second
 // moment estimates shaped like the network's parameters and applies the
 // bias-corrected update from the gradients the last Backward left in it.
+// ToProto / LoadProto save and restore the moments and the step count
+// exactly, so training resumed from a checkpoint continues bit for bit.
 // Value type; not thread-safe. Step never allocates.
 #pragma once
 
 #include <vector>
 
 #include "common/mlp.h"
+#include "common/proto/model.pb.h"
+#include "common/status.h"
 
 namespace airdrop {
 
@@ -26,6 +30,15 @@ class Adam {
   void Step(Mlp* net);
   int64_t steps() const { return steps_; }
   const AdamOptions& options() const { return options_; }
+
+  // The moments (column-major, per layer) and the step count. The options
+  // are not saved: they come from the configuration.
+  model::AdamProto ToProto() const;
+  // Restores moments and step count from `proto`. Fails, changing nothing,
+  // if the layer count or a moment's shape differs from `net`'s (the network
+  // this optimiser steps), a value is not finite, or the step count is
+  // negative; the message names the layer.
+  Status LoadProto(const model::AdamProto& proto, const Mlp& net);
 
  private:
   struct Moments {

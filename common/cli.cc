@@ -182,6 +182,17 @@ void ProcessFlags::Register(FlagParser* parser, const std::string& out_help) {
     out_dir = v;
     return Status::Ok();
   });
+  parser->AddValue("peer-timeout", "SEC",
+                   "exit non-zero when a peer it needs is missing this long (default 300)",
+                   [this](const std::string& v) {
+                     auto x = ParseDouble(v);
+                     if (!x.ok()) return x.status();
+                     if (!(*x > 0)) return Status::Error("must be > 0");
+                     peer_timeout_s = *x;
+                     return Status::Ok();
+                   });
+  parser->AddSwitch("resume", "continue the run in --out from its last checkpoint",
+                    [this] { resume = true; });
 }
 
 StatusOr<config::RunConfig> RunFlags::Build() const {

@@ -67,11 +67,14 @@ class RunFlags {
   std::vector<std::string> overrides_;
 };
 
-// The flags every cluster process shares: --domain, --qos, --out.
+// The flags every cluster process shares: --domain, --qos, --out,
+// --peer-timeout, --resume.
 struct ProcessFlags {
   int domain = 0;
   std::string qos_file;
   std::string out_dir;
+  double peer_timeout_s = 300;  // give up on a missing peer after this long
+  bool resume = false;          // continue from the checkpoint in out_dir
   // `out_help` says what the process writes into --out.
   void Register(FlagParser* parser, const std::string& out_help);
 };
@@ -88,6 +91,8 @@ int ParseAndRun(FlagParser& parser, const RunFlags& run_flags, const ProcessFlag
   if (!parser.Parse(argc, argv, &code)) return code;
   options.domain = process.domain;
   options.qos_file = process.qos_file;
+  options.peer_timeout_s = process.peer_timeout_s;
+  options.resume = process.resume;
   if (!process.out_dir.empty()) options.out_dir = process.out_dir;
   auto cfg = run_flags.Build();
   if (!cfg.ok()) {

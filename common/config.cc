@@ -962,6 +962,8 @@ Status Validate(const RunConfig& cfg) {
           "schedule.keep_best_policy=false for the final policy)");
   }
   p.AtLeast("schedule.validate_episodes", schedule.validate_episodes(), 1);
+  p.AtLeast("schedule.checkpoint_period_s", schedule.checkpoint_period_s(), 0.0);
+  p.Closed("schedule.checkpoint_every_fraction", schedule.checkpoint_every_fraction(), 0.0, 1.0);
 
   p.AtLeast("eval.episodes", cfg.eval().episodes(), 1);
 

@@ -1,11 +1,13 @@
 // Small, fast, reproducible random numbers. Rng is a value type (copying it
-// copies the stream); not thread-safe: give each thread its own.
+// copies the stream); not thread-safe: give each thread its own. state() /
+// set_state() save and restore a stream exactly (for checkpoints).
 //
 // Streams are derived from (seed, stream id) with SplitMix64, so episode i of
 // an evaluation can be regenerated from (eval seed, i) alone, whatever the
 // vector width or process that runs it.
 #pragma once
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -24,6 +26,13 @@ inline uint64_t DeriveSeed(uint64_t seed, uint64_t stream) {
   return Mix64(Mix64(seed) ^ Mix64(stream + 0x632BE59BD9B4E019ULL));
 }
 
+// Everything an Rng's future output depends on.
+struct RngState {
+  std::array<uint64_t, 4> words{};
+  double spare_normal = 0.0;
+  bool has_spare_normal = false;
+};
+
 // xoshiro256** (Blackman & Vigna), seeded through SplitMix64.
 class Rng {
  public:
@@ -41,6 +50,25 @@ class Rng {
       word = z ^ (z >> 31);
     }
     has_spare_normal_ = false;
+  }
+
+  RngState state() const {
+    return {{s_[0], s_[1], s_[2], s_[3]}, spare_normal_, has_spare_normal_};
+  }
+  // Continues exactly where the Rng that gave `state` was. An all-zero
+  // state is xoshiro's one fixed point; set_state returns false and leaves
+  // the Rng unchanged for it.
+  bool set_state(const RngState& state) {
+    if (state.words[0] == 0 && state.words[1] == 0 && state.words[2] == 0 &&
+        state.words[3] == 0) {
+      return false;
+    }
+    for (int i = 0; i < 4; ++i) {
+      s_[i] = state.words[static_cast<size_t>(i)];
+    }
+    spare_normal_ = state.spare_normal;
+    has_spare_normal_ = state.has_spare_normal;
+    return true;
   }
 
   static constexpr uint64_t min() { return 0; }

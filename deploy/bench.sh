@@ -17,6 +17,8 @@ $pin "$bin/core_bench" --benchmark_repetitions=$reps --benchmark_report_aggregat
   --benchmark_out="$out/core_bench.json" --benchmark_out_format=json >/dev/null
 $pin "$bin/replay_bench" --benchmark_repetitions=$reps --benchmark_report_aggregates_only=true \
   --benchmark_out="$out/replay_bench.json" --benchmark_out_format=json >/dev/null
+$pin "$bin/checkpoint_bench" --benchmark_repetitions=$reps --benchmark_report_aggregates_only=true \
+  --benchmark_out="$out/checkpoint_bench.json" --benchmark_out_format=json >/dev/null
 # PyTorch peer: Debian's python3-torch (1.13) with OpenBLAS, one thread.
 peer="${TORCH_PEER:-$root/../shared/bench/torch_ddpg_step.py}"
 [[ -f "$peer" ]] || { echo "bench.sh: PyTorch peer not found at $peer (set TORCH_PEER)" >&2; exit 2; }

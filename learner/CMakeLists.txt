@@ -2,7 +2,9 @@
 # in-process trainer (no transport); airdrop-train is its thin main.
 add_library(airdrop_learner STATIC
   ddpg.cc
+  learner_loop.cc
   local_trainer.cc
+  run_artifacts.cc
   training_log.cc
 )
 target_include_directories(airdrop_learner PUBLIC ${PROJECT_SOURCE_DIR})

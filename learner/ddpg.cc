@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <string>
 
 namespace airdrop {
@@ -207,6 +208,34 @@ float Ddpg::Act(const float* state) {
   return actor_.Forward(s)(0, 0);
 }
 
+model::RngProto RngToProto(const Rng& rng) {
+  const RngState state = rng.state();
+  model::RngProto proto;
+  for (const uint64_t word : state.words) {
+    proto.add_words(word);
+  }
+  proto.set_spare_normal(state.spare_normal);
+  proto.set_spare_normal_pending(state.has_spare_normal);
+  return proto;
+}
+
+Status RngFromProto(const model::RngProto& proto, Rng* rng) {
+  if (proto.words_size() != 4) {
+    return Status::Error("rng state has " + std::to_string(proto.words_size()) +
+                         " words, expected 4");
+  }
+  RngState state;
+  for (int i = 0; i < 4; ++i) {
+    state.words[static_cast<size_t>(i)] = proto.words(i);
+  }
+  state.spare_normal = proto.spare_normal();
+  state.has_spare_normal = proto.spare_normal_pending();
+  if (!std::isfinite(state.spare_normal) || !rng->set_state(state)) {
+    return Status::Error("rng state is invalid");
+  }
+  return Status::Ok();
+}
+
 model::CheckpointProto Ddpg::ToCheckpoint() const {
   model::CheckpointProto c;
   *c.mutable_policy()->mutable_actor() = actor_.ToProto();
@@ -214,40 +243,134 @@ model::CheckpointProto Ddpg::ToCheckpoint() const {
   *c.mutable_critic() = critic_.ToProto();
   *c.mutable_target_actor() = target_actor_.ToProto();
   *c.mutable_target_critic() = target_critic_.ToProto();
+  *c.mutable_actor_optimizer() = actor_opt_.ToProto();
+  *c.mutable_critic_optimizer() = critic_opt_.ToProto();
   if (options_.twin_critics) {
     *c.mutable_critic2() = critic2_.ToProto();
     *c.mutable_target_critic2() = target_critic2_.ToProto();
+    *c.mutable_critic2_optimizer() = critic2_opt_.ToProto();
   }
+  *c.mutable_rng() = RngToProto(rng_);
   c.set_updates(static_cast<uint64_t>(updates_));
   return c;
 }
 
+namespace {
+
+// "2-32-64-1 (tanh)": layer sizes and the hidden activation.
+std::string SizesText(const Mlp& net) {
+  std::string text;
+  for (const uint32_t size : net.LayerSizes()) {
+    if (!text.empty()) {
+      text += '-';
+    }
+    text += std::to_string(size);
+  }
+  if (net.num_layers() > 0) {
+    text += " (";
+    text += ActivationName(net.layer(0).activation);
+    text += ')';
+  }
+  return text;
+}
+
+// Loads `proto` as a network shaped like `like`; the message names `part`.
+StatusOr<Mlp> LoadNetwork(const model::MlpProto& proto, const Mlp& like, int max_batch,
+                          const std::string& part) {
+  auto net = Mlp::FromProto(proto, max_batch);
+  if (!net.ok()) {
+    return Status::Error("checkpoint " + part + ": " + net.status().message());
+  }
+  if (!net->SameShape(like)) {
+    return Status::Error("checkpoint " + part + " has layers " + SizesText(*net) +
+                         ", the configuration " + SizesText(like) +
+                         " (another task or network size?)");
+  }
+  return net;
+}
+
+// Restores `proto` into a copy of `optimizer` (which steps `net`).
+StatusOr<Adam> LoadOptimizer(bool present, const model::AdamProto& proto, const Adam& optimizer,
+                             const Mlp& net, const std::string& part) {
+  if (!present) {
+    return Status::Error("checkpoint has no " + part + " state (written by an older airdrop?)");
+  }
+  Adam restored = optimizer;
+  if (Status s = restored.LoadProto(proto, net); !s.ok()) {
+    return Status::Error("checkpoint " + part + ": " + s.message());
+  }
+  return restored;
+}
+
+}  // namespace
+
 Status Ddpg::LoadCheckpoint(const model::CheckpointProto& c) {
-  auto load = [&](const model::MlpProto& proto, const Mlp& like, const char* name) -> StatusOr<Mlp> {
-    auto net = Mlp::FromProto(proto, options_.max_batch);
-    if (!net.ok()) return Status::Error(std::string(name) + ": " + net.status().message());
-    if (!net->SameShape(like)) return Status::Error(std::string(name) + ": shape does not match the configuration");
-    return net;
-  };
-  auto actor = load(c.policy().actor(), actor_, "actor");
-  auto critic = load(c.critic(), critic_, "critic");
-  auto target_actor = load(c.target_actor(), actor_, "target_actor");
-  auto target_critic = load(c.target_critic(), critic_, "target_critic");
+  // Everything is checked into copies first, then committed.
+  const int batch = options_.max_batch;
+  if (c.has_critic2() != options_.twin_critics) {
+    return Status::Error(options_.twin_critics
+                             ? "checkpoint has no twin critic, the configuration has one"
+                             : "checkpoint has a twin critic, the configuration has none");
+  }
+  auto actor = LoadNetwork(c.policy().actor(), actor_, batch, "actor");
+  auto critic = LoadNetwork(c.critic(), critic_, batch, "critic");
+  auto target_actor = LoadNetwork(c.target_actor(), actor_, batch, "target_actor");
+  auto target_critic = LoadNetwork(c.target_critic(), critic_, batch, "target_critic");
   for (const auto* r : {&actor, &critic, &target_actor, &target_critic}) {
-    if (!r->ok()) return r->status();
+    if (!r->ok()) {
+      return r->status();
+    }
   }
+  auto actor_opt = LoadOptimizer(c.has_actor_optimizer(), c.actor_optimizer(), actor_opt_,
+                                 actor_, "actor optimiser");
+  auto critic_opt = LoadOptimizer(c.has_critic_optimizer(), c.critic_optimizer(), critic_opt_,
+                                  critic_, "critic optimiser");
+  if (!actor_opt.ok()) {
+    return actor_opt.status();
+  }
+  if (!critic_opt.ok()) {
+    return critic_opt.status();
+  }
+  std::optional<Mlp> critic2, target_critic2;
+  std::optional<Adam> critic2_opt;
   if (options_.twin_critics) {
-    auto critic2 = load(c.critic2(), critic_, "critic2");
-    auto target_critic2 = load(c.target_critic2(), critic_, "target_critic2");
-    if (!critic2.ok()) return critic2.status();
-    if (!target_critic2.ok()) return target_critic2.status();
-    critic2_.CopyParamsFrom(*critic2);
-    target_critic2_.CopyParamsFrom(*target_critic2);
+    auto net = LoadNetwork(c.critic2(), critic_, batch, "critic2");
+    auto target = LoadNetwork(c.target_critic2(), critic_, batch, "target_critic2");
+    auto opt = LoadOptimizer(c.has_critic2_optimizer(), c.critic2_optimizer(), critic2_opt_,
+                             critic2_, "critic2 optimiser");
+    if (!net.ok()) {
+      return net.status();
+    }
+    if (!target.ok()) {
+      return target.status();
+    }
+    if (!opt.ok()) {
+      return opt.status();
+    }
+    critic2 = std::move(net.value());
+    target_critic2 = std::move(target.value());
+    critic2_opt = std::move(opt.value());
   }
+  if (!c.has_rng()) {
+    return Status::Error("checkpoint has no rng state (written by an older airdrop?)");
+  }
+  Rng rng = rng_;
+  if (Status s = RngFromProto(c.rng(), &rng); !s.ok()) {
+    return Status::Error("checkpoint " + s.message());
+  }
+
   actor_.CopyParamsFrom(*actor);
   critic_.CopyParamsFrom(*critic);
   target_actor_.CopyParamsFrom(*target_actor);
   target_critic_.CopyParamsFrom(*target_critic);
+  actor_opt_ = std::move(actor_opt.value());
+  critic_opt_ = std::move(critic_opt.value());
+  if (options_.twin_critics) {
+    critic2_.CopyParamsFrom(*critic2);
+    target_critic2_.CopyParamsFrom(*target_critic2);
+    critic2_opt_ = std::move(*critic2_opt);
+  }
+  rng_ = rng;
   updates_ = static_cast<int64_t>(c.updates());
   return Status::Ok();
 }

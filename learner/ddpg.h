@@ -63,6 +63,11 @@ struct UpdateStats {
   bool actor_updated = false;
 };
 
+// An Rng's exact state in a checkpoint, and back (fails on a malformed one,
+// leaving *rng unchanged).
+model::RngProto RngToProto(const Rng& rng);
+Status RngFromProto(const model::RngProto& proto, Rng* rng);
+
 class Ddpg {
  public:
   explicit Ddpg(const DdpgOptions& options);
@@ -86,7 +91,18 @@ class Ddpg {
   int64_t updates() const { return updates_; }
   const DdpgOptions& options() const { return options_; }
 
+  const Adam& actor_optimizer() const { return actor_opt_; }
+  const Adam& critic_optimizer() const { return critic_opt_; }
+
+  // Everything an uninterrupted run carries on with: every network and
+  // target, every optimiser's moments and step count, the update count and
+  // the Rng of the target-policy noise. policy.actor is the online actor.
   model::CheckpointProto ToCheckpoint() const;
+  // Restores a checkpoint written by a Ddpg with the same options; continued
+  // Update calls then give bit-identical parameters to the run that wrote
+  // it. Fails, changing nothing, if a part is missing, a network or
+  // optimiser has another shape than these options give, or the twin critic
+  // is in one and not the other; the message names the part.
   Status LoadCheckpoint(const model::CheckpointProto& checkpoint);
 
  private:

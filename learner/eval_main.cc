@@ -6,16 +6,22 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <optional>
+#include <set>
+#include <sstream>
 
 #include "common/cli.h"
 #include "common/config.h"
 #include "common/evaluation.h"
+#include "common/incarnation.h"
 #include "common/process_summary.h"
 #include "learner/training_log.h"
 
 namespace {
 
 using airdrop::Status;
+using airdrop::StatusOr;
 
 struct Options {
   std::string policy, baseline, run_dir, trace_csv;
@@ -25,6 +31,7 @@ struct Options {
   bool json = false;
   double wall_seconds = -1;
   std::string replay_name;
+  std::string restarts;  // "learner=1,actor-0=2" (run_local.sh's supervisor)
 };
 
 Status WriteTraces(const std::string& path, const airdrop::EvalResult& r) {
@@ -43,6 +50,106 @@ Status WriteTraces(const std::string& path, const airdrop::EvalResult& r) {
     }
   }
   return Status::Ok();
+}
+
+// "learner=1,actor-0=2" -> {"learner": 1, "actor-0": 2}.
+StatusOr<std::string> RestartsJson(const std::string& spec) {
+  std::string json;
+  std::stringstream in(spec);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    const size_t eq = item.find('=');
+    if (eq == std::string::npos || eq == 0) return Status::Error("--restarts: '" + item + "' is not NAME=COUNT");
+    auto n = airdrop::cli::ParseInt(item.substr(eq + 1), 0, 1000000);
+    if (!n.ok()) return Status::Error("--restarts: " + item + ": " + n.status().message());
+    json += (json.empty() ? "" : ", ") + ("\"" + item.substr(0, eq) + "\": " + std::to_string(*n));
+  }
+  return "{" + json + "}";
+}
+
+// Adds up the cluster's exit summaries (every incarnation of every process)
+// into DIR/report.json. Transition accounting: sent (every actor
+// incarnation) == received + dropped (the replay's counts). An actor
+// incarnation that was killed wrote no summary: what it sent is what the
+// replay saw of its stream. Transitions an actor sent that the replay's
+// final incarnation never saw (sent to a replay that crashed after its last
+// checkpoint, with nothing later from that stream to reveal the gap) are
+// counted as dropped only when the replay was restarted; otherwise they stay
+// unaccounted and transitions_accounted is false.
+Status WriteRunReport(const Options& o, const airdrop::config::RunConfig& cfg, const airdrop::EvalResult& r,
+                      const std::string& source) {
+  airdrop::RunSummary summary;
+  summary.replay = cfg.replay().prioritized() ? "per" : "uniform";
+  summary.eval = r;
+  summary.policy_source = source;
+  summary.actors = 0;
+  std::set<std::string> actor_names;
+  std::map<std::string, uint64_t> sent_by_stream;  // "actor-1/<hex>" -> sent
+  std::optional<airdrop::model::ProcessSummary> replay;
+  uint64_t resumes = 0, actor_incarnations = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(o.run_dir)) {
+    const std::string name = entry.path().filename().string();
+    if (entry.path().extension() != ".json" || name == "report.json") continue;
+    auto s = airdrop::ReadSummaryJson(entry.path().string());
+    if (!s.ok()) return s.status();
+    if (s->role() == "actor") {
+      actor_names.insert(s->process());
+      ++actor_incarnations;
+      summary.transitions.sent += s->transitions_sent();
+      sent_by_stream[s->process() + "/" + airdrop::IncarnationHex(s->incarnation())] = s->transitions_sent();
+    } else if (s->role() == "replay") {
+      replay = *s;
+    } else if (s->role() == "learner") {
+      summary.episodes = s->episodes();
+      summary.env_steps = s->env_steps();
+      summary.learner_updates = s->learner_updates();
+      summary.wall_seconds = s->wall_seconds();
+      summary.train_win_rate = s->train_win_rate();
+      resumes = s->resumes();
+    }
+  }
+  summary.actors = static_cast<int>(actor_names.size());
+  std::map<std::string, uint64_t> reasons;
+  uint64_t killed = 0, unaccounted = 0;
+  if (replay) {
+    summary.transitions.received = replay->transitions_received();
+    summary.transitions.dropped = replay->transitions_dropped();
+    for (const auto& [reason, count] : replay->dropped_by_reason()) reasons[reason] += count;
+    for (const auto& [stream, seen] : replay->seen_by_incarnation()) {
+      if (!sent_by_stream.count(stream)) {
+        ++killed;
+        summary.transitions.sent += seen;
+      }
+    }
+    for (const auto& [stream, sent] : sent_by_stream) {
+      const auto it = replay->seen_by_incarnation().find(stream);
+      const uint64_t seen = it == replay->seen_by_incarnation().end() ? 0 : it->second;
+      if (sent <= seen) continue;
+      if (replay->resumes() > 0) {
+        reasons["lost with a replay restart"] += sent - seen;
+        summary.transitions.dropped += sent - seen;
+      } else {
+        unaccounted += sent - seen;
+      }
+    }
+  }
+  std::string reasons_json;
+  for (const auto& [reason, count] : reasons) {
+    reasons_json += (reasons_json.empty() ? "" : ", ") + ("\"" + reason + "\": " + std::to_string(count));
+  }
+  if (o.wall_seconds >= 0) summary.wall_seconds = o.wall_seconds;
+  const uint64_t accounted = summary.transitions.received + summary.transitions.dropped;
+  auto restarts = RestartsJson(o.restarts);
+  if (!restarts.ok()) return restarts.status();
+  summary.extra_json = "\"dropped_by_reason\": {" + reasons_json + "}, \"transitions_accounted\": " +
+                       std::string(accounted == summary.transitions.sent ? "true" : "false") +
+                       ",\n  \"actor_incarnations\": " + std::to_string(actor_incarnations + killed) +
+                       ", \"killed_actor_incarnations\": " + std::to_string(killed) +
+                       ", \"transitions_unaccounted\": " + std::to_string(unaccounted) +
+                       ",\n  \"resumes\": " + std::to_string(resumes) +
+                       ", \"replay_resumes\": " + std::to_string(replay ? replay->resumes() : 0) +
+                       ", \"restarts\": " + *restarts;
+  return airdrop::WriteTextFile(o.run_dir + "/report.json", airdrop::ReportJson(cfg, summary));
 }
 
 }  // namespace
@@ -96,6 +203,11 @@ int main(int argc, char** argv) {
                     auto x = airdrop::cli::ParseDouble(v);
                     if (!x.ok()) return x.status();
                     o.wall_seconds = *x;
+                    return Status::Ok();
+                  });
+  parser.AddValue("restarts", "NAME=N,...", "process restarts to report (run_local.sh counts them)",
+                  [&](const std::string& v) {
+                    o.restarts = v;
                     return Status::Ok();
                   });
   parser.AddSwitch("json", "print the result as one JSON object", [&] { o.json = true; });
@@ -153,42 +265,7 @@ int main(int argc, char** argv) {
     }
   }
   if (!o.run_dir.empty()) {
-    airdrop::RunSummary summary;
-    summary.replay = cfg.replay().prioritized() ? "per" : "uniform";
-    summary.eval = r;
-    summary.policy_source = source;
-    summary.actors = 0;
-    std::string reasons;
-    for (const auto& entry : std::filesystem::directory_iterator(o.run_dir)) {
-      const std::string name = entry.path().filename().string();
-      if (entry.path().extension() != ".json" || name == "report.json") continue;
-      auto s = airdrop::ReadSummaryJson(entry.path().string());
-      if (!s.ok()) {
-        std::fprintf(stderr, "airdrop-eval: %s\n", s.status().message().c_str());
-        return 1;
-      }
-      if (s->role() == "actor") {
-        ++summary.actors;
-        summary.transitions.sent += s->transitions_sent();
-      } else if (s->role() == "replay") {
-        summary.transitions.received = s->transitions_received();
-        summary.transitions.dropped = s->transitions_dropped();
-        for (const auto& [reason, count] : s->dropped_by_reason()) {
-          reasons += (reasons.empty() ? "" : ", ") + std::string("\"") + reason + "\": " + std::to_string(count);
-        }
-      } else if (s->role() == "learner") {
-        summary.episodes = s->episodes();
-        summary.env_steps = s->env_steps();
-        summary.learner_updates = s->learner_updates();
-        summary.wall_seconds = s->wall_seconds();
-        summary.train_win_rate = s->train_win_rate();
-      }
-    }
-    if (o.wall_seconds >= 0) summary.wall_seconds = o.wall_seconds;
-    const uint64_t accounted = summary.transitions.received + summary.transitions.dropped;
-    summary.extra_json = "\"dropped_by_reason\": {" + reasons + "}, \"transitions_accounted\": " +
-                         std::string(accounted == summary.transitions.sent ? "true" : "false");
-    if (Status s = airdrop::WriteTextFile(o.run_dir + "/report.json", airdrop::ReportJson(cfg, summary)); !s.ok()) {
+    if (Status s = WriteRunReport(o, cfg, r, source); !s.ok()) {
       std::fprintf(stderr, "airdrop-eval: %s\n", s.message().c_str());
       return 1;
     }

@@ -2,7 +2,14 @@
 // feeds a ReplayTable, and every K environment steps (counted over all
 // environments) one DDPG update runs on a batch of k sampled transitions, whose
 // priorities are then updated. This is the reference the distributed cluster
-// is compared against, and the engine of `airdrop-train`.
+// is compared against, and the engine of `airdrop-train`. The learner's state,
+// logs, checkpoints and artifacts are a LearnerLoop's (learner/learner_loop.h).
+//
+// Checkpoints (of kind "trainer") add the replay table, the sampling Rng and
+// the update schedule to the learner's state. A resumed run does not restore
+// the rollout worker's environments and OU noise: it starts new episodes on
+// the stream of actor index = resumes (actor/rollout.h), so no episode is
+// flown twice; the episodes in flight at the checkpoint are lost.
 // Thread-safety: none; Run() blocks the calling thread.
 #pragma once
 
@@ -13,44 +20,46 @@
 
 #include "actor/rollout.h"
 #include "common/proto/config.pb.h"
+#include "common/proto/model.pb.h"
 #include "learner/ddpg.h"
+#include "learner/learner_loop.h"
+#include "learner/run_artifacts.h"
 #include "learner/training_log.h"
 #include "replay/replay_table.h"
 
 namespace airdrop {
 
-struct Progress {
-  uint64_t episodes = 0, env_steps = 0, updates = 0;
-  double recent_win_rate = 0, critic_loss = 0, wall_seconds = 0;
-  double validation_win_rate = -1;
-};
-
 class LocalTrainer {
  public:
-  // `out_dir` empty: nothing is written to disk.
+  // `out_dir` empty: nothing is written to disk. With `resume`, continues
+  // the run saved in `out_dir` (with its saved configuration, not `cfg`)
+  // from its newest usable checkpoint.
   static StatusOr<std::unique_ptr<LocalTrainer>> Create(const config::RunConfig& cfg,
-                                                        const std::string& out_dir);
+                                                        const std::string& out_dir,
+                                                        bool resume = false);
 
   // Trains to the episode budget (or until *stop), evaluates the chosen
   // policy on the test seeds and, with an output folder, writes
-  // metrics.csv, validation.csv, checkpoint.pb, policy.pb and report.json.
+  // metrics.csv, validation.csv, checkpoint.pb (also periodically),
+  // policy.pb, config.txt and report.json. Fails on the first error,
+  // e.g. a write to a full disk, naming the file.
   StatusOr<RunSummary> Run(const std::function<void(const Progress&)>& on_progress,
                            const std::atomic<bool>* stop = nullptr);
 
-  Ddpg& agent() { return *ddpg_; }
+  Ddpg& agent() { return loop_->ddpg(); }
+  const LearnerLoop& loop() const { return *loop_; }
+  const config::RunConfig& config() const { return loop_->config(); }
 
  private:
-  LocalTrainer(const config::RunConfig& cfg, std::string out_dir);
+  LocalTrainer() = default;
+  model::TrainerStateProto TrainerState() const;
+  Status RestoreTrainerState(const std::string& bytes);
 
-  config::RunConfig cfg_;
-  std::string out_dir_;
-  std::unique_ptr<Ddpg> ddpg_;
+  std::unique_ptr<LearnerLoop> loop_;
   std::unique_ptr<replay::ReplayTable> table_;
   std::unique_ptr<RolloutWorker> worker_;
+  Rng sample_rng_;
+  uint64_t steps_since_update_ = 0;
 };
-
-// The policy file written beside a run and read by airdrop-eval.
-model::PolicyProto MakePolicyProto(const config::RunConfig& cfg, const Mlp& actor,
-                                   uint64_t version, const std::string& note);
 
 }  // namespace airdrop

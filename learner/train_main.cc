@@ -1,5 +1,6 @@
 // airdrop-train: PER-DDPG in one process (no DDS), to the episode budget,
-// then the Monte-Carlo test. Writes metrics, policy and report.json.
+// then the Monte-Carlo test. Writes metrics, policy and report.json, and
+// checkpoints from which `--resume DIR` continues a stopped or crashed run.
 #include <atomic>
 #include <csignal>
 #include <cstdio>
@@ -25,6 +26,14 @@ int main(int argc, char** argv) {
     return airdrop::Status::Ok();
   });
   parser.AddSwitch("quiet", "print only the final summary", [&] { quiet = true; });
+  std::string resume_dir;
+  parser.AddValue("resume", "DIR",
+                  "continue the run in DIR from its last checkpoint, with the configuration "
+                  "saved there (run flags are then ignored)",
+                  [&](const std::string& v) {
+                    resume_dir = v;
+                    return airdrop::Status::Ok();
+                  });
   int code = 0;
   if (!parser.Parse(argc, argv, &code)) return code;
   auto cfg = run.Build();
@@ -32,16 +41,26 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "airdrop-train: %s\n", cfg.status().message().c_str());
     return 2;
   }
+  const bool resume = !resume_dir.empty();
+  if (resume) out_dir = resume_dir;
   std::signal(SIGINT, OnSignal);
   std::signal(SIGTERM, OnSignal);
-  auto trainer = airdrop::LocalTrainer::Create(*cfg, out_dir);
+  auto trainer = airdrop::LocalTrainer::Create(*cfg, out_dir, resume);
   if (!trainer.ok()) {
     std::fprintf(stderr, "airdrop-train: %s\n", trainer.status().message().c_str());
     return 1;
   }
+  const airdrop::config::RunConfig& run_cfg = trainer.value()->config();
+  const airdrop::LearnerLoop& loop = trainer.value()->loop();
   std::printf("airdrop-train: task=%s replay=%s episodes=%d seed=%llu out=%s\n",
-              airdrop::config::TaskName(cfg->task()).c_str(), cfg->replay().prioritized() ? "per" : "uniform",
-              cfg->schedule().episodes(), static_cast<unsigned long long>(cfg->seed()), out_dir.c_str());
+              airdrop::config::TaskName(run_cfg.task()).c_str(),
+              run_cfg.replay().prioritized() ? "per" : "uniform", run_cfg.schedule().episodes(),
+              static_cast<unsigned long long>(run_cfg.seed()), out_dir.c_str());
+  if (resume) {
+    std::printf("airdrop-train: resumed from %s at episode %llu (resume %u)\n",
+                loop.resumed_from().c_str(), static_cast<unsigned long long>(loop.episodes()),
+                loop.resumes());
+  }
   auto summary = trainer.value()->Run(
       [&](const airdrop::Progress& p) {
         if (quiet) return;

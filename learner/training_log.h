@@ -1,18 +1,27 @@
 // Bookkeeping shared by the in-process trainer and the distributed learner:
 // the per-episode metrics CSV, a moving win rate, periodic validation that
 // keeps the best policy, and the run report (report.json).
+//
+// Both CSV writers are checked (common/file_io.h AppendFile): rows are
+// buffered, a failed write never leaves a partial row, and the error comes
+// back from Flush / Sync / status(). Both can resume a run from a
+// checkpoint: the rows after the checkpoint are dropped (they are redone).
+//
 // Thread-safety: none; owned by the learner's main loop.
 #pragma once
 
 #include <cstdint>
 #include <deque>
-#include <fstream>
 #include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "common/evaluation.h"
+#include "common/file_io.h"
 #include "common/mlp.h"
 #include "common/proto/config.pb.h"
+#include "common/proto/model.pb.h"
 #include "common/status.h"
 #include "common/uav_env.h"
 
@@ -28,20 +37,39 @@ struct EpisodeRow {
 
 class EpisodeLog {
  public:
-  // Writes CSV to `path` if non-empty. Window: episodes in the moving rate.
-  static StatusOr<EpisodeLog> Open(const std::string& path, int window = 100);
+  static constexpr const char* kHeader =
+      "episode,actor,steps,outcome,win,total_reward,env_steps,updates,critic_loss,"
+      "beta,win_rate_recent,reward_recent,wall_seconds\n";
 
-  // Appends one episode with the learner's state at that time.
+  // A new log, writing CSV to `path` (created or emptied) if non-empty.
+  // Window: episodes in the moving rate.
+  static StatusOr<EpisodeLog> Open(const std::string& path, int window = 100);
+  // Continues the log in `path` after its rows for episodes 0..episodes-1,
+  // truncating any later rows, with the counters and the moving window
+  // rebuilt from the kept rows. Fails, changing nothing, if the file is
+  // missing, its header differs or it lacks one of those rows.
+  static StatusOr<EpisodeLog> Resume(const std::string& path, uint64_t episodes,
+                                     int window = 100);
+
+  // Appends one episode with the learner's state at that time. Buffered: a
+  // write error is kept in status() and returned by the next Flush.
   void Add(const EpisodeRow& row, uint64_t env_steps, uint64_t updates, double critic_loss,
            double beta, double wall_seconds);
   double recent_win_rate() const;
   double recent_mean_reward() const;
   uint64_t episodes() const { return episodes_; }
   uint64_t wins() const { return wins_; }
-  void Flush();
+  // Writes the buffered rows (Sync: and fsyncs). Ok once all are written.
+  Status Flush();
+  Status Sync();
+  // The error of the last write Add triggered, if it failed since.
+  const Status& status() const { return write_status_; }
 
  private:
-  std::unique_ptr<std::ofstream> file_;
+  void Count(bool win, double total_reward);
+
+  AppendFile file_;
+  Status write_status_;
   int window_ = 100;
   std::deque<uint8_t> recent_;
   std::deque<double> recent_rewards_;
@@ -54,7 +82,21 @@ class EpisodeLog {
 // (never the test seeds) and keeps a copy of the best one.
 class BestPolicyKeeper {
  public:
+  static constexpr const char* kHeader = "episode,updates,win_rate,best_win_rate,wall_seconds\n";
+
+  // A new keeper; creates (or empties) `csv_path` if non-empty and
+  // validation is on. An error opening it is kept in status().
   BestPolicyKeeper(const config::RunConfig& cfg, const std::string& csv_path);
+  // A keeper continuing from `state` (ToProto of one with the same
+  // configuration) after `episodes_done` episodes: the CSV keeps its rows
+  // for episodes <= episodes_done and drops the rest. `actor` gives the
+  // shape a kept best policy must have. Fails, changing no file, on a
+  // malformed state, a best policy of another shape, or a missing CSV.
+  static StatusOr<BestPolicyKeeper> Resume(const config::RunConfig& cfg,
+                                           const std::string& csv_path,
+                                           const model::KeeperStateProto& state,
+                                           uint64_t episodes_done, const Mlp& actor);
+
   bool enabled() const { return every_ > 0; }
   // Call after each finished episode; validates when a period boundary passes.
   // Returns true if it ran a validation.
@@ -69,6 +111,14 @@ class BestPolicyKeeper {
   double best_win_rate() const { return best_win_rate_; }
   uint64_t best_episode() const { return best_episode_; }
   double last_win_rate() const { return last_win_rate_; }
+  uint64_t next_validation_episode() const { return next_; }
+
+  // Everything Resume needs: best policy, rates, episodes and history.
+  model::KeeperStateProto ToProto() const;
+  // Ok, or the first CSV error since the last successful Flush.
+  const Status& status() const { return csv_status_; }
+  Status Flush();
+  Status Sync();
 
  private:
   EnvParams params_;
@@ -81,7 +131,8 @@ class BestPolicyKeeper {
   uint64_t best_episode_ = 0;
   bool keep_best_ = false;
   std::vector<std::pair<double, double>> history_;  // (wall seconds, win rate)
-  std::unique_ptr<std::ofstream> csv_;
+  AppendFile csv_;
+  Status csv_status_;
 };
 
 struct TransitionCounts {
@@ -99,10 +150,14 @@ struct RunSummary {
   EvalResult eval;
   std::string policy_source;  // "final" or "best validation ..."
   TransitionCounts transitions;
+  uint32_t resumes = 0;       // times the run was resumed from a checkpoint
   std::string extra_json;     // appended fields, e.g. "\"dropped_by_reason\": {...}"
 };
 
+// report.json. "resumes" is printed unless extra_json already holds it.
 std::string ReportJson(const config::RunConfig& cfg, const RunSummary& summary);
+// Whole-file writes, atomic (common/file_io.h WriteFileAtomic): `path` holds
+// the old or the new content, never a partial one.
 Status WriteTextFile(const std::string& path, const std::string& text);
 Status WriteBinaryProto(const std::string& path, const google::protobuf::Message& message);
 Status ReadBinaryProto(const std::string& path, google::protobuf::Message* message);

@@ -6,15 +6,16 @@ add_library(airdrop_replay STATIC
   selectors/prioritized.cc
   selectors/uniform.cc
   sum_tree.cc
+  table_snapshot.cc
 )
 target_include_directories(airdrop_replay PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(airdrop_replay
   PUBLIC Threads::Threads
   PRIVATE airdrop_options)
 
-# The table a RunConfig describes (needs the config proto, so kept apart
-# from the dependency-free core above).
-add_library(airdrop_replay_config STATIC table_config.cc)
+# The table a RunConfig describes and the protobuf form of its checkpoints
+# (need the protos, so kept apart from the dependency-free core above).
+add_library(airdrop_replay_config STATIC table_config.cc table_checkpoint.cc)
 target_include_directories(airdrop_replay_config PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(airdrop_replay_config PUBLIC airdrop_replay airdrop_common PRIVATE airdrop_options)
 

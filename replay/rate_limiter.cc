@@ -61,6 +61,18 @@ void RateLimiter::Delete(std::size_t n) {
   deletes_ += n;
 }
 
+Status RateLimiter::RestoreCounts(std::uint64_t inserts, std::uint64_t samples,
+                                  std::uint64_t deletes) {
+  if (deletes > inserts) {
+    return Status::Error("rate_limiter: deletes (" + std::to_string(deletes) +
+                         ") must be <= inserts (" + std::to_string(inserts) + ")");
+  }
+  inserts_ = inserts;
+  samples_ = samples;
+  deletes_ = deletes;
+  return Status::Ok();
+}
+
 bool RateLimiter::IsDeadlockFree(std::size_t insert_batch, std::size_t sample_batch) const {
   return max_diff_ - min_diff_ >= static_cast<double>(insert_batch) * samples_per_insert_ +
                                       static_cast<double>(sample_batch);

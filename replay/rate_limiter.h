@@ -60,6 +60,11 @@ class RateLimiter {
   void Sample(std::size_t n);
   void Delete(std::size_t n);
 
+  // Checkpoint support: sets the three counts at once, as if that many
+  // operations had been recorded, so a restored table resumes with the same
+  // verdicts. Fails, changing nothing, unless deletes <= inserts.
+  Status RestoreCounts(std::uint64_t inserts, std::uint64_t samples, std::uint64_t deletes);
+
   // True if, once warm, an insert of `insert_batch` items or a sample of
   // `sample_batch` items is always allowed (see Liveness above). Sufficient,
   // not necessary: with integral counts a slightly narrower window (by one

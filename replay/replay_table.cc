@@ -9,6 +9,7 @@
 
 #include "replay/selectors/prioritized.h"
 #include "replay/selectors/uniform.h"
+#include "replay/table_snapshot.h"
 
 namespace airdrop::replay {
 namespace {
@@ -80,6 +81,58 @@ Status ValidateOptions(const ReplayTableOptions& options, const RateLimiter& rat
   return Status::Ok();
 }
 
+// Copies `count` items of a ring of `per_item` values per slot, from slot
+// `first_slot` on and wrapping around, oldest first to `out`: two bulk copies.
+template <typename T>
+void CopyFromRing(const std::vector<T>& ring, std::size_t first_slot, std::size_t count,
+                  std::size_t per_item, std::vector<T>* out) {
+  const std::size_t capacity = ring.size() / per_item;
+  const std::size_t head = std::min(count, capacity - first_slot);
+  const T* base = ring.data();
+  std::copy(base + first_slot * per_item, base + (first_slot + head) * per_item, out->data());
+  std::copy(base, base + (count - head) * per_item, out->data() + head * per_item);
+}
+
+// The reverse: writes `items` (oldest first) into the ring from `first_slot`.
+template <typename T>
+void WriteToRing(const std::vector<T>& items, std::size_t first_slot, std::size_t per_item,
+                 std::vector<T>* ring) {
+  const std::size_t count = items.size() / per_item;
+  const std::size_t capacity = ring->size() / per_item;
+  const std::size_t head = std::min(count, capacity - first_slot);
+  const T* source = items.data();
+  std::copy(source, source + head * per_item, ring->data() + first_slot * per_item);
+  std::copy(source + head * per_item, source + items.size(), ring->data());
+}
+
+Status MismatchError(const char* field, const std::string& snapshot, const std::string& table) {
+  return Status::Error(std::string("replay.Restore: snapshot.") + field + " is " + snapshot +
+                       ", the table's is " + table);
+}
+
+Status CheckSameOptions(const ReplayTableOptions& snapshot, const ReplayTableOptions& table) {
+  if (snapshot.capacity != table.capacity) {
+    return MismatchError("options.capacity", std::to_string(snapshot.capacity),
+                         std::to_string(table.capacity) + " (slots are key % capacity)");
+  }
+  if (snapshot.state_dim != table.state_dim) {
+    return MismatchError("options.state_dim", std::to_string(snapshot.state_dim),
+                         std::to_string(table.state_dim));
+  }
+  if (snapshot.action_dim != table.action_dim) {
+    return MismatchError("options.action_dim", std::to_string(snapshot.action_dim),
+                         std::to_string(table.action_dim));
+  }
+  if (snapshot.alpha != table.alpha) {
+    return MismatchError("options.alpha", ToString(snapshot.alpha), ToString(table.alpha));
+  }
+  if (snapshot.priority_eps != table.priority_eps) {
+    return MismatchError("options.priority_eps", ToString(snapshot.priority_eps),
+                         ToString(table.priority_eps));
+  }
+  return Status::Ok();
+}
+
 }  // namespace
 
 StatusOr<std::unique_ptr<ReplayTable>> ReplayTable::Create(const Options& options,
@@ -130,7 +183,8 @@ ReplayTable::ReplayTable(const Options& options, std::unique_ptr<ItemSelector> s
       actions_(options.capacity * options.action_dim),
       rewards_(options.capacity),
       next_states_(options.capacity * options.state_dim),
-      terminals_(options.capacity) {}
+      terminals_(options.capacity),
+      priorities_(options.capacity) {}
 
 double ReplayTable::SelectorPriority(double priority) const {
   // pow is the slow part of an update; the common exponents have exact
@@ -251,7 +305,8 @@ void ReplayTable::InsertLocked(const TransitionBatchView& batch, const float* ab
   const std::size_t capacity = options_.capacity;
   const std::size_t state_dim = options_.state_dim;
   const std::size_t action_dim = options_.action_dim;
-  const double default_selector_priority = SelectorPriority(max_priority_);
+  const double default_priority = max_priority_;
+  const double default_selector_priority = SelectorPriority(default_priority);
   // Counted first so that the limiter's size never goes below its deletes.
   rate_limiter_.Insert(batch.count);
   for (std::size_t i = 0; i < batch.count; ++i) {
@@ -272,9 +327,11 @@ void ReplayTable::InsertLocked(const TransitionBatchView& batch, const float* ab
     terminals_[slot] = batch.terminals[i];
 
     double selector_priority = default_selector_priority;
+    priorities_[slot] = default_priority;
     if (abs_td_errors != nullptr) {
       const double priority = static_cast<double>(abs_td_errors[i]) + options_.priority_eps;
       max_priority_ = std::max(max_priority_, priority);
+      priorities_[slot] = priority;
       selector_priority = SelectorPriority(priority);
     }
     selector_->Insert(slot, selector_priority);
@@ -405,10 +462,137 @@ Status ReplayTable::UpdatePriorities(std::span<const std::uint64_t> keys,
     }
     const double priority = static_cast<double>(abs_td_errors[i]) + options_.priority_eps;
     max_priority_ = std::max(max_priority_, priority);
-    update_slots_.push_back(keys[i] % options_.capacity);
+    const std::size_t slot = keys[i] % options_.capacity;
+    priorities_[slot] = priority;
+    update_slots_.push_back(slot);
     update_priorities_.push_back(SelectorPriority(priority));
   }
   selector_->UpdateMany(update_slots_, update_priorities_);
+  return Status::Ok();
+}
+
+ReplayTableSnapshot ReplayTable::Snapshot() const {
+  const std::size_t capacity = options_.capacity;
+  const std::size_t state_dim = options_.state_dim;
+  const std::size_t action_dim = options_.action_dim;
+  ReplayTableSnapshot snapshot;
+  snapshot.options = options_;
+  // Sized for a full table before locking, and so written once, so that the
+  // copies under the lock neither allocate nor take page faults (which
+  // cost far more than the copies: ~1 ms against ~10 us for 10 000 items).
+  snapshot.states.resize(capacity * state_dim);
+  snapshot.actions.resize(capacity * action_dim);
+  snapshot.rewards.resize(capacity);
+  snapshot.next_states.resize(capacity * state_dim);
+  snapshot.terminals.resize(capacity);
+  snapshot.priorities.resize(capacity);
+  std::vector<std::size_t> selector_slots;
+  std::size_t count = 0;
+  std::size_t first_slot = 0;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    count = size_;
+    first_slot = (next_key_ - size_) % capacity;
+    CopyFromRing(states_, first_slot, count, state_dim, &snapshot.states);
+    CopyFromRing(actions_, first_slot, count, action_dim, &snapshot.actions);
+    CopyFromRing(rewards_, first_slot, count, 1, &snapshot.rewards);
+    CopyFromRing(next_states_, first_slot, count, state_dim, &snapshot.next_states);
+    CopyFromRing(terminals_, first_slot, count, 1, &snapshot.terminals);
+    CopyFromRing(priorities_, first_slot, count, 1, &snapshot.priorities);
+    selector_slots = selector_->RestoreOrder();
+    snapshot.next_key = next_key_;
+    snapshot.samples = samples_;
+    snapshot.evictions = evictions_;
+    snapshot.rejected_batches = rejected_batches_;
+    snapshot.stale_updates = stale_updates_;
+    snapshot.max_priority = max_priority_;
+    snapshot.rate_limiter = {.samples_per_insert = rate_limiter_.samples_per_insert(),
+                             .min_size_to_sample = rate_limiter_.min_size_to_sample(),
+                             .error_buffer = rate_limiter_.error_buffer(),
+                             .inserts = rate_limiter_.inserts(),
+                             .samples = rate_limiter_.samples(),
+                             .deletes = rate_limiter_.deletes()};
+  }
+  snapshot.states.resize(count * state_dim);
+  snapshot.actions.resize(count * action_dim);
+  snapshot.rewards.resize(count);
+  snapshot.next_states.resize(count * state_dim);
+  snapshot.terminals.resize(count);
+  snapshot.priorities.resize(count);
+  const std::uint64_t first_key = snapshot.next_key - count;
+  snapshot.keys.resize(count);
+  for (std::size_t i = 0; i < count; ++i) {
+    snapshot.keys[i] = first_key + i;
+  }
+  snapshot.selector_order.reserve(selector_slots.size());
+  for (const std::size_t slot : selector_slots) {
+    snapshot.selector_order.push_back((slot + capacity - first_slot) % capacity);
+  }
+  return snapshot;
+}
+
+Status ReplayTable::CheckRestorableLocked(const ReplayTableSnapshot& snapshot) const {
+  if (next_key_ != 0 || samples_ != 0 || rejected_batches_ != 0) {
+    return Status::Error("replay.Restore: the table must be fresh, but it has had " +
+                         std::to_string(next_key_) + " inserts, " + std::to_string(samples_) +
+                         " samples and " + std::to_string(rejected_batches_) + " rejected batches");
+  }
+  const RateLimiterSnapshot& limiter = snapshot.rate_limiter;
+  if (limiter.samples_per_insert != rate_limiter_.samples_per_insert()) {
+    return MismatchError("rate_limiter.samples_per_insert", ToString(limiter.samples_per_insert),
+                         ToString(rate_limiter_.samples_per_insert()));
+  }
+  if (limiter.min_size_to_sample != rate_limiter_.min_size_to_sample()) {
+    return MismatchError("rate_limiter.min_size_to_sample",
+                         std::to_string(limiter.min_size_to_sample),
+                         std::to_string(rate_limiter_.min_size_to_sample()));
+  }
+  if (limiter.error_buffer != rate_limiter_.error_buffer()) {
+    return MismatchError("rate_limiter.error_buffer", ToString(limiter.error_buffer),
+                         ToString(rate_limiter_.error_buffer()));
+  }
+  return Status::Ok();
+}
+
+Status ReplayTable::Restore(const ReplayTableSnapshot& snapshot) {
+  if (Status status = ValidateSnapshot(snapshot); !status.ok()) {
+    return Status::Error("replay.Restore: " + status.message());
+  }
+  if (Status status = CheckSameOptions(snapshot.options, options_); !status.ok()) {
+    return status;
+  }
+  const std::size_t capacity = options_.capacity;
+  const std::size_t count = snapshot.size();
+  const std::uint64_t first_key = snapshot.next_key - count;
+  const std::size_t first_slot = first_key % capacity;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (Status status = CheckRestorableLocked(snapshot); !status.ok()) {
+      return status;
+    }
+    WriteToRing(snapshot.states, first_slot, options_.state_dim, &states_);
+    WriteToRing(snapshot.actions, first_slot, options_.action_dim, &actions_);
+    WriteToRing(snapshot.rewards, first_slot, 1, &rewards_);
+    WriteToRing(snapshot.next_states, first_slot, options_.state_dim, &next_states_);
+    WriteToRing(snapshot.terminals, first_slot, 1, &terminals_);
+    WriteToRing(snapshot.priorities, first_slot, 1, &priorities_);
+    for (std::size_t i = 0; i < count; ++i) {
+      const std::size_t position = snapshot.selector_order.empty() ? i : snapshot.selector_order[i];
+      const std::size_t slot = (first_slot + position) % capacity;
+      selector_->Insert(slot, SelectorPriority(snapshot.priorities[position]));
+    }
+    const RateLimiterSnapshot& limiter = snapshot.rate_limiter;
+    AIRDROP_CHECK(
+        rate_limiter_.RestoreCounts(limiter.inserts, limiter.samples, limiter.deletes).ok());
+    next_key_ = snapshot.next_key;
+    size_ = count;
+    samples_ = snapshot.samples;
+    evictions_ = snapshot.evictions;
+    rejected_batches_ = snapshot.rejected_batches;
+    stale_updates_ = snapshot.stale_updates;
+    max_priority_ = snapshot.max_priority;
+  }
+  changed_.notify_all();
   return Status::Ok();
 }
 

@@ -26,6 +26,13 @@
 // the limiter and act atomically under the table's lock (waiting up to a
 // timeout); WaitUntilCanInsert / WaitUntilCanSample only wait.
 //
+// Checkpoints: Snapshot() copies the whole state (items, priorities p,
+// counters, the limiter's counts) into a ReplayTableSnapshot
+// (replay/table_snapshot.h); Restore() rebuilds a fresh table from one, after
+// which Insert, Sample and UpdatePriorities behave exactly as on the original
+// (same keys and slots, same selector state: the same Rng draws the same
+// sample).
+//
 // Thread-safety: thread-safe. Every public method that reads or changes
 // mutable state takes one internal mutex, so calls from DDS listener threads
 // and a serving thread may interleave freely; data validation runs before the
@@ -49,6 +56,8 @@
 #include "replay/transition_batch.h"
 
 namespace airdrop::replay {
+
+struct ReplayTableSnapshot;  // replay/table_snapshot.h
 
 struct ReplayTableOptions {
   std::size_t capacity = 0;    // D: items kept, >= 1 (5000 turn round, 10000 guidance)
@@ -120,6 +129,16 @@ class ReplayTable {
   bool WaitUntilCanInsert(std::size_t count, std::chrono::nanoseconds timeout);
   bool WaitUntilCanSample(std::size_t batch_size, std::chrono::nanoseconds timeout);
 
+  // A consistent copy of the whole state, taken under the lock (which is held
+  // only for bulk copies of the arrays); safe against concurrent calls.
+  ReplayTableSnapshot Snapshot() const;
+
+  // Rebuilds this table from `snapshot`. Only on a fresh table: nothing ever
+  // inserted, sampled or rejected. Validates first (ValidateSnapshot, then
+  // options and rate limiter parameters equal to this table's) and changes
+  // nothing on error; the Status names the field. Wakes waiters on success.
+  Status Restore(const ReplayTableSnapshot& snapshot);
+
   // Wakes every waiter; from now on waits and Try* calls return false at
   // once. Insert, Sample and UpdatePriorities keep working. Idempotent.
   void Close();
@@ -153,6 +172,8 @@ class ReplayTable {
   void SampleLocked(std::size_t batch_size, double beta, Rng& rng, SampledBatch* out);
   bool CanSampleLocked(std::size_t batch_size) const;
   void CountRejectedBatch();
+  // Restore's checks that need the lock: freshness and limiter parameters.
+  Status CheckRestorableLocked(const ReplayTableSnapshot& snapshot) const;
 
   const Options options_;
 
@@ -167,6 +188,7 @@ class ReplayTable {
   std::vector<float> rewards_;              // capacity
   std::vector<float> next_states_;          // capacity * state_dim
   std::vector<std::uint8_t> terminals_;     // capacity
+  std::vector<double> priorities_;          // capacity; p = |delta| + eps, for Snapshot
   std::vector<std::size_t> sampled_slots_;  // scratch for Sample
   std::vector<std::size_t> update_slots_;   // scratch for UpdatePriorities
   std::vector<double> update_priorities_;   // scratch for UpdatePriorities

@@ -10,18 +10,27 @@
 #include <thread>
 
 #include "common/dds/messages.h"
+#include "common/checkpoint_file.h"
 #include "common/dds/participant.h"
+#include "common/dds/peer_watch.h"
+#include "common/incarnation.h"
 #include "common/process_summary.h"
+#include "common/proto/replay_service.pb.h"
 #include "common/random.h"
 #include "common/shutdown.h"
 #include "common/uav_env.h"
 #include "replay/beta_schedule.h"
+#include "replay/table_checkpoint.h"
 #include "replay/table_config.h"
 
 namespace airdrop {
 
 namespace {
 using Clock = std::chrono::steady_clock;
+constexpr uint32_t kStopCommand = 1;
+constexpr uint32_t kCheckpointCommand = 2;
+constexpr auto kStatusPeriod = std::chrono::milliseconds(250);
+constexpr const char* kCheckpointKind = "replay";
 
 // Checks the shape of a batch from the wire; values are checked by the table.
 Status CheckBatchShape(const msg::TransitionBatch& b, const config::RunConfig& cfg, size_t state_dim) {
@@ -72,6 +81,7 @@ Status CheckBatchValues(const msg::TransitionBatch& b) {
 int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& options) {
   const auto start = Clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
+  const uint64_t incarnation = NewIncarnation();
   const size_t state_dim = static_cast<size_t>(EnvParams::FromConfig(cfg).obs_dim());
   auto table_or = replay::MakeReplayTable(cfg, static_cast<int>(state_dim));
   if (!table_or.ok()) {
@@ -79,6 +89,60 @@ int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& o
     return 2;
   }
   replay::ReplayTable& table = *table_or.value();
+  const std::string checkpoint_path =
+      options.out_dir.empty() ? std::string() : options.out_dir + "/replay-checkpoint.pb";
+
+  std::mutex summary_mutex;
+  model::ProcessSummary summary;  // GUARDED_BY(summary_mutex)
+  // Per actor incarnation ("actor-1/<hex>"); GUARDED_BY(summary_mutex).
+  std::map<std::string, model::ActorStreamState> streams;
+  std::atomic<uint64_t> received{0}, served{0}, last_receive_ns{0};
+  uint64_t resumes = 0;
+  if (options.resume) {
+    if (checkpoint_path.empty()) {
+      spdlog::error("replay: --resume needs --out DIR");
+      return 2;
+    }
+    model::ReplayServiceCheckpoint checkpoint;
+    auto used = ReadNewestCheckpoint(checkpoint_path, kCheckpointKind, &checkpoint);
+    if (!used.ok()) {
+      spdlog::error("replay: cannot resume: {}", used.status().message());
+      return 2;
+    }
+    auto snapshot = replay::FromProto(checkpoint.table());
+    Status restored = snapshot.ok() ? table.Restore(*snapshot) : snapshot.status();
+    if (!restored.ok()) {
+      spdlog::error("replay: cannot resume from {}: {}", *used, restored.message());
+      return 2;
+    }
+    summary = checkpoint.summary();
+    for (const auto& [key, stream] : checkpoint.streams()) streams[key] = stream;
+    received = summary.transitions_received();
+    served = checkpoint.served();
+    resumes = checkpoint.resumes() + 1;
+    spdlog::info("replay: resumed from {}: {} items, {} stored, {} batches served", *used, table.size(),
+                 received.load(), served.load());
+  }
+  summary.set_process("replay");
+  summary.set_role("replay");
+  summary.set_incarnation(incarnation);
+  summary.set_resumes(resumes);
+  // Writes the table and the service's counters; consistent enough: the
+  // table snapshot is atomic, the counters are read under summary_mutex.
+  auto write_checkpoint = [&]() -> Status {
+    if (checkpoint_path.empty()) return Status::Ok();
+    model::ReplayServiceCheckpoint checkpoint;
+    replay::ToProto(table.Snapshot(), checkpoint.mutable_table());
+    {
+      std::lock_guard<std::mutex> lock(summary_mutex);
+      *checkpoint.mutable_summary() = summary;
+      checkpoint.mutable_summary()->set_transitions_received(received);
+      for (const auto& [key, stream] : streams) (*checkpoint.mutable_streams())[key] = stream;
+    }
+    checkpoint.set_served(served);
+    checkpoint.set_resumes(resumes);
+    return WriteCheckpoint(checkpoint_path, kCheckpointKind, checkpoint);
+  };
   try {
     dds::Participant participant(options.domain, "replay", options.qos_file);
     dds::TransitionReader transitions(participant, dds::kTransitions);
@@ -87,15 +151,11 @@ int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& o
     dds::PriorityUpdateReader priorities(participant, dds::kPriorityUpdates);
     dds::ControlReader control(participant, dds::kControl);
     dds::StatusWriter status(participant, dds::kStatus);
+    dds::PeerWatch peers(participant, "replay", incarnation, {"learner", "actor"},
+                         PeerTrackerOptions{1.5, options.peer_timeout_s});
 
     std::atomic<bool> stop_serving{false}, draining{false}, ingest_done{false};
-    std::mutex summary_mutex;
-    model::ProcessSummary summary;  // GUARDED_BY(summary_mutex)
-    summary.set_process("replay");
-    summary.set_role("replay");
     std::string last_note;                                // GUARDED_BY(summary_mutex)
-    std::map<std::string, uint64_t> next_sequence;        // ingest thread only
-    std::atomic<uint64_t> received{0}, served{0}, last_receive_ns{0};
 
     std::thread ingest([&] {
       msg::TransitionBatch b;
@@ -138,15 +198,22 @@ int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& o
           }
         }
         std::lock_guard<std::mutex> lock(summary_mutex);
-        // Per-actor sequences must have no gaps: a gap is data lost in
-        // transit. A rejected batch arrived, so it advances the sequence too.
-        uint64_t& expected = next_sequence[b.actor_id()];
-        if (b.sequence_number() > expected) {
-          CountDropped(&summary, "sequence gap (lost in transit)", (b.sequence_number() - expected) * n);
+        // Per actor incarnation, batches have no gaps: a gap is data lost in
+        // transit or with an earlier replay incarnation (sent after its last
+        // checkpoint). A rejected batch arrived, so it advances the stream too.
+        model::ActorStreamState& stream = streams[b.actor_id() + "/" + IncarnationHex(b.incarnation())];
+        if (b.first_transition() > stream.next_transition()) {
+          CountDropped(&summary,
+                       stream.next_sequence() == 0 && resumes > 0
+                           ? "lost with a replay restart"
+                           : "sequence gap (lost in transit or with a replay restart)",
+                       b.first_transition() - stream.next_transition());
         }
-        expected = std::max(expected, b.sequence_number() + 1);
+        stream.set_next_sequence(std::max(stream.next_sequence(), b.sequence_number() + 1));
+        stream.set_next_transition(std::max<uint64_t>(stream.next_transition(), b.first_transition() + n));
         if (stored.ok()) {
           received += n;
+          stream.set_received(stream.received() + n);
         } else {
           const size_t claimed = shape.ok() ? n : std::min<size_t>(b.rewards().size(), n);
           summary.set_batches_rejected(summary.batches_rejected() + 1);
@@ -208,7 +275,10 @@ int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& o
         while (batches.MatchedSubscriptions() == 0 && !stop_serving) {
           batches.WaitForMatch(1, std::chrono::milliseconds(100));
         }
+        auto backoff = std::chrono::microseconds(100);
         while (!batches.Write(out) && !stop_serving) {
+          std::this_thread::sleep_for(backoff);
+          backoff = std::min(backoff * 2, std::chrono::microseconds(20000));
         }
         ++served;
         have_request = false;
@@ -218,6 +288,7 @@ int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& o
     msg::ProcessStatus st;
     st.process("replay");
     st.role("replay");
+    st.incarnation(incarnation);
     msg::Control control_msg;
     auto publish_status = [&] {
       std::lock_guard<std::mutex> lock(summary_mutex);
@@ -230,24 +301,40 @@ int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& o
       st.queue_depth(0);
       st.rate(elapsed() > 0 ? static_cast<double>(received) / elapsed() : 0.0);
       st.note(last_note);
-      const replay::RateLimiter limiter = table.rate_limiter();
-      spdlog::debug("replay: inserts {} samples {} diff {} size {}", limiter.inserts(), limiter.samples(),
-                    limiter.diff(), table.size());
       (void)status.Write(st);
     };
-    bool stop = false;
-    auto next = Clock::now();
-    while (!stop && !Shutdown::Requested()) {
-      Shutdown::SleepFor(std::chrono::milliseconds(200));
+    bool stop = false, failed = false;
+    auto next_status = Clock::now();
+    const double checkpoint_period_s = cfg.schedule().checkpoint_period_s();
+    auto next_checkpoint = Clock::now() + std::chrono::duration<double>(checkpoint_period_s);
+    auto checkpoint_now = [&](const char* why) {
+      const auto t0 = Clock::now();
+      if (Status s = write_checkpoint(); !s.ok()) {
+        spdlog::error("replay: checkpoint ({}) failed: {}", why, s.message());
+        failed = true;
+        return;
+      }
+      spdlog::debug("replay: checkpoint ({}) in {:.1f} ms", why,
+                    std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+      next_checkpoint = Clock::now() + std::chrono::duration<double>(checkpoint_period_s);
+    };
+    while (!stop && !failed && !Shutdown::Requested() && !peers.gave_up()) {
+      Shutdown::SleepFor(std::chrono::milliseconds(50));
       while (control.TakeNext(control_msg)) {
-        if (control_msg.command() == 1) stop = true;
+        if (control_msg.command() == kStopCommand) stop = true;
+        // The learner checkpoints at its own schedule and asks the replay to
+        // do the same, so that both halves of a resumed run are close in time.
+        if (control_msg.command() == kCheckpointCommand && !stop) checkpoint_now("learner's request");
       }
-      if (Clock::now() >= next) {
+      peers.Poll();
+      if (Clock::now() >= next_status) {
         publish_status();
-        next = Clock::now() + std::chrono::seconds(1);
+        next_status = Clock::now() + kStatusPeriod;
       }
+      if (!stop && Clock::now() >= next_checkpoint) checkpoint_now("periodic");
     }
-    spdlog::info("replay: stopping ({}); draining transitions in flight", stop ? "learner stop" : "signal");
+    spdlog::info("replay: stopping ({}); draining transitions in flight",
+                 stop ? "learner stop" : failed ? "checkpoint failed" : peers.gave_up() ? "peer timeout" : "signal");
     stop_serving = true;
     draining = true;
     serve.join();
@@ -264,6 +351,14 @@ int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& o
       summary.set_stale_priority_updates(table.stale_updates());
     }
     publish_status();
+    {
+      std::lock_guard<std::mutex> lock(summary_mutex);
+      for (const auto& [key, stream] : streams) {
+        (*summary.mutable_received_by_incarnation())[key] = stream.received();
+        (*summary.mutable_seen_by_incarnation())[key] = stream.next_transition();
+      }
+    }
+    if (!failed) checkpoint_now("stop");
     if (!options.out_dir.empty()) {
       if (Status s = WriteSummaryJson(options.out_dir + "/replay.json", summary); !s.ok()) {
         spdlog::error("replay: {}", s.message());
@@ -272,6 +367,11 @@ int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& o
     }
     spdlog::info("replay: stored {} transitions, dropped {}, served {} batches", received.load(),
                  summary.transitions_dropped(), served.load());
+    if (failed) return 1;
+    if (peers.gave_up()) {
+      spdlog::error("replay: {}", peers.give_up_message());
+      return 4;
+    }
     return stop ? 0 : 130;
   } catch (const std::exception& e) {
     spdlog::error("replay: {}", e.what());

@@ -2,11 +2,12 @@
 # and QoS profile names) over Fast DDS 2.9 and the generated airdrop_idl types.
 add_library(airdrop_dds
   participant.cc
+  peer_watch.cc
   reader.cc
   writer.cc)
 target_include_directories(airdrop_dds PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(airdrop_dds
-  PUBLIC airdrop_idl fastrtps fastcdr Threads::Threads
+  PUBLIC airdrop_idl airdrop_common fastrtps fastcdr Threads::Threads
   PRIVATE airdrop_options)
 # Last-resort QoS file when neither an argument, FASTRTPS_DEFAULT_PROFILES_FILE
 # nor an installed copy next to the executable is found (participant.h).

@@ -1,5 +1,9 @@
 #include "common/dds/participant.h"
 
+#include <fcntl.h>
+#include <netinet/in.h>
+#include <sys/file.h>
+#include <sys/socket.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -57,6 +61,63 @@ void LoadProfilesOnce(const std::string& path) {
   loaded.insert(path);
 }
 
+// Whether nothing on this host uses UDP port `port` (a bind succeeds).
+bool UdpPortFree(int port) {
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  if (fd < 0) return true;
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(static_cast<uint16_t>(port));
+  addr.sin_addr.s_addr = htonl(INADDR_ANY);
+  const bool free = ::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) == 0;
+  ::close(fd);
+  return free;
+}
+
+// The participant id this process should take on `domain`: the lowest whose
+// two unicast ports (RTPS default mapping: 7400 + 250 d + 10 + 2 p and + 11)
+// are free and have no shared-memory port file in /dev/shm. Fast DDS's own
+// choice looks at the UDP ports only: a process restarted after kill -9 then
+// takes the dead one's id, and with it the dead one's shared-memory port,
+// which the peers still hold mapped; their data never reaches the new
+// process. -1 (let Fast DDS choose) if every id is taken.
+int ChooseParticipantId(int domain) {
+  constexpr int kMaxParticipantId = 119;  // 11 + 2 * 119 < 250: stays in the domain's port range
+  for (int id = 0; id <= kMaxParticipantId; ++id) {
+    const int metatraffic = 7400 + 250 * domain + 10 + 2 * id;
+    bool free = true;
+    for (int port : {metatraffic, metatraffic + 1}) {
+      free = free && !std::filesystem::exists("/dev/shm/fastrtps_port" + std::to_string(port)) &&
+             UdpPortFree(port);
+    }
+    if (free) return id;
+  }
+  return -1;
+}
+
+// Serialises the choice of participant id and the participant's creation
+// among airdrop processes of one domain on this host (two processes starting
+// together would otherwise pick the same free id).
+class ParticipantIdLock {
+ public:
+  explicit ParticipantIdLock(int domain) {
+    const std::string path = "/tmp/airdrop-dds-participant-ids-" + std::to_string(domain) + ".lock";
+    fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+    if (fd_ >= 0 && ::flock(fd_, LOCK_EX) != 0) {
+      ::close(fd_);
+      fd_ = -1;
+    }
+  }
+  ~ParticipantIdLock() {
+    if (fd_ >= 0) ::close(fd_);  // releases the flock
+  }
+  ParticipantIdLock(const ParticipantIdLock&) = delete;
+  ParticipantIdLock& operator=(const ParticipantIdLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
 }  // namespace
 
 std::string ResolveQosFile(std::string_view explicit_path) {
@@ -109,7 +170,13 @@ Participant::Participant(int domain_id, std::string_view name, std::string_view 
                              "'");
   }
   qos.name(name_);
-  participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain_id), qos);
+  {
+    ParticipantIdLock lock(domain_id);
+    if (qos.wire_protocol().participant_id < 0) {
+      qos.wire_protocol().participant_id = ChooseParticipantId(domain_id);
+    }
+    participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain_id), qos);
+  }
   if (participant_ == nullptr) {
     throw std::runtime_error("airdrop::dds: cannot create DomainParticipant '" + name_ +
                              "' on domain " + std::to_string(domain_id) + " with profile '" +

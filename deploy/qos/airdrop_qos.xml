@@ -53,9 +53,19 @@
         </userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>
         <!-- Announce every 250 ms (default 3 s) so a short run is discovered
-             by tools started before it. -->
+             by tools started before it. A peer silent for 4 s (default 20 s)
+             is removed: its readers no longer hold back a KEEP_ALL writer,
+             so a replacement process gets data within seconds. The
+             processes notice a lost peer sooner (1.5 s) by its status
+             heartbeat (common/dds/peer_watch.h) and pause; a pause shorter
+             than 4 s loses nothing in flight, a longer one loses at most the
+             unacknowledged history, which the replay counts as dropped. -->
         <builtin>
           <discovery_config>
+            <leaseDuration>
+              <sec>4</sec>
+              <nanosec>0</nanosec>
+            </leaseDuration>
             <leaseAnnouncement>
               <sec>0</sec>
               <nanosec>250000000</nanosec>

@@ -18,6 +18,7 @@
 
 #include <cstddef>
 #include <span>
+#include <vector>
 
 #include "common/random.h"
 #include "common/status.h"
@@ -53,6 +54,13 @@ class ItemSelector {
   // The smallest single-draw probability over the occupied slots (min_i P(i)
   // in paper Eq. 31); 0 when empty.
   virtual double MinProbability() const = 0;
+
+  // Checkpoint support. The occupied slots in an order such that inserting
+  // them, in that order and with the same priorities, into an empty selector
+  // of the same kind and capacity gives one that draws the same slots from
+  // the same Rng; or empty if the order makes no difference (the default:
+  // the state is a function of the occupied slots and their priorities).
+  virtual std::vector<std::size_t> RestoreOrder() const { return {}; }
 
   // Number of occupied slots.
   virtual std::size_t Size() const = 0;

@@ -27,6 +27,9 @@ class UniformSelector final : public ItemSelector {
   // Requires Size() > 0.
   void Sample(Rng& rng, std::span<std::size_t> slots, std::span<double> probabilities) override;
   double MinProbability() const override;
+  // Sample() indexes the dense array of occupied slots, whose order depends
+  // on the history of deletions; this returns that order.
+  std::vector<std::size_t> RestoreOrder() const override { return occupied_; }
   std::size_t Size() const override { return occupied_.size(); }
   std::size_t Capacity() const override { return position_.size(); }
 

@@ -717,7 +717,7 @@ TEST_F(ClusterTest, MismatchedWeightsRejectedActorKeepsWeights) {
   FakeLearner fake(domain.id());
   Child actor(Process(Paths::Actor(),
                       {"--domain", domain.str(), "--qos", Paths::QosFile(), "--out", out, "--task", "turn_round",
-                       "--index", "0", "--match-timeout", "20"},
+                       "--index", "0", "--peer-timeout", "20"},
                       "actor-0"));
   ASSERT_TRUE(fake.WaitForStatus([](const msg::ProcessStatus&) { return true; }, seconds(20)))
       << "no status from the actor\n" << actor.Output();
@@ -778,7 +778,7 @@ TEST_F(ClusterTest, WrongTaskWeightsRejectedWithoutChangingPolicy) {
   FakeLearner fake(domain.id());
   Child actor(Process(Paths::Actor(),
                       {"--domain", domain.str(), "--qos", Paths::QosFile(), "--out", out, "--task", "turn_round",
-                       "--index", "0", "--match-timeout", "20"},
+                       "--index", "0", "--peer-timeout", "20"},
                       "actor-0"));
   ASSERT_TRUE(fake.WaitForStatus([](const msg::ProcessStatus&) { return true; }, seconds(20))) << actor.Output();
   fake.PublishWeights(TurnRoundWeights(6, -20.f));
@@ -875,7 +875,7 @@ TEST_F(ClusterTest, ActorWaitsForReplayAndLearnerNotForAMonitor) {
   dds::EpisodeReader episodes(monitor, dds::kEpisodes.name, dds::kMonitorProfile);
   Child actor(Process(Paths::Actor(),
                       {"--domain", domain.str(), "--qos", Paths::QosFile(), "--out", out, "--task", "turn_round",
-                       "--index", "0", "--match-timeout", "3"},
+                       "--index", "0", "--peer-timeout", "3"},
                       "actor-0"));
   const auto code = actor.Wait(seconds(8));
   msg::TransitionBatch b;
@@ -883,10 +883,10 @@ TEST_F(ClusterTest, ActorWaitsForReplayAndLearnerNotForAMonitor) {
   while (transitions.TakeNext(b)) ++seen;
   EXPECT_EQ(seen, 0u) << "the actor published transitions (" << seen
                        << " batches taken by the monitor) with no replay service on the domain";
-  ASSERT_TRUE(code.has_value()) << "actor still running 8 s after start (--match-timeout 3) with no learner/replay\n"
+  ASSERT_TRUE(code.has_value()) << "actor still running 8 s after start (--peer-timeout 3) with no learner/replay\n"
                                 << actor.Output();
-  EXPECT_EQ(*code, 3) << "expected the no-replay/learner exit (3) after --match-timeout\n" << actor.Output();
-  EXPECT_NE(actor.Output().find("no replay service / learner matched"), std::string::npos) << actor.Output();
+  EXPECT_EQ(*code, 4) << "expected the missing-peer exit (4) after --peer-timeout\n" << actor.Output();
+  EXPECT_NE(actor.Output().find("giving up: no heartbeat from"), std::string::npos) << actor.Output();
 }
 
 // ---------------------------------------------------------------------------

@@ -6,7 +6,11 @@ endfunction()
 
 airdrop_unit_test(uav_env_test uav_env_test.cc)
 airdrop_unit_test(mlp_test mlp_test.cc)
+airdrop_unit_test(peer_tracker_test peer_tracker_test.cc)
 airdrop_unit_test(mlp_alloc_test mlp_alloc_test.cc)
 target_link_libraries(mlp_alloc_test PRIVATE airdrop_learner)
+airdrop_unit_test(file_io_test file_io_test.cc)
+airdrop_unit_test(checkpoint_file_test checkpoint_file_test.cc)
+airdrop_unit_test(optimizer_state_test optimizer_state_test.cc)
 
 include(${CMAKE_CURRENT_SOURCE_DIR}/config_tests.cmake OPTIONAL)

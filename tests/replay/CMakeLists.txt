@@ -5,8 +5,15 @@ foreach(_replay_test IN ITEMS
     rate_limiter_test
     prioritized_selector_test
     uniform_selector_test
-    replay_table_test)
+    replay_table_test
+    table_snapshot_test)
   add_executable(replay_${_replay_test} ${_replay_test}.cc)
   target_link_libraries(replay_${_replay_test} PRIVATE airdrop_replay GTest::gtest_main airdrop_options)
   gtest_discover_tests(replay_${_replay_test} PROPERTIES LABELS unit)
 endforeach()
+
+# The protobuf form of table checkpoints lives in airdrop_replay_config.
+add_executable(replay_table_checkpoint_test table_checkpoint_test.cc)
+target_link_libraries(replay_table_checkpoint_test
+  PRIVATE airdrop_replay_config GTest::gtest_main airdrop_options)
+gtest_discover_tests(replay_table_checkpoint_test PROPERTIES LABELS unit)

@@ -1,0 +1,68 @@
+#include "common/dds/peer_watch.h"
+
+#include <spdlog/spdlog.h>
+
+#include <thread>
+
+namespace airdrop::dds {
+
+PeerWatch::PeerWatch(Participant& participant, std::string self, uint64_t self_incarnation,
+                     std::vector<std::string> required_roles, PeerTrackerOptions options)
+    : self_(std::move(self)),
+      self_incarnation_(self_incarnation),
+      start_(std::chrono::steady_clock::now()),
+      reader_(participant, kStatus.name, kPeersProfile),
+      tracker_(std::move(required_roles), options, 0.0),
+      give_up_after_s_(options.give_up_after_s) {}
+
+double PeerWatch::Now() const {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+}
+
+const msg::ProcessStatus* PeerWatch::Latest(const std::string& role) const {
+  const auto it = latest_.find(role);
+  return it == latest_.end() ? nullptr : &it->second;
+}
+
+std::vector<PeerTracker::Event> PeerWatch::Poll() {
+  while (reader_.TakeNext(sample_)) {
+    if (sample_.incarnation() == self_incarnation_) continue;
+    tracker_.Observe(sample_.role(), sample_.process(), sample_.incarnation(), Now());
+    latest_[sample_.role()] = sample_;
+  }
+  std::vector<PeerTracker::Event> events = tracker_.Update(Now());
+  for (const PeerTracker::Event& e : events) {
+    switch (e.kind) {
+      case PeerTracker::Event::Kind::kLost:
+        if (e.never_seen) {
+          spdlog::info("{}: waiting for {} ({})", self_, e.role, e.detail);
+        } else {
+          spdlog::warn("{}: waiting for {} ({})", self_, e.role, e.detail);
+        }
+        break;
+      case PeerTracker::Event::Kind::kBack:
+        spdlog::info("{}: {} {} ({})", self_, e.role, e.never_seen ? "found" : "is back", e.detail);
+        break;
+      case PeerTracker::Event::Kind::kRestarted:
+        spdlog::info("{}: {} restarted ({}, new incarnation)", self_, e.role, e.detail);
+        break;
+      case PeerTracker::Event::Kind::kGaveUp:
+        give_up_message_ = "no heartbeat from " + e.role + " (" + e.detail + ", --peer-timeout " +
+                           std::to_string(static_cast<int>(give_up_after_s_)) + " s)";
+        spdlog::error("{}: giving up: {}", self_, give_up_message_);
+        break;
+    }
+  }
+  return events;
+}
+
+bool PeerWatch::WaitForAll(const std::function<bool()>& stop_requested) {
+  while (true) {
+    Poll();
+    if (tracker_.AllAlive()) return true;
+    if (tracker_.gave_up() || stop_requested()) return false;
+    reader_.Wait(std::chrono::milliseconds(50));
+  }
+}
+
+}  // namespace airdrop::dds
