@@ -5,6 +5,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "common/file_io.h"
+
 namespace airdrop {
 
 Status WriteSummaryJson(const std::string& path, const model::ProcessSummary& summary) {
@@ -16,10 +18,7 @@ Status WriteSummaryJson(const std::string& path, const model::ProcessSummary& su
   if (!google::protobuf::util::MessageToJsonString(summary, &json, options).ok()) {
     return Status::Error("cannot serialise summary for " + path);
   }
-  std::ofstream f(path);
-  if (!f) return Status::Error("cannot write " + path);
-  f << json << '\n';
-  return f ? Status::Ok() : Status::Error("write failed: " + path);
+  return WriteFileAtomic(path, json + "\n");
 }
 
 StatusOr<model::ProcessSummary> ReadSummaryJson(const std::string& path) {

@@ -169,14 +169,14 @@ double LearnerLoop::wall_seconds() const {
 }
 
 Progress LearnerLoop::progress() const {
-  return {episodes_,         env_steps_,     updates(),
-          recent_win_rate(), critic_loss_,   wall_seconds(),
-          validation_win_rate()};
+  return {episodes_,    env_steps_,     updates(), recent_win_rate(),
+          critic_loss_, wall_seconds(), validation_win_rate()};
 }
 
 void LearnerLoop::ScheduleNextCheckpoint() {
   if (checkpoint_episode_step_ > 0) {
-    next_checkpoint_episode_ = (episodes_ / checkpoint_episode_step_ + 1) * checkpoint_episode_step_;
+    const uint64_t step = checkpoint_episode_step_;
+    next_checkpoint_episode_ = (episodes_ / step + 1) * step;
   }
   last_checkpoint_ = Clock::now();
 }

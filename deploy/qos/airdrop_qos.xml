@@ -36,6 +36,7 @@
         <type>SHM</type>
         <segment_size>33554432</segment_size>
         <port_queue_capacity>1024</port_queue_capacity>
+        <healthy_check_timeout_ms>250</healthy_check_timeout_ms>
       </transport_descriptor>
       <!-- UDPv4 for other hosts and for other DDS implementations
            (Cyclone DDS has no Fast DDS shared-memory transport). -->
@@ -47,8 +48,17 @@
 
     <participant profile_name="airdrop_participant">
       <rtps>
+        <!-- UDPv4 only, loopback included. The shared-memory transport
+             (airdrop_shm above) is defined but not used by default: after
+             kill -9 of a peer, Fast DDS 2.9's SHM writers stalled on the
+             dead peer's port until its lease ran out (4 s; its peers then
+             saw the writer go silent too), a restarted process could take
+             the dead one's port and never receive, and the segments stayed
+             in /dev/shm. UDP has none of this, and was not slower here
+             (default guidance run, 2 actors: 30.8 s UDP against 37.5 s
+             SHM + UDP, one run each, same machine). To use SHM, add
+             <transport_id>airdrop_shm</transport_id> before the UDP one. -->
         <userTransports>
-          <transport_id>airdrop_shm</transport_id>
           <transport_id>airdrop_udpv4</transport_id>
         </userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>

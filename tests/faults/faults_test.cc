@@ -264,7 +264,11 @@ std::string Text(const google::protobuf::Struct& s, const std::string& dotted) {
   const google::protobuf::Value* v = Find(s, dotted);
   if (v == nullptr) return "(absent)";
   std::string json;
-  if (v->has_number_value()) return std::to_string(v->number_value());
+  if (v->has_number_value()) {
+    char number[32];
+    std::snprintf(number, sizeof(number), "%.6g", v->number_value());
+    return number;
+  }
   if (v->has_bool_value()) return v->bool_value() ? "true" : "false";
   if (v->has_string_value()) return v->string_value();
   if (v->has_struct_value()) {
@@ -523,7 +527,7 @@ class FaultsTest : public ::testing::Test {
         break;
       }
     }
-    std::printf("[faults] %s: %s %.1f s after the fault\n", what.c_str(),
+    std::printf("[faults] %s: %s %.1f s later\n", what.c_str(),
                 code ? ("run_local.sh exited " + std::to_string(*code)).c_str() : wait_problem_.c_str(),
                 std::chrono::duration<double>(Clock::now() - start).count());
     return code;
@@ -842,7 +846,9 @@ TEST_F(FaultsTest, CorruptCheckpointFallsBackToPrevious) {
                                 [&] { return FileExists(killed + "/checkpoint.pb.prev"); }))
         << "the run never got to 40 % with two checkpoints (checkpoint.pb.prev)\n"
         << run.Output() << run.Errors() << LogTails(killed);
+    const long at = LastProgress(ReadFile(LearnerLog(killed)));
     ASSERT_TRUE(KillEverything(run, killed));
+    std::printf("[faults] killed the whole run at episode %ld\n", at);
   }
   ASSERT_TRUE(FileExists(killed + "/checkpoint.pb"));
   ASSERT_TRUE(FileExists(killed + "/checkpoint.pb.prev"));
@@ -886,10 +892,15 @@ TEST_F(FaultsTest, CorruptCheckpointFallsBackToPrevious) {
     // The error names the file and why, and the fallback names .prev.
     bool named = false, fell_back = false;
     for (const std::string& line : Lines(learner_text)) {
-      if (Contains(line, "checkpoint.pb") && !Contains(line, "replay-checkpoint") && Contains(line, c.wording)) {
+      if (!named && Contains(line, "checkpoint.pb") && !Contains(line, "replay-checkpoint") &&
+          Contains(line, c.wording)) {
         named = true;
+        std::printf("[faults] %s: %s\n", c.name.c_str(), line.c_str());
       }
-      if (Contains(line, "checkpoint.pb.prev") && !Contains(line, "replay-checkpoint")) fell_back = true;
+      if (!fell_back && Contains(line, "checkpoint.pb.prev") && !Contains(line, "replay-checkpoint")) {
+        fell_back = true;
+        std::printf("[faults] %s: %s\n", c.name.c_str(), line.c_str());
+      }
     }
     EXPECT_TRUE(named) << "no learner log line names checkpoint.pb and \"" << c.wording << "\":\n"
                        << learner_text.substr(0, 4000);
