@@ -194,11 +194,24 @@ void ExpectLosslessReport(const google::protobuf::Struct& report, const std::str
   EXPECT_TRUE(accounted->bool_value()) << context;
 }
 
+// The exit summary file of actor `index`'s one incarnation in `dir`:
+// DIR/actor-<index>.<incarnation hex>.json ("" when there is none).
+std::string ActorSummaryPath(const std::string& dir, int index) {
+  const std::string prefix = "actor-" + std::to_string(index) + ".";
+  std::string found;
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind(prefix, 0) == 0 && entry.path().extension() == ".json") found = entry.path().string();
+  }
+  return found;
+}
+
 // Sum of transitions_sent over DIR/actor-*.json.
 uint64_t ActorsSent(const std::string& dir, int actors) {
   uint64_t sent = 0;
   for (int i = 0; i < actors; ++i) {
-    sent += ReadSummary(dir + "/actor-" + std::to_string(i) + ".json").transitions_sent();
+    sent += ReadSummary(ActorSummaryPath(dir, static_cast<int>(i))).transitions_sent();
   }
   return sent;
 }
@@ -310,7 +323,7 @@ TEST_F(ClusterTest, WeightsReachEveryActor) {
   const double updates = static_cast<double>(learner.learner_updates());
   ASSERT_GT(updates, 100);
   for (int i = 0; i < 3; ++i) {
-    const model::ProcessSummary a = ReadSummary(out + "/actor-" + std::to_string(i) + ".json");
+    const model::ProcessSummary a = ReadSummary(ActorSummaryPath(out, static_cast<int>(i)));
     SCOPED_TRACE(a.process());
     EXPECT_EQ(a.process(), "actor-" + std::to_string(i));
     EXPECT_GT(a.weight_updates_applied(), 0u);
@@ -358,7 +371,7 @@ TEST_F(ClusterTest, LosslessUnderBurstWithWideLimiterWindow) {
   EXPECT_EQ(Number(report, "episodes"), 400);
   ExpectLosslessReport(report, LogTails(Path("")));
   // Messages really were bursts: a 64-env actor publishing at >= 512.
-  const model::ProcessSummary a0 = ReadSummary(out + "/actor-0.json");
+  const model::ProcessSummary a0 = ReadSummary(ActorSummaryPath(out, 0));
   EXPECT_GE(a0.transitions_sent(), 512u);
   EXPECT_EQ(a0.transitions_sent() % 512, 0u) << "every message holds 512 transitions (64 envs x 8 steps)";
 }
@@ -753,7 +766,7 @@ TEST_F(ClusterTest, MismatchedWeightsRejectedActorKeepsWeights) {
   const auto code = actor.Wait(seconds(30));
   ASSERT_TRUE(code.has_value()) << "actor ignored Control stop\n" << actor.Output();
   EXPECT_EQ(*code, 0) << actor.Output();
-  const model::ProcessSummary s = ReadSummary(out + "/actor-0.json");
+  const model::ProcessSummary s = ReadSummary(ActorSummaryPath(out, 0));
   EXPECT_EQ(s.weights_rejected(), 1u);
   EXPECT_EQ(s.weight_updates_applied(), 1u);
   EXPECT_EQ(s.weight_version_first(), 6u);
@@ -801,7 +814,7 @@ TEST_F(ClusterTest, WrongTaskWeightsRejectedWithoutChangingPolicy) {
                         << mean << "): the rejected weights were loaded into the policy";
   fake.PublishStop();
   ASSERT_TRUE(actor.Wait(seconds(30)).has_value()) << actor.Output();
-  const model::ProcessSummary s = ReadSummary(out + "/actor-0.json");
+  const model::ProcessSummary s = ReadSummary(ActorSummaryPath(out, 0));
   EXPECT_EQ(s.weights_rejected(), 1u);
   EXPECT_EQ(s.weight_updates_applied(), 1u);
   EXPECT_EQ(s.weight_version_last(), 6u);
@@ -933,8 +946,8 @@ TEST_F(ClusterTest, CleanShutdownOnSigterm) {
   // Every process got the stop and wrote its exit summary: the replay and the
   // actors, and the learner (whose checkpoint an interrupted run should keep).
   EXPECT_TRUE(FileExists(out + "/replay.json")) << LogTails(out);
-  EXPECT_TRUE(FileExists(out + "/actor-0.json")) << LogTails(out);
-  EXPECT_TRUE(FileExists(out + "/actor-1.json")) << LogTails(out);
+  EXPECT_FALSE(ActorSummaryPath(out, 0).empty()) << LogTails(out);
+  EXPECT_FALSE(ActorSummaryPath(out, 1).empty()) << LogTails(out);
   EXPECT_TRUE(FileExists(out + "/learner.json"))
       << "the learner never wrote its summary: it did not get SIGTERM (run_local.sh signals the pid of "
          "`tee`, the last command of the learner's pipeline, not the learner)\n"
@@ -983,7 +996,7 @@ TEST_F(ClusterTest, TwoDomainsSideBySide) {
     EXPECT_EQ(Number(report, "actors"), 1);
     ExpectLosslessReport(report, LogTails(out));
     const model::ProcessSummary replay = ReadSummary(out + "/replay.json");
-    const model::ProcessSummary actor = ReadSummary(out + "/actor-0.json");
+    const model::ProcessSummary actor = ReadSummary(ActorSummaryPath(out, 0));
     EXPECT_EQ(replay.transitions_received(), actor.transitions_sent()) << "crosstalk or loss";
     EXPECT_EQ(replay.batches_rejected(), 0u);
     const model::ProcessSummary learner = ReadSummary(out + "/learner.json");
