@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <deque>
 #include <thread>
 
 #include "actor/rollout.h"
@@ -81,6 +82,17 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
     status_msg.index(static_cast<uint32_t>(options.index));
     status_msg.incarnation(incarnation);
 
+    // The last batches written, for a replay that comes back: what its
+    // reader had not acknowledged when its lease ran out was dropped by the
+    // writer, so they are sent again (the replay ignores those it holds).
+    // The writer history (8) plus the replay reader's queue (16): a replay that
+    // wakes from a pause drops what its reader held from writers it then
+    // takes as lost (their lease ran out while it slept), acknowledged or not.
+    constexpr size_t kResendDepth = 32;
+    std::deque<msg::TransitionBatch> recent;
+    bool resend = false;
+    constexpr auto kBackGrace = std::chrono::seconds(1);
+    auto hold_until = Clock::now();
     TransitionBuffer buffer;
     std::vector<EpisodeRecord> finished;
     uint64_t sequence = 0, weight_version = 0, learner_incarnation = 0, episodes_done = 0, wins = 0,
@@ -112,7 +124,15 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
       while (control.TakeNext(control_msg)) {
         if (control_msg.command() == kStopCommand) stop = true;
       }
-      peers.Poll();
+      for (const PeerTracker::Event& e : peers.Poll()) {
+        if (e.role == "replay" &&
+            (e.kind == PeerTracker::Event::Kind::kBack || e.kind == PeerTracker::Event::Kind::kRestarted)) {
+          resend = !e.never_seen;
+          // A replay back from a pause drops, once its own lease timers
+          // fire, what it received from us just before: hold off a moment.
+          if (resend) hold_until = Clock::now() + kBackGrace;
+        }
+      }
     };
     auto apply_weights = [&] {
       bool got = false;
@@ -144,19 +164,39 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
     // stop instead (stop, signal, or the peer timeout).
     auto wait_for_peers = [&] {
       while (!peers.AllAlive() || !transitions.MatchedSubscriptions() ||
-             !episodes.MatchedSubscriptions()) {
+             !episodes.MatchedSubscriptions() || Clock::now() < hold_until) {
         if (stop || Shutdown::Requested() || peers.gave_up()) return false;
         Shutdown::SleepFor(std::chrono::milliseconds(20));
         service();
       }
       return !(stop || Shutdown::Requested());
     };
-    // Writes until accepted (a refused write is back-pressure), pausing for
-    // a lost peer; false only if the actor must stop first.
+    // Retries a refused write (back-pressure) with backoff, pausing for a
+    // lost peer; false only if the actor must stop first.
+    auto retry_write = [&](auto& writer, const auto& msg) {
+      auto backoff = std::chrono::microseconds(100);
+      while (true) {
+        if (!wait_for_peers()) return false;
+        if (writer.Write(msg)) return true;
+        service();
+        std::this_thread::sleep_for(backoff);
+        backoff = std::min(backoff * 2, std::chrono::microseconds(20000));
+      }
+    };
+    // As retry_write, but once a replay came back it first re-sends the
+    // recent batches, before anything newer, so it sees the stream in order.
     auto write_reliably = [&](auto& writer, const auto& msg) {
       auto backoff = std::chrono::microseconds(100);
       while (true) {
         if (!wait_for_peers()) return false;
+        if (resend) {
+          resend = false;
+          spdlog::info("{}: replay is back; re-sending the last {} batches", name, recent.size());
+          for (const msg::TransitionBatch& old : recent) {
+            if (!retry_write(transitions, old)) return false;
+          }
+          continue;
+        }
         if (writer.Write(msg)) return true;
         service();
         std::this_thread::sleep_for(backoff);
@@ -208,8 +248,11 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
           sent += buffer.size();
           ++sequence;
           buffer.clear();
+          recent.push_back(batch_msg);
+          if (recent.size() > kResendDepth) recent.pop_front();
         }
       }
+
     }
     summary.set_transitions_unsent(summary.transitions_unsent() + buffer.size());
     // Let the reliable streams deliver what was accepted before leaving

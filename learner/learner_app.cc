@@ -107,6 +107,7 @@ int RunLearner(const config::RunConfig& run_cfg, const LearnerOptions& options) 
     auto next_progress = Clock::now() + std::chrono::duration<double>(options.progress_period_s);
     auto next_status = Clock::now();
     auto last_batch = Clock::now();
+    auto hold_requests_until = Clock::now();
     // Long enough for the rate limiter to wait for actors, short enough to
     // recover quickly from a lost request.
     const auto kRequestTimeout = std::chrono::seconds(5);
@@ -155,6 +156,10 @@ int RunLearner(const config::RunConfig& run_cfg, const LearnerOptions& options) 
         if (e.role == "replay" &&
             (e.kind == PeerTracker::Event::Kind::kBack || e.kind == PeerTracker::Event::Kind::kRestarted)) {
           in_flight = 0;
+          // A replay back from a pause drops, once its own lease timers
+          // fire, what it received just before: ask again after a moment.
+          hold_requests_until = Clock::now() + std::chrono::seconds(1);
+          last_batch = hold_requests_until;
         }
       }
     };
@@ -194,7 +199,7 @@ int RunLearner(const config::RunConfig& run_cfg, const LearnerOptions& options) 
       }
       if (loop.done() || failed) break;
       if (loop.CheckpointDue()) checkpoint();
-      if (!peers.Alive("replay")) {
+      if (!peers.Alive("replay") || Clock::now() < hold_requests_until) {
         // Nothing to ask; episodes still in flight are counted above.
         episodes.Wait(std::chrono::milliseconds(20));
         continue;

@@ -96,7 +96,7 @@ int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& o
   model::ProcessSummary summary;  // GUARDED_BY(summary_mutex)
   // Per actor incarnation ("actor-1/<hex>"); GUARDED_BY(summary_mutex).
   std::map<std::string, model::ActorStreamState> streams;
-  std::atomic<uint64_t> received{0}, served{0}, last_receive_ns{0};
+  std::atomic<uint64_t> received{0}, served{0}, last_receive_ns{0}, duplicates{0};
   uint64_t resumes = 0;
   if (options.resume) {
     if (checkpoint_path.empty()) {
@@ -174,6 +174,18 @@ int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& o
         if (!transitions.TakeNext(b)) continue;
         last_data = Clock::now();
         const size_t n = b.count();
+        const std::string stream_key = b.actor_id() + "/" + IncarnationHex(b.incarnation());
+        {
+          // An actor re-sends its last batches when this replay comes back
+          // after a pause (they may have been lost in transit); those it
+          // already holds are ignored.
+          std::lock_guard<std::mutex> lock(summary_mutex);
+          const auto it = streams.find(stream_key);
+          if (it != streams.end() && b.first_transition() + n <= it->second.next_transition()) {
+            ++duplicates;
+            continue;
+          }
+        }
         Status shape = CheckBatchShape(b, cfg, state_dim);
         const replay::TransitionBatchView view{n, state_dim, 1, b.states().data(), b.actions().data(),
                                                b.rewards().data(), b.next_states().data(),
@@ -201,12 +213,15 @@ int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& o
         // Per actor incarnation, batches have no gaps: a gap is data lost in
         // transit or with an earlier replay incarnation (sent after its last
         // checkpoint). A rejected batch arrived, so it advances the stream too.
-        model::ActorStreamState& stream = streams[b.actor_id() + "/" + IncarnationHex(b.incarnation())];
+        model::ActorStreamState& stream = streams[stream_key];
         if (b.first_transition() > stream.next_transition()) {
+          spdlog::warn("replay: {} transitions missing from {} (batch {} starts at {}, expected {})",
+                       b.first_transition() - stream.next_transition(), stream_key, b.sequence_number(),
+                       b.first_transition(), stream.next_transition());
           CountDropped(&summary,
                        stream.next_sequence() == 0 && resumes > 0
                            ? "lost with a replay restart"
-                           : "sequence gap (lost in transit or with a replay restart)",
+                           : "gap in an actor's stream (lost in transit or with a replay restart)",
                        b.first_transition() - stream.next_transition());
         }
         stream.set_next_sequence(std::max(stream.next_sequence(), b.sequence_number() + 1));
@@ -365,8 +380,8 @@ int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& o
         return 1;
       }
     }
-    spdlog::info("replay: stored {} transitions, dropped {}, served {} batches", received.load(),
-                 summary.transitions_dropped(), served.load());
+    spdlog::info("replay: stored {} transitions, dropped {}, served {} batches, ignored {} re-sent batches",
+                 received.load(), summary.transitions_dropped(), served.load(), duplicates.load());
     if (failed) return 1;
     if (peers.gave_up()) {
       spdlog::error("replay: {}", peers.give_up_message());

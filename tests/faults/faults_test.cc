@@ -21,8 +21,9 @@
 //  4. LearnerFrozenActorsPause: SIGSTOP of the learner for 25 s, then
 //     SIGCONT. Both actors log "waiting for learner" within 3 s of the SIGSTOP
 //     (spdlog timestamp) and barely use the CPU meanwhile (they pause), then
-//     "learner is back"; the run finishes with exit 0, win rate >= 95 %, no
-//     restarts, no resume.
+//     "learner is back" (each of them); the run finishes with exit 0, win
+//     rate >= 95 %, no restarts, no resume, and no process had to be stopped
+//     by run_local.sh at the end (1-5 check that too).
 //  5. ReplayFrozenActorsPause: the same with the replay ("waiting for
 //     replay"); transitions accounted.
 //  6. ResumeAfterKillingEverything: SIGKILL of the whole process group
@@ -40,22 +41,24 @@
 //     on a tmpfs filled up after the first checkpoints. run_local.sh exits
 //     non-zero, a log names a file of the run and "No space left on device",
 //     every checkpoint / policy file left is complete (envelope and CRC-32C
-//     check, airdrop-eval loads the policy), no temporary is left, and after
-//     freeing space `--resume` finishes with exit 0.
+//     check, airdrop-eval loads the policy), no empty file (e.g. a summary)
+//     and no temporary is left, and after freeing space `--resume` finishes
+//     with exit 0.
 //  9. NoStaleSharedMemoryAfterKills: an actor and the replay are SIGKILLed in
-//     a run that then finishes; afterwards no /dev/shm file that the run's
-//     processes used (or of the run's domain) is left unless a live process
-//     still uses it.
+//     a run that then finishes with exit 0; afterwards /dev/shm holds no
+//     fastrtps file that no live process uses (none the run's processes used,
+//     none of its domain's ports, and a planted stale segment is gone), while
+//     a planted segment that a live process maps is left alone.
 //
 // Each test has its own DDS domain (DomainLease) and temporary folder (kept
 // and printed when it fails); every process is stopped on every exit path
 // (Child kills its process group); a frozen process is always SIGCONTed; the
 // tmpfs is always unmounted.
-#include <gtest/gtest.h>
-
 #include <dirent.h>
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/mman.h>
 #include <sys/mount.h>
 #include <sys/stat.h>
 #include <sys/statvfs.h>
@@ -115,7 +118,9 @@ std::vector<std::string> Lines(const std::string& text) {
   return lines;
 }
 
-bool Contains(const std::string& s, const std::string& needle) { return s.find(needle) != std::string::npos; }
+bool Contains(const std::string& s, const std::string& needle) {
+  return s.find(needle) != std::string::npos;
+}
 
 // The last `lines` lines of every file in DIR/logs (and DIR), for failure
 // messages.
@@ -126,10 +131,13 @@ std::string LogTails(const std::string& dir, int lines = 10) {
     for (const auto& entry : std::filesystem::directory_iterator(sub, ec)) {
       if (!entry.is_regular_file()) continue;
       const std::string name = entry.path().filename().string();
-      if (name.ends_with(".csv") || name.ends_with(".pb") || name.ends_with(".prev") || name == "filler") continue;
+      if (name.ends_with(".csv") || name.ends_with(".pb") || name.ends_with(".prev") ||
+          name == "filler")
+        continue;
       std::vector<std::string> all = Lines(ReadFile(entry.path().string()));
       o << "---- " << entry.path().string() << "\n";
-      for (size_t i = all.size() > static_cast<size_t>(lines) ? all.size() - lines : 0; i < all.size(); ++i) {
+      for (size_t i = all.size() > static_cast<size_t>(lines) ? all.size() - lines : 0;
+           i < all.size(); ++i) {
         o << all[i] << "\n";
       }
     }
@@ -141,7 +149,8 @@ std::string LogTails(const std::string& dir, int lines = 10) {
 // "--out OUT ") whose executable is `exe` (argv[0] ends with "/exe") and
 // whose command line also holds `also`. run_local.sh itself (argv[0] bash)
 // and the learner's `tee` never match.
-std::vector<pid_t> RunProcesses(const std::string& out, const std::string& exe, const std::string& also = "") {
+std::vector<pid_t> RunProcesses(const std::string& out, const std::string& exe,
+                                const std::string& also = "") {
   std::vector<pid_t> pids;
   for (const std::string& entry : ProcessesMentioning("--out " + out + " ")) {
     const size_t colon = entry.find(": ");
@@ -193,7 +202,9 @@ long FirstProgress(const std::string& text) {
     for (const char* tag : {"[train] episodes ", "[done] episodes "}) {
       const size_t at = line.find(tag);
       long n = -1;
-      if (at != std::string::npos && std::sscanf(line.c_str() + at + std::strlen(tag), "%ld/", &n) == 1) return n;
+      if (at != std::string::npos &&
+          std::sscanf(line.c_str() + at + std::strlen(tag), "%ld/", &n) == 1)
+        return n;
     }
   }
   return -1;
@@ -203,8 +214,9 @@ std::string LearnerLog(const std::string& out) { return out + "/logs/learner.log
 
 // Waits until the run's learner reports at least `episodes` episodes and
 // `also()` holds. False if run_local.sh ended first or `timeout` passed.
-bool WaitForProgress(Child& run, const std::string& out, long episodes, std::chrono::seconds timeout,
-                     const std::function<bool()>& also = [] { return true; }) {
+bool WaitForProgress(
+    Child& run, const std::string& out, long episodes, std::chrono::seconds timeout,
+    const std::function<bool()>& also = [] { return true; }) {
   bool ended = false;
   const bool reached = WaitUntil(
       [&] {
@@ -223,7 +235,8 @@ bool WaitForProgress(Child& run, const std::string& out, long episodes, std::chr
 std::string MetricsProblems(const std::string& path, int budget) {
   if (!FileExists(path)) return path + " does not exist";
   const std::vector<std::string> lines = Lines(ReadFile(path));
-  if (lines.empty() || !lines[0].starts_with("episode,")) return path + ": no header starting with \"episode,\"";
+  if (lines.empty() || !lines[0].starts_with("episode,"))
+    return path + ": no header starting with \"episode,\"";
   std::map<long, int> seen;
   std::string problems;
   for (size_t i = 1; i < lines.size(); ++i) {
@@ -243,7 +256,8 @@ std::string MetricsProblems(const std::string& path, int budget) {
       if (outside <= 3) examples += " outside: " + std::to_string(episode) + ";";
     } else if (count > 1) {
       ++duplicates;
-      if (duplicates <= 3) examples += " episode " + std::to_string(episode) + " x" + std::to_string(count) + ";";
+      if (duplicates <= 3)
+        examples += " episode " + std::to_string(episode) + " x" + std::to_string(count) + ";";
     }
   }
   for (long e = 0; e < budget; ++e) {
@@ -253,9 +267,10 @@ std::string MetricsProblems(const std::string& path, int budget) {
     }
   }
   if (lines.size() - 1 != static_cast<size_t>(budget) || duplicates || missing || outside) {
-    problems += path + ": " + std::to_string(lines.size() - 1) + " rows for a budget of " + std::to_string(budget) +
-                ", " + std::to_string(duplicates) + " duplicated, " + std::to_string(missing) + " missing, " +
-                std::to_string(outside) + " out of range:" + examples;
+    problems += path + ": " + std::to_string(lines.size() - 1) + " rows for a budget of " +
+                std::to_string(budget) + ", " + std::to_string(duplicates) + " duplicated, " +
+                std::to_string(missing) + " missing, " + std::to_string(outside) +
+                " out of range:" + examples;
   }
   return problems;
 }
@@ -283,10 +298,10 @@ std::string Text(const google::protobuf::Struct& s, const std::string& dotted) {
 // The report's main fault-tolerance fields, for messages.
 std::string Describe(const google::protobuf::Struct& r) {
   std::string o;
-  for (const char* key : {"episodes", "env_steps", "learner_updates", "eval.win_rate", "restarts", "resumes",
-                          "replay_resumes", "transitions", "transitions_accounted", "dropped_by_reason",
-                          "transitions_unaccounted", "actor_incarnations", "killed_actor_incarnations",
-                          "wall_seconds"}) {
+  for (const char* key : {"episodes", "env_steps", "learner_updates", "eval.win_rate", "restarts",
+                          "resumes", "replay_resumes", "transitions", "transitions_accounted",
+                          "dropped_by_reason", "transitions_unaccounted", "actor_incarnations",
+                          "killed_actor_incarnations", "wall_seconds"}) {
     o += std::string("  ") + key + ": " + Text(r, key) + "\n";
   }
   return o;
@@ -306,13 +321,14 @@ void ExpectAccounted(const google::protobuf::Struct& report, const std::string& 
   double by_reason = 0;
   if (const google::protobuf::Value* reasons = Find(report, "dropped_by_reason");
       reasons != nullptr && reasons->has_struct_value()) {
-    for (const auto& [reason, count] : reasons->struct_value().fields()) by_reason += count.number_value();
+    for (const auto& [reason, count] : reasons->struct_value().fields())
+      by_reason += count.number_value();
   }
   EXPECT_EQ(by_reason, dropped) << "dropped transitions without a reason\n" << context;
 }
 
-void ExpectRestarts(const google::protobuf::Struct& report, const std::map<std::string, int>& expected,
-                    const std::string& context) {
+void ExpectRestarts(const google::protobuf::Struct& report,
+                    const std::map<std::string, int>& expected, const std::string& context) {
   for (const auto& [name, count] : expected) {
     EXPECT_EQ(Number(report, "restarts." + name), count) << "restarts." << name << "\n" << context;
   }
@@ -322,8 +338,8 @@ void ExpectRestarts(const google::protobuf::Struct& report, const std::map<std::
 // "[YYYY-MM-DD HH:MM:SS.mmm] ...", local time.
 std::optional<SysClock::time_point> SpdlogTime(const std::string& line) {
   int year, month, day, hour, minute, second, millis;
-  if (std::sscanf(line.c_str(), "[%d-%d-%d %d:%d:%d.%d]", &year, &month, &day, &hour, &minute, &second,
-                  &millis) != 7) {
+  if (std::sscanf(line.c_str(), "[%d-%d-%d %d:%d:%d.%d]", &year, &month, &day, &hour, &minute,
+                  &second, &millis) != 7) {
     return std::nullopt;
   }
   std::tm tm{};
@@ -341,12 +357,14 @@ std::optional<SysClock::time_point> SpdlogTime(const std::string& line) {
 
 // Seconds from `since` to the first line of `path` containing `needle`
 // stamped at or after `since`; nullopt if there is none.
-std::optional<double> FirstLineAfter(const std::string& path, const std::string& needle, SysClock::time_point since) {
+std::optional<double> FirstLineAfter(const std::string& path, const std::string& needle,
+                                     SysClock::time_point since) {
   for (const std::string& line : Lines(ReadFile(path))) {
     if (!Contains(line, needle)) continue;
     const auto t = SpdlogTime(line);
     // spdlog's stamp has millisecond resolution: allow one.
-    if (t && *t >= since - milliseconds(1)) return std::chrono::duration<double>(*t - since).count();
+    if (t && *t >= since - milliseconds(1))
+      return std::chrono::duration<double>(*t - since).count();
   }
   return std::nullopt;
 }
@@ -385,7 +403,8 @@ std::set<std::string> ShmUsedBy(const std::string& pid) {
       const ssize_t n = ::readlink(link.c_str(), target, sizeof(target) - 1);
       if (n <= 0) continue;
       const std::string t(target, static_cast<size_t>(n));
-      if (t.starts_with(prefix)) names.insert(t.substr(prefix.size(), t.find(' ', prefix.size()) - prefix.size()));
+      if (t.starts_with(prefix))
+        names.insert(t.substr(prefix.size(), t.find(' ', prefix.size()) - prefix.size()));
     }
     ::closedir(d);
   }
@@ -423,11 +442,13 @@ std::string CheckpointProblems(const std::string& path) {
   const std::string bytes = ReadFile(path);
   if (bytes.empty()) return path + " is empty";
   model::CheckpointFile envelope;
-  if (!envelope.ParseFromString(bytes)) return path + " does not parse (" + std::to_string(bytes.size()) + " bytes)";
+  if (!envelope.ParseFromString(bytes))
+    return path + " does not parse (" + std::to_string(bytes.size()) + " bytes)";
   if (envelope.magic() != kCheckpointMagic) return path + " has a wrong magic";
   if (envelope.format_version() == 0) return path + " has no format version";
   if (!envelope.has_payload() || envelope.payload().empty()) return path + " has no payload";
-  if (Crc32c(envelope.payload()) != envelope.payload_crc32c()) return path + ": payload checksum mismatch";
+  if (Crc32c(envelope.payload()) != envelope.payload_crc32c())
+    return path + ": payload checksum mismatch";
   return "";
 }
 
@@ -443,6 +464,41 @@ struct ContinueOnExit {
     if (pid > 0) ::kill(pid, SIGCONT);
   }
 };
+
+// A file in /dev/shm made by the test, optionally mapped (in use) for as
+// long as the object lives; removed by the destructor.
+struct PlantedShm {
+  std::string path;
+  int fd = -1;
+  void* map = nullptr;
+  PlantedShm(std::string p, bool mapped) : path(std::move(p)) {
+    fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
+    if (fd < 0 || ::ftruncate(fd, 4096) != 0) return;
+    if (mapped) {
+      map = ::mmap(nullptr, 4096, PROT_READ | PROT_WRITE, MAP_SHARED, fd, 0);
+      if (map == MAP_FAILED) map = nullptr;
+    } else {
+      ::close(fd);
+      fd = -1;
+    }
+  }
+  bool ok() const { return FileExists(path); }
+  ~PlantedShm() {
+    if (map != nullptr) ::munmap(map, 4096);
+    if (fd >= 0) ::close(fd);
+    ::unlink(path.c_str());
+  }
+  PlantedShm(const PlantedShm&) = delete;
+  PlantedShm& operator=(const PlantedShm&) = delete;
+};
+
+// At the end of a run every process stops by itself on the learner's stop;
+// run_local.sh having to stop stragglers means one was lost (e.g. deaf).
+void ExpectNoForcedStop(const std::string& run_local_errors) {
+  EXPECT_FALSE(Contains(run_local_errors, "did not stop within"))
+      << "run_local.sh had to stop processes that ignored the end of the run:\n"
+      << run_local_errors;
+}
 
 // ---------------------------------------------------------------------------
 // Fixture
@@ -491,11 +547,12 @@ class FaultsTest : public ::testing::Test {
 
   // A guidance run with 2 actors on `domain` into `out`, plus `sets`
   // (each "FIELD=VALUE") and `extra` flags.
-  static std::vector<std::string> Guidance(const DomainLease& domain, const std::string& out, int episodes,
-                                           const std::vector<std::string>& sets,
+  static std::vector<std::string> Guidance(const DomainLease& domain, const std::string& out,
+                                           int episodes, const std::vector<std::string>& sets,
                                            const std::vector<std::string>& extra = {}) {
-    std::vector<std::string> args = {"--task", "guidance", "--actors", "2", "--episodes", std::to_string(episodes),
-                                     "--domain", domain.str(), "--out", out};
+    std::vector<std::string> args = {
+        "--task",   "guidance",   "--actors", "2", "--episodes", std::to_string(episodes),
+        "--domain", domain.str(), "--out",    out};
     for (const std::string& s : sets) args.insert(args.end(), {"--set", s});
     args.insert(args.end(), extra.begin(), extra.end());
     return args;
@@ -505,7 +562,8 @@ class FaultsTest : public ::testing::Test {
   // (nullopt, with wait_problem_ saying why) after `timeout`, or once the
   // learner's progress line has not moved for `stall` (a hung cluster).
   std::optional<int> Finish(Child& run, const std::string& out, const std::string& what,
-                            std::chrono::seconds timeout = seconds(240), std::chrono::seconds stall = seconds(90)) {
+                            std::chrono::seconds timeout = seconds(240),
+                            std::chrono::seconds stall = seconds(90)) {
     const auto start = Clock::now();
     long last = LastProgress(ReadFile(LearnerLog(out)));
     auto moved = Clock::now();
@@ -518,18 +576,20 @@ class FaultsTest : public ::testing::Test {
         moved = Clock::now();
       }
       if (Clock::now() - moved > stall) {
-        wait_problem_ = "the run is stalled: the learner's progress has stayed at episode " + std::to_string(last) +
-                        " for " + std::to_string(stall.count()) + " s";
+        wait_problem_ = "the run is stalled: the learner's progress has stayed at episode " +
+                        std::to_string(last) + " for " + std::to_string(stall.count()) + " s";
         break;
       }
       if (Clock::now() - start > timeout) {
-        wait_problem_ = "run_local.sh still running " + std::to_string(timeout.count()) + " s after the fault";
+        wait_problem_ =
+            "run_local.sh still running " + std::to_string(timeout.count()) + " s after the fault";
         break;
       }
     }
-    std::printf("[faults] %s: %s %.1f s later\n", what.c_str(),
-                code ? ("run_local.sh exited " + std::to_string(*code)).c_str() : wait_problem_.c_str(),
-                std::chrono::duration<double>(Clock::now() - start).count());
+    std::printf(
+        "[faults] %s: %s %.1f s later\n", what.c_str(),
+        code ? ("run_local.sh exited " + std::to_string(*code)).c_str() : wait_problem_.c_str(),
+        std::chrono::duration<double>(Clock::now() - start).count());
     return code;
   }
 
@@ -552,7 +612,8 @@ class FaultsTest : public ::testing::Test {
   // started, as a power cut would) and waits until nothing of it is left.
   ::testing::AssertionResult KillEverything(Child& run, const std::string& out) {
     run.SignalGroup(SIGKILL);
-    if (!run.Wait(seconds(10))) return ::testing::AssertionFailure() << "run_local.sh survived SIGKILL";
+    if (!run.Wait(seconds(10)))
+      return ::testing::AssertionFailure() << "run_local.sh survived SIGKILL";
     if (!WaitUntil([&] { return ProcessesMentioning(out).empty(); }, seconds(10))) {
       return ::testing::AssertionFailure() << "processes of the run survived the group SIGKILL:\n"
                                            << Listing(ProcessesMentioning(out));
@@ -564,7 +625,7 @@ class FaultsTest : public ::testing::Test {
   void FreezePeer(const std::string& exe, const std::string& role);
 
   std::unique_ptr<TempDir> dir_;
-  std::string mount_point_;  // unmounted by TearDown
+  std::string mount_point_;   // unmounted by TearDown
   std::string wait_problem_;  // why Finish gave up
 };
 
@@ -577,13 +638,14 @@ TEST_F(FaultsTest, ActorKilledMidRunIsRestarted) {
   const auto start = Clock::now();
   Child run(RunLocal(Guidance(domain, out, kEpisodes, {}), "run_local"));
   ASSERT_TRUE(WaitForProgress(run, out, kEpisodes / 2, seconds(180)))
-      << "the run never got half-way\n" << run.Output() << run.Errors() << LogTails(out);
+      << "the run never got half-way\n"
+      << run.Output() << run.Errors() << LogTails(out);
   const std::vector<pid_t> victims = RunProcesses(out, "airdrop-actor", "--index 1 ");
   ASSERT_EQ(victims.size(), 1u) << Listing(ProcessesMentioning(out));
   const long at = LastProgress(ReadFile(LearnerLog(out)));
   ASSERT_EQ(::kill(victims[0], SIGKILL), 0);
-  std::printf("[faults] killed actor-1 (pid %d) at episode %ld, %.1f s into the run\n", victims[0], at,
-              std::chrono::duration<double>(Clock::now() - start).count());
+  std::printf("[faults] killed actor-1 (pid %d) at episode %ld, %.1f s into the run\n", victims[0],
+              at, std::chrono::duration<double>(Clock::now() - start).count());
 
   const auto code = Finish(run, out, "actor killed");
   ASSERT_TRUE(code.has_value()) << wait_problem_ << "\n" << LogTails(out);
@@ -596,6 +658,7 @@ TEST_F(FaultsTest, ActorKilledMidRunIsRestarted) {
   EXPECT_GE(Number(report, "eval.win_rate"), kMinWinRate) << context;
   ExpectRestarts(report, {{"actor-1", 1}, {"actor-0", 0}, {"replay", 0}, {"learner", 0}}, context);
   ExpectAccounted(report, context);
+  ExpectNoForcedStop(run.Errors());
   // The killed incarnation wrote no summary; the replay saw its stream.
   EXPECT_EQ(Number(report, "killed_actor_incarnations"), 1) << context;
   EXPECT_EQ(Number(report, "actor_incarnations"), 3) << context;
@@ -607,7 +670,8 @@ TEST_F(FaultsTest, ActorKilledMidRunIsRestarted) {
   }
   EXPECT_EQ(summaries_1, 1) << "expected one summary of actor-1 (its second incarnation)";
   EXPECT_EQ(summaries_0, 1);
-  std::printf("[faults] actor killed: win rate %.3f, whole run %.1f s\n", Number(report, "eval.win_rate"),
+  std::printf("[faults] actor killed: win rate %.3f, whole run %.1f s\n",
+              Number(report, "eval.win_rate"),
               std::chrono::duration<double>(Clock::now() - start).count());
 }
 
@@ -619,7 +683,8 @@ TEST_F(FaultsTest, ReplayKilledMidRunResumes) {
   const std::string out = Path("run");
   const auto start = Clock::now();
   // A replay checkpoint every 3 s: one surely exists half-way.
-  Child run(RunLocal(Guidance(domain, out, kEpisodes, {"schedule.checkpoint_period_s=3"}), "run_local"));
+  Child run(
+      RunLocal(Guidance(domain, out, kEpisodes, {"schedule.checkpoint_period_s=3"}), "run_local"));
   ASSERT_TRUE(WaitForProgress(run, out, kEpisodes / 2, seconds(180),
                               [&] { return FileExists(out + "/replay-checkpoint.pb"); }))
       << "the run never got half-way with a replay checkpoint (DIR/replay-checkpoint.pb)\n"
@@ -645,12 +710,16 @@ TEST_F(FaultsTest, ReplayKilledMidRunResumes) {
   // the checkpoint) must keep the learner close to it.
   double learn_every = Number(report, "config.replay.learn_every");
   if (!(learn_every > 0)) learn_every = kDefaultLearnEvery;
-  EXPECT_GE(Number(report, "learner_updates"), 0.8 * Number(report, "env_steps") / learn_every) << context;
+  EXPECT_GE(Number(report, "learner_updates"), 0.8 * Number(report, "env_steps") / learn_every)
+      << context;
   ExpectAccounted(report, context);
-  std::printf("[faults] replay killed: dropped %s by reason %s, updates %.0f for %.0f env steps, whole run %.1f s\n",
-              Text(report, "transitions.dropped").c_str(), Text(report, "dropped_by_reason").c_str(),
-              Number(report, "learner_updates"), Number(report, "env_steps"),
-              std::chrono::duration<double>(Clock::now() - start).count());
+  ExpectNoForcedStop(run.Errors());
+  std::printf(
+      "[faults] replay killed: dropped %s by reason %s, updates %.0f for %.0f env steps, whole run "
+      "%.1f s\n",
+      Text(report, "transitions.dropped").c_str(), Text(report, "dropped_by_reason").c_str(),
+      Number(report, "learner_updates"), Number(report, "env_steps"),
+      std::chrono::duration<double>(Clock::now() - start).count());
 }
 
 // ---------------------------------------------------------------------------
@@ -660,7 +729,8 @@ TEST_F(FaultsTest, LearnerKilledResumesFromCheckpoint) {
   DomainLease domain;
   const std::string out = Path("run");
   const auto start = Clock::now();
-  Child run(RunLocal(Guidance(domain, out, kEpisodes, {"schedule.checkpoint_period_s=2"}), "run_local"));
+  Child run(
+      RunLocal(Guidance(domain, out, kEpisodes, {"schedule.checkpoint_period_s=2"}), "run_local"));
   ASSERT_TRUE(WaitForProgress(run, out, kEpisodes / 2, seconds(180),
                               [&] { return FileExists(out + "/checkpoint.pb"); }))
       << "the run never got half-way with a learner checkpoint (DIR/checkpoint.pb)\n"
@@ -684,7 +754,9 @@ TEST_F(FaultsTest, LearnerKilledResumesFromCheckpoint) {
   EXPECT_EQ(MetricsProblems(out + "/metrics.csv", kEpisodes), "");
   EXPECT_GE(Number(report, "eval.win_rate"), kMinWinRate) << context;
   ExpectAccounted(report, context);
-  std::printf("[faults] learner killed: win rate %.3f, whole run %.1f s\n", Number(report, "eval.win_rate"),
+  ExpectNoForcedStop(run.Errors());
+  std::printf("[faults] learner killed: win rate %.3f, whole run %.1f s\n",
+              Number(report, "eval.win_rate"),
               std::chrono::duration<double>(Clock::now() - start).count());
 }
 
@@ -698,12 +770,14 @@ void FaultsTest::FreezePeer(const std::string& exe, const std::string& role) {
   const auto start = Clock::now();
   Child run(RunLocal(Guidance(domain, out, kEpisodes, {}), "run_local"));
   ASSERT_TRUE(WaitForProgress(run, out, kEpisodes / 3, seconds(180)))
-      << "the run never got a third of the way\n" << run.Output() << run.Errors() << LogTails(out);
+      << "the run never got a third of the way\n"
+      << run.Output() << run.Errors() << LogTails(out);
   const std::vector<pid_t> victims = RunProcesses(out, exe);
   ASSERT_EQ(victims.size(), 1u) << Listing(ProcessesMentioning(out));
   std::vector<pid_t> actors;
   for (int i = 0; i < 2; ++i) {
-    const std::vector<pid_t> a = RunProcesses(out, "airdrop-actor", "--index " + std::to_string(i) + " ");
+    const std::vector<pid_t> a =
+        RunProcesses(out, "airdrop-actor", "--index " + std::to_string(i) + " ");
     ASSERT_EQ(a.size(), 1u) << Listing(ProcessesMentioning(out));
     actors.push_back(a[0]);
   }
@@ -727,10 +801,13 @@ void FaultsTest::FreezePeer(const std::string& exe, const std::string& role) {
       seconds(6));
   for (const std::string& log : logs) {
     const auto delay = FirstLineAfter(log, waiting, stopped_at);
-    ASSERT_TRUE(delay.has_value()) << log << " has no \"" << waiting << "\" line 6 s after the SIGSTOP\n"
-                                   << LogTails(out, 20);
-    EXPECT_LE(*delay, 3.0) << log << ": \"" << waiting << "\" logged " << *delay << " s after the SIGSTOP";
-    std::printf("[faults] %s: \"%s\" %.2f s after the SIGSTOP\n", log.c_str(), waiting.c_str(), *delay);
+    ASSERT_TRUE(delay.has_value())
+        << log << " has no \"" << waiting << "\" line 6 s after the SIGSTOP\n"
+        << LogTails(out, 20);
+    EXPECT_LE(*delay, 3.0) << log << ": \"" << waiting << "\" logged " << *delay
+                           << " s after the SIGSTOP";
+    std::printf("[faults] %s: \"%s\" %.2f s after the SIGSTOP\n", log.c_str(), waiting.c_str(),
+                *delay);
   }
 
   // Paused: from 4 s to 20 s after the SIGSTOP the actors are nearly idle
@@ -744,10 +821,11 @@ void FaultsTest::FreezePeer(const std::string& exe, const std::string& role) {
   for (size_t i = 0; i < actors.size(); ++i) {
     const double after = CpuSeconds(actors[i]);
     ASSERT_GE(after, 0) << "actor-" << i << " (pid " << actors[i] << ") died while the " << role
-                        << " was frozen\n" << LogTails(out, 20);
+                        << " was frozen\n"
+                        << LogTails(out, 20);
     const double share = (after - cpu_before[i]) / window;
-    EXPECT_LT(share, 0.3) << "actor-" << i << " used " << 100 * share << " % of a core while the " << role
-                          << " was frozen: it did not pause";
+    EXPECT_LT(share, 0.3) << "actor-" << i << " used " << 100 * share << " % of a core while the "
+                          << role << " was frozen: it did not pause";
     std::printf("[faults] actor-%zu CPU while paused: %.1f %% of a core\n", i, 100 * share);
   }
   EXPECT_TRUE(run.Running()) << "run_local.sh ended while the " << role << " was frozen\n"
@@ -764,7 +842,8 @@ void FaultsTest::FreezePeer(const std::string& exe, const std::string& role) {
   ASSERT_EQ(*code, 0) << run.Output() << run.Errors() << LogTails(out);
   for (const std::string& log : logs) {
     EXPECT_TRUE(FirstLineAfter(log, role + " is back", continued_at).has_value())
-        << log << " never logged \"" << role << " is back\" after the SIGCONT\n" << LogTails(out, 20);
+        << log << " never logged \"" << role << " is back\" after the SIGCONT\n"
+        << LogTails(out, 20);
   }
   ASSERT_TRUE(FileExists(out + "/report.json")) << run.Output();
   const google::protobuf::Struct report = ReadJson(out + "/report.json");
@@ -775,7 +854,9 @@ void FaultsTest::FreezePeer(const std::string& exe, const std::string& role) {
   EXPECT_EQ(Number(report, "resumes"), 0) << context;
   EXPECT_EQ(Number(report, "replay_resumes"), 0) << context;
   ExpectAccounted(report, context);
-  std::printf("[faults] frozen %s: win rate %.3f, whole run %.1f s\n", role.c_str(), Number(report, "eval.win_rate"),
+  ExpectNoForcedStop(run.Errors());
+  std::printf("[faults] frozen %s: win rate %.3f, whole run %.1f s\n", role.c_str(),
+              Number(report, "eval.win_rate"),
               std::chrono::duration<double>(Clock::now() - start).count());
 }
 
@@ -796,7 +877,8 @@ TEST_F(FaultsTest, ResumeAfterKillingEverything) {
   const RunResult reference =
       RunToCompletion(RunLocal(Guidance(domain, full, kShortEpisodes, sets), "full"), seconds(240));
   ASSERT_TRUE(reference.exit_code.has_value() && *reference.exit_code == 0)
-      << "the unfaulted reference run failed\n" << reference.output << reference.errors << LogTails(full);
+      << "the unfaulted reference run failed\n"
+      << reference.output << reference.errors << LogTails(full);
   std::printf("[faults] full unfaulted run: %.1f s\n", reference.seconds);
 
   const std::string out = Path("run");
@@ -804,7 +886,8 @@ TEST_F(FaultsTest, ResumeAfterKillingEverything) {
     Child run(RunLocal(Guidance(domain, out, kShortEpisodes, sets), "run_local"));
     ASSERT_TRUE(WaitForProgress(run, out, kShortEpisodes * 65 / 100, seconds(180),
                                 [&] { return FileExists(out + "/checkpoint.pb"); }))
-        << "the run never got to 65 % with a checkpoint\n" << run.Output() << run.Errors() << LogTails(out);
+        << "the run never got to 65 % with a checkpoint\n"
+        << run.Output() << run.Errors() << LogTails(out);
     const long at = LastProgress(ReadFile(LearnerLog(out)));
     ASSERT_TRUE(KillEverything(run, out));
     std::printf("[faults] killed the whole run at episode %ld\n", at);
@@ -814,9 +897,11 @@ TEST_F(FaultsTest, ResumeAfterKillingEverything) {
   const long killed_at = LastProgress(ReadFile(LearnerLog(out)));
 
   const RunResult resumed = Resume(out, domain, "resume");
-  ASSERT_TRUE(resumed.exit_code.has_value()) << "--resume: " << wait_problem_ << "\n" << LogTails(out);
+  ASSERT_TRUE(resumed.exit_code.has_value()) << "--resume: " << wait_problem_ << "\n"
+                                             << LogTails(out);
   ASSERT_EQ(*resumed.exit_code, 0) << resumed.output << resumed.errors << LogTails(out);
-  std::printf("[faults] resumed part: %.1f s (full run %.1f s)\n", resumed.seconds, reference.seconds);
+  std::printf("[faults] resumed part: %.1f s (full run %.1f s)\n", resumed.seconds,
+              reference.seconds);
   ASSERT_TRUE(FileExists(out + "/report.json")) << resumed.output;
   const google::protobuf::Struct report = ReadJson(out + "/report.json");
   const std::string context = Describe(report) + LogTails(out);
@@ -827,8 +912,9 @@ TEST_F(FaultsTest, ResumeAfterKillingEverything) {
   // training before the kill is lost), not from episode 0.
   const std::string resumed_log = ReadFile(LearnerLog(out)).substr(log_offset);
   const long first = FirstProgress(resumed_log);
-  EXPECT_GE(first, killed_at / 2) << "the resumed learner's first progress line; killed at episode " << killed_at
-                                  << "\n" << resumed_log.substr(0, 2000);
+  EXPECT_GE(first, killed_at / 2) << "the resumed learner's first progress line; killed at episode "
+                                  << killed_at << "\n"
+                                  << resumed_log.substr(0, 2000);
   EXPECT_LT(resumed.seconds, reference.seconds)
       << "the resumed part (the last <= 35 % of the budget) took longer than a whole run";
 }
@@ -861,7 +947,8 @@ TEST_F(FaultsTest, CorruptCheckpointFallsBackToPrevious) {
   };
   const std::vector<Case> cases = {
       {"truncated",
-       [](const std::string& path) { std::filesystem::resize_file(path, FileSize(path) / 2); }, "truncated"},
+       [](const std::string& path) { std::filesystem::resize_file(path, FileSize(path) / 2); },
+       "truncated"},
       {"flipped",
        [](const std::string& path) {
          std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
@@ -885,9 +972,10 @@ TEST_F(FaultsTest, CorruptCheckpointFallsBackToPrevious) {
     const size_t err_offset = FileSize(out + "/logs/learner.err");
 
     const RunResult r = Resume(out, domain, "resume-" + c.name);
-    const std::string learner_text = ReadFile(LearnerLog(out)).substr(std::min(log_offset, FileSize(LearnerLog(out)))) +
-                                     ReadFile(out + "/logs/learner.err")
-                                         .substr(std::min(err_offset, FileSize(out + "/logs/learner.err")));
+    const std::string learner_text =
+        ReadFile(LearnerLog(out)).substr(std::min(log_offset, FileSize(LearnerLog(out)))) +
+        ReadFile(out + "/logs/learner.err")
+            .substr(std::min(err_offset, FileSize(out + "/logs/learner.err")));
     ASSERT_TRUE(r.exit_code.has_value()) << "--resume: " << wait_problem_ << "\n" << LogTails(out);
     // The error names the file and why, and the fallback names .prev.
     bool named = false, fell_back = false;
@@ -897,14 +985,16 @@ TEST_F(FaultsTest, CorruptCheckpointFallsBackToPrevious) {
         named = true;
         std::printf("[faults] %s: %s\n", c.name.c_str(), line.c_str());
       }
-      if (!fell_back && Contains(line, "checkpoint.pb.prev") && !Contains(line, "replay-checkpoint")) {
+      if (!fell_back && Contains(line, "checkpoint.pb.prev") &&
+          !Contains(line, "replay-checkpoint")) {
         fell_back = true;
         std::printf("[faults] %s: %s\n", c.name.c_str(), line.c_str());
       }
     }
     EXPECT_TRUE(named) << "no learner log line names checkpoint.pb and \"" << c.wording << "\":\n"
                        << learner_text.substr(0, 4000);
-    EXPECT_TRUE(fell_back) << "no learner log line names checkpoint.pb.prev:\n" << learner_text.substr(0, 4000);
+    EXPECT_TRUE(fell_back) << "no learner log line names checkpoint.pb.prev:\n"
+                           << learner_text.substr(0, 4000);
     ASSERT_EQ(*r.exit_code, 0) << r.output << r.errors << LogTails(out);
     ASSERT_TRUE(FileExists(out + "/report.json")) << r.output;
     const google::protobuf::Struct report = ReadJson(out + "/report.json");
@@ -936,13 +1026,16 @@ TEST_F(FaultsTest, DiskFullLeavesNoBrokenCheckpoint) {
   std::filesystem::create_directory_symlink(logs, out + "/logs");
 
   const std::vector<std::string> sets = {"schedule.checkpoint_period_s=1", "eval.episodes=100"};
-  Child run(RunLocal(Guidance(domain, out, kShortEpisodes, sets, {"--max-restarts", "1"}), "run_local"));
+  Child run(
+      RunLocal(Guidance(domain, out, kShortEpisodes, sets, {"--max-restarts", "1"}), "run_local"));
   ASSERT_TRUE(WaitUntil(
       [&] {
-        return !run.Running() || (FileExists(out + "/checkpoint.pb") && FileExists(out + "/replay-checkpoint.pb"));
+        return !run.Running() ||
+               (FileExists(out + "/checkpoint.pb") && FileExists(out + "/replay-checkpoint.pb"));
       },
       seconds(120), milliseconds(50)));
-  ASSERT_TRUE(run.Running()) << "the run ended before its first checkpoints\n" << run.Errors() << LogTails(out);
+  ASSERT_TRUE(run.Running()) << "the run ended before its first checkpoints\n"
+                             << run.Errors() << LogTails(out);
 
   // Fill the disk.
   {
@@ -970,7 +1063,8 @@ TEST_F(FaultsTest, DiskFullLeavesNoBrokenCheckpoint) {
   // A log line names a file of the run and the OS error.
   std::string found;
   std::vector<std::string> sources = {Path("run_local.err"), Path("run_local.out")};
-  for (const auto& entry : std::filesystem::directory_iterator(logs)) sources.push_back(entry.path().string());
+  for (const auto& entry : std::filesystem::directory_iterator(logs))
+    sources.push_back(entry.path().string());
   for (const std::string& source : sources) {
     for (const std::string& line : Lines(ReadFile(source))) {
       if (found.empty() && Contains(line, "No space left on device") && Contains(line, out + "/")) {
@@ -978,7 +1072,8 @@ TEST_F(FaultsTest, DiskFullLeavesNoBrokenCheckpoint) {
       }
     }
   }
-  EXPECT_FALSE(found.empty()) << "no log line names a file in " << out << " and \"No space left on device\"\n"
+  EXPECT_FALSE(found.empty()) << "no log line names a file in " << out
+                              << " and \"No space left on device\"\n"
                               << LogTails(out, 20);
   std::printf("[faults] %s\n", found.c_str());
 
@@ -990,7 +1085,8 @@ TEST_F(FaultsTest, DiskFullLeavesNoBrokenCheckpoint) {
       EXPECT_EQ(CheckpointProblems(path), "");
     }
   }
-  EXPECT_TRUE(FileExists(out + "/checkpoint.pb")) << "the checkpoint written before the disk filled is gone";
+  EXPECT_TRUE(FileExists(out + "/checkpoint.pb"))
+      << "the checkpoint written before the disk filled is gone";
   for (const auto& entry : std::filesystem::directory_iterator(out)) {
     const std::string name = entry.path().filename().string();
     if (name == "logs" || name == "filler") continue;
@@ -1001,15 +1097,20 @@ TEST_F(FaultsTest, DiskFullLeavesNoBrokenCheckpoint) {
   }
   if (FileExists(out + "/policy.pb")) {
     const RunResult eval = RunToCompletion(
-        SpawnOptions{{Paths::Eval(), "--policy", out + "/policy.pb", "--eval-episodes", "5"}, {}, Path("eval.out"), ""},
+        SpawnOptions{{Paths::Eval(), "--policy", out + "/policy.pb", "--eval-episodes", "5"},
+                     {},
+                     Path("eval.out"),
+                     ""},
         seconds(60));
-    EXPECT_TRUE(eval.exit_code.has_value() && *eval.exit_code == 0) << "policy.pb does not load:\n" << eval.output;
+    EXPECT_TRUE(eval.exit_code.has_value() && *eval.exit_code == 0) << "policy.pb does not load:\n"
+                                                                    << eval.output;
   }
 
   // Space again: the run resumes from what it left.
   std::filesystem::remove(out + "/filler");
   const RunResult resumed = Resume(out, domain, "resume");
-  ASSERT_TRUE(resumed.exit_code.has_value()) << "--resume: " << wait_problem_ << "\n" << LogTails(out);
+  ASSERT_TRUE(resumed.exit_code.has_value()) << "--resume: " << wait_problem_ << "\n"
+                                             << LogTails(out);
   EXPECT_EQ(*resumed.exit_code, 0) << resumed.output << resumed.errors << LogTails(out);
   EXPECT_TRUE(FileExists(out + "/report.json"));
   std::printf("[faults] resumed after freeing space: %.1f s\n", resumed.seconds);
@@ -1022,8 +1123,18 @@ TEST_F(FaultsTest, NoStaleSharedMemoryAfterKills) {
   DomainLease domain;
   const std::string out = Path("run");
   const int budget = kShortEpisodes;
-  Child run(RunLocal(Guidance(domain, out, budget, {"schedule.checkpoint_period_s=1", "eval.episodes=100"}),
-                     "run_local"));
+  // Two planted files: a stale segment (as a kill -9 leaves; nobody maps it),
+  // which run_local.sh's cleanup must remove, and a live one (mapped by this
+  // test), which it must leave alone. The default QoS uses UDP only, so the
+  // run itself may leave none of its own.
+  PlantedShm stale("/dev/shm/fastrtps_faults_stale_" + std::to_string(::getpid()), false);
+  PlantedShm live("/dev/shm/fastrtps_faults_live_" + std::to_string(::getpid()), true);
+  ASSERT_TRUE(stale.ok() && live.ok())
+      << "cannot create files in /dev/shm: " << std::strerror(errno);
+
+  Child run(RunLocal(
+      Guidance(domain, out, budget, {"schedule.checkpoint_period_s=1", "eval.episodes=100"}),
+      "run_local"));
   // Every /dev/shm name any process of the run used, sampled until it ends.
   std::set<std::string> used;
   auto sample = [&] {
@@ -1040,32 +1151,50 @@ TEST_F(FaultsTest, NoStaleSharedMemoryAfterKills) {
       const std::vector<pid_t> a = RunProcesses(out, "airdrop-actor", "--index 0 ");
       if (a.size() == 1 && ::kill(a[0], SIGKILL) == 0) actor_killed = true;
     }
-    if (actor_killed && !replay_killed && progress >= budget * 2 / 3 && FileExists(out + "/replay-checkpoint.pb")) {
+    if (actor_killed && !replay_killed && progress >= budget * 2 / 3 &&
+        FileExists(out + "/replay-checkpoint.pb")) {
       const std::vector<pid_t> r = RunProcesses(out, "airdrop-replay");
       if (r.size() == 1 && ::kill(r[0], SIGKILL) == 0) replay_killed = true;
     }
     std::this_thread::sleep_for(milliseconds(100));
   }
   const auto code = run.Wait(seconds(0));
+  const auto ended = SysClock::now();
   ASSERT_TRUE(code.has_value()) << "run_local.sh did not finish\n" << LogTails(out);
-  ASSERT_TRUE(actor_killed && replay_killed) << "the run ended before both kills (actor " << actor_killed
-                                             << ", replay " << replay_killed << ")\n" << LogTails(out);
+  ASSERT_TRUE(actor_killed && replay_killed)
+      << "the run ended before both kills (actor " << actor_killed << ", replay " << replay_killed
+      << ")\n"
+      << LogTails(out);
   ASSERT_EQ(*code, 0) << run.Output() << run.Errors() << LogTails(out);
   ASSERT_TRUE(ProcessesMentioning(out).empty()) << Listing(ProcessesMentioning(out));
-  ASSERT_FALSE(used.empty()) << "the run's processes used no /dev/shm file (no shared-memory transport?)";
 
+  EXPECT_FALSE(FileExists(stale.path))
+      << "run_local.sh left a stale Fast DDS file that no process uses: " << stale.path;
+  EXPECT_TRUE(FileExists(live.path))
+      << "run_local.sh removed a Fast DDS file that a live process maps: " << live.path;
+  // No fastrtps file that no live process uses: none of the run's, none of
+  // its domain, none at all older than run_local.sh's last cleanup (files
+  // created since belong to somebody else's processes starting or dying).
   const std::set<std::string> in_use = ShmInUse();
-  std::string stale;
-  size_t left = 0;
+  std::string left;
+  size_t ours = 0;
   for (const std::string& name : ShmEntries()) {
-    if (name.find("fastrtps") == std::string::npos) continue;
-    if (!used.count(name) && !IsPortOfDomain(name, domain.id())) continue;  // not this run's
-    ++left;
-    if (!in_use.count(name)) stale += "  /dev/shm/" + name + "\n";
+    if (name.find("fastrtps") == std::string::npos || in_use.count(name)) continue;
+    const bool of_run = used.count(name) || IsPortOfDomain(name, domain.id());
+    struct stat st {};
+    if (::stat(("/dev/shm/" + name).c_str(), &st) != 0) continue;
+    const auto changed =
+        SysClock::from_time_t(st.st_ctim.tv_sec) + std::chrono::nanoseconds(st.st_ctim.tv_nsec);
+    if (!of_run && changed > ended - seconds(2)) continue;
+    ours += of_run;
+    left += "  /dev/shm/" + name + (of_run ? " (this run's)" : "") + "\n";
   }
-  EXPECT_TRUE(stale.empty()) << "stale shared memory of the run (no live process uses it):\n" << stale;
-  std::printf("[faults] the run used %zu /dev/shm files; %zu still there, all in use by live processes: %s\n",
-              used.size(), left, stale.empty() ? "yes" : "no");
+  EXPECT_TRUE(left.empty()) << "stale shared memory (no live process uses it):\n" << left;
+  std::printf(
+      "[faults] the run's processes used %zu /dev/shm files; stale after the run: %zu (%zu of the "
+      "run)\n",
+      used.size(), static_cast<size_t>(std::count(left.begin(), left.end(), '\n')), ours);
+  ExpectNoForcedStop(run.Errors());
 }
 
 }  // namespace
