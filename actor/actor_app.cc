@@ -125,9 +125,10 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
         if (control_msg.command() == kStopCommand) stop = true;
       }
       for (const PeerTracker::Event& e : peers.Poll()) {
-        if (e.role == "replay" &&
-            (e.kind == PeerTracker::Event::Kind::kBack || e.kind == PeerTracker::Event::Kind::kRestarted)) {
-          resend = !e.never_seen;
+        const bool self_paused = e.kind == PeerTracker::Event::Kind::kSelfPaused;
+        if (self_paused || (e.role == "replay" && (e.kind == PeerTracker::Event::Kind::kBack ||
+                                                   e.kind == PeerTracker::Event::Kind::kRestarted))) {
+          resend = self_paused || !e.never_seen;
           // A replay back from a pause drops, once its own lease timers
           // fire, what it received from us just before: hold off a moment.
           if (resend) hold_until = Clock::now() + kBackGrace;
@@ -165,11 +166,11 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
     auto wait_for_peers = [&] {
       while (!peers.AllAlive() || !transitions.MatchedSubscriptions() ||
              !episodes.MatchedSubscriptions() || Clock::now() < hold_until) {
-        if (stop || Shutdown::Requested() || peers.gave_up()) return false;
+        if (stop || Shutdown::Requested() || peers.gave_up() || peers.rejoin_needed()) return false;
         Shutdown::SleepFor(std::chrono::milliseconds(20));
         service();
       }
-      return !(stop || Shutdown::Requested());
+      return !(stop || Shutdown::Requested() || peers.rejoin_needed());
     };
     // Retries a refused write (back-pressure) with backoff, pausing for a
     // lost peer; false only if the actor must stop first.
@@ -215,7 +216,7 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
     spdlog::info("{}: matched replay and learner on domain {} (incarnation {})", name, options.domain,
                  IncarnationHex(incarnation));
 
-    while (!stop && !Shutdown::Requested() && !peers.gave_up()) {
+    while (!stop && !Shutdown::Requested() && !peers.gave_up() && !peers.rejoin_needed()) {
       service();
       if (stop || !wait_for_peers()) break;
       apply_weights();
@@ -264,6 +265,7 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
     summary.set_episodes(episodes_done);
     summary.set_wins(wins);
     summary.set_transitions_sent(sent);
+    if (peers.rejoin_needed() && !stop) summary.set_exit_reason("rejoin");
     note = "stopped";
     publish_status();
     if (!options.out_dir.empty()) {
@@ -281,6 +283,7 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
       spdlog::error("{}: {}", name, peers.give_up_message());
       return 4;
     }
+    if (peers.rejoin_needed() && !stop) return dds::kRejoinExitCode;
     return Shutdown::Requested() && !stop ? 130 : 0;
   } catch (const std::exception& e) {
     spdlog::error("{}: {}", name, e.what());

@@ -33,6 +33,12 @@ void PeerTracker::Observe(const std::string& role, const std::string& process,
 
 std::vector<PeerTracker::Event> PeerTracker::Update(double now) {
   std::vector<Event> events;
+  if (last_update_ >= 0 && now - last_update_ > options_.lost_after_s) {
+    char detail[64];
+    std::snprintf(detail, sizeof(detail), "for %.1f s", now - last_update_);
+    events.push_back({Event::Kind::kSelfPaused, "", detail, false, now - last_update_});
+  }
+  last_update_ = now;
   for (auto& [name, role] : roles_) {
     if (role.restarts > role.restarts_reported) {
       role.restarts_reported = role.restarts;

@@ -35,11 +35,14 @@ class PeerTracker {
       kBack,       // a missing role is alive again (or seen the first time)
       kRestarted,  // a process of a role came back with a new incarnation
       kGaveUp,     // missing for give_up_after_s
+      kSelfPaused, // this process itself was not updating for lost_after_s
+                   // (SIGSTOP, a frozen VM): its peers took it as lost
     };
     Kind kind;
     std::string role;
     std::string detail;  // the process name, and how long it was missing
     bool never_seen = false;  // kLost: not heard yet; kBack: heard the first time
+    double seconds = 0;       // kSelfPaused: how long this process was not updating
   };
 
   // `now` starts every role's missing clock (nothing is heard yet).
@@ -90,6 +93,7 @@ class PeerTracker {
   std::map<std::string, Role> roles_;
   std::map<std::string, Process> processes_;  // by process name
   bool gave_up_ = false;
+  double last_update_ = -1;
 };
 
 }  // namespace airdrop

@@ -184,6 +184,9 @@ while true; do
       restarts[$n]=$((restarts[$n] + 1))
       delay=$((1 << (restarts[$n] - 1)))
       (( delay > 16 )) && delay=16
+      # 75: it was paused longer than the DDS lease and saved its state to
+      # rejoin as a new participant (common/dds/peer_watch.h): at once.
+      (( code == 75 )) && delay=0
       echo "run_local.sh: $n exited with code $code; restart ${restarts[$n]}/$max_restarts in ${delay}s" >&2
       next_start[$n]=$((now + delay))
     elif (( now >= ${next_start[$n]:-0} )); then

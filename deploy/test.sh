@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # The README's test command: installs what is missing, builds, and runs the
-# unit and integration suites (including the slow learning test).
+# unit, integration and fault-injection suites (including the slow learning
+# test). The fault tests kill, pause and restart cluster processes; the
+# disk-full one needs root (it mounts a small tmpfs) and skips otherwise.
 # Usage: deploy/test.sh [extra ctest args]
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -9,8 +11,8 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root/build/release"
 # Stale shared-memory segments from killed Fast DDS processes are harmless
 # to correctness but waste /dev/shm; clean them before and after.
-command -v fastdds >/dev/null && fastdds shm clean >/dev/null 2>&1 || true
+"$root/deploy/shm_clean.sh" || true
 status=0
-ctest -L 'unit|integration' --output-on-failure --timeout 900 "$@" || status=$?
-command -v fastdds >/dev/null && fastdds shm clean >/dev/null 2>&1 || true
+ctest -L 'unit|integration|faults' --output-on-failure --timeout 900 "$@" || status=$?
+"$root/deploy/shm_clean.sh" || true
 exit $status

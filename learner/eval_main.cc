@@ -74,8 +74,10 @@ StatusOr<std::string> RestartsJson(const std::string& spec) {
 // replay saw of its stream. Transitions an actor sent that the replay's
 // final incarnation never saw (sent to a replay that crashed after its last
 // checkpoint, with nothing later from that stream to reveal the gap) are
-// counted as dropped only when the replay was restarted; otherwise they stay
-// unaccounted and transitions_accounted is false.
+// counted as dropped when the replay was restarted, or when the actor left
+// to rejoin after a pause longer than the DDS lease (DDS drops a writer's
+// unacknowledged samples then); otherwise they stay unaccounted and
+// transitions_accounted is false.
 Status WriteRunReport(const Options& o, const airdrop::config::RunConfig& cfg, const airdrop::EvalResult& r,
                       const std::string& source) {
   airdrop::RunSummary summary;
@@ -85,6 +87,7 @@ Status WriteRunReport(const Options& o, const airdrop::config::RunConfig& cfg, c
   summary.actors = 0;
   std::set<std::string> actor_names;
   std::map<std::string, uint64_t> sent_by_stream;  // "actor-1/<hex>" -> sent
+  std::set<std::string> rejoined;                  // streams of actors that left to rejoin
   std::optional<airdrop::model::ProcessSummary> replay;
   uint64_t resumes = 0, actor_incarnations = 0;
   for (const auto& entry : std::filesystem::directory_iterator(o.run_dir)) {
@@ -96,7 +99,9 @@ Status WriteRunReport(const Options& o, const airdrop::config::RunConfig& cfg, c
       actor_names.insert(s->process());
       ++actor_incarnations;
       summary.transitions.sent += s->transitions_sent();
-      sent_by_stream[s->process() + "/" + airdrop::IncarnationHex(s->incarnation())] = s->transitions_sent();
+      const std::string stream = s->process() + "/" + airdrop::IncarnationHex(s->incarnation());
+      sent_by_stream[stream] = s->transitions_sent();
+      if (s->exit_reason() == "rejoin") rejoined.insert(stream);
     } else if (s->role() == "replay") {
       replay = *s;
     } else if (s->role() == "learner") {
@@ -125,7 +130,10 @@ Status WriteRunReport(const Options& o, const airdrop::config::RunConfig& cfg, c
       const auto it = replay->seen_by_incarnation().find(stream);
       const uint64_t seen = it == replay->seen_by_incarnation().end() ? 0 : it->second;
       if (sent <= seen) continue;
-      if (replay->resumes() > 0) {
+      if (rejoined.count(stream)) {
+        reasons["in flight when a paused actor left to rejoin"] += sent - seen;
+        summary.transitions.dropped += sent - seen;
+      } else if (replay->resumes() > 0) {
         reasons["lost with a replay restart"] += sent - seen;
         summary.transitions.dropped += sent - seen;
       } else {

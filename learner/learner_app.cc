@@ -153,8 +153,9 @@ int RunLearner(const config::RunConfig& run_cfg, const LearnerOptions& options) 
       }
       for (const PeerTracker::Event& e : peers.Poll()) {
         // A replay that came back or restarted lost the requests in flight.
-        if (e.role == "replay" &&
-            (e.kind == PeerTracker::Event::Kind::kBack || e.kind == PeerTracker::Event::Kind::kRestarted)) {
+        if (e.kind == PeerTracker::Event::Kind::kSelfPaused ||
+            (e.role == "replay" &&
+             (e.kind == PeerTracker::Event::Kind::kBack || e.kind == PeerTracker::Event::Kind::kRestarted))) {
           in_flight = 0;
           // A replay back from a pause drops, once its own lease timers
           // fire, what it received just before: ask again after a moment.
@@ -186,7 +187,7 @@ int RunLearner(const config::RunConfig& run_cfg, const LearnerOptions& options) 
       requests.WaitForMatch(1, std::chrono::milliseconds(20));
     }
 
-    while (!loop.done() && !Shutdown::Requested() && !failed && !peers.gave_up()) {
+    while (!loop.done() && !Shutdown::Requested() && !failed && !peers.gave_up() && !peers.rejoin_needed()) {
       service();
       while (!loop.done() && episodes.TakeNext(episode)) {
         if (Status s = loop.AddEpisode(episode.actor_index(), static_cast<int>(episode.steps()),
@@ -258,6 +259,14 @@ int RunLearner(const config::RunConfig& run_cfg, const LearnerOptions& options) 
         progress_line(false);
         next_progress += std::chrono::duration<double>(options.progress_period_s);
       }
+    }
+    if (peers.rejoin_needed() && !loop.done()) {
+      // Saved now, the next incarnation resumes exactly from here.
+      if (Status s = loop.WriteCheckpoint(); !s.ok()) {
+        spdlog::error("learner: {}", s.message());
+        return 1;
+      }
+      return dds::kRejoinExitCode;
     }
     if (peers.gave_up()) {
       // Keep the checkpoint: a later --resume continues from here.

@@ -333,7 +333,7 @@ int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& o
                     std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
       next_checkpoint = Clock::now() + std::chrono::duration<double>(checkpoint_period_s);
     };
-    while (!stop && !failed && !Shutdown::Requested() && !peers.gave_up()) {
+    while (!stop && !failed && !Shutdown::Requested() && !peers.gave_up() && !peers.rejoin_needed()) {
       Shutdown::SleepFor(std::chrono::milliseconds(50));
       while (control.TakeNext(control_msg)) {
         if (control_msg.command() == kStopCommand) stop = true;
@@ -349,7 +349,8 @@ int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& o
       if (!stop && Clock::now() >= next_checkpoint) checkpoint_now("periodic");
     }
     spdlog::info("replay: stopping ({}); draining transitions in flight",
-                 stop ? "learner stop" : failed ? "checkpoint failed" : peers.gave_up() ? "peer timeout" : "signal");
+                 stop ? "learner stop" : failed ? "checkpoint failed" : peers.gave_up() ? "peer timeout"
+                 : peers.rejoin_needed() ? "paused longer than the lease: rejoining" : "signal");
     stop_serving = true;
     draining = true;
     serve.join();
@@ -383,6 +384,7 @@ int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& o
     spdlog::info("replay: stored {} transitions, dropped {}, served {} batches, ignored {} re-sent batches",
                  received.load(), summary.transitions_dropped(), served.load(), duplicates.load());
     if (failed) return 1;
+    if (peers.rejoin_needed() && !stop) return dds::kRejoinExitCode;
     if (peers.gave_up()) {
       spdlog::error("replay: {}", peers.give_up_message());
       return 4;

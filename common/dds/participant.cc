@@ -184,6 +184,11 @@ Participant::Participant(int domain_id, std::string_view name, std::string_view 
   }
 }
 
+double Participant::lease_duration_s() const {
+  const auto& lease = participant_->get_qos().wire_protocol().builtin.discovery_config.leaseDuration;
+  return static_cast<double>(lease.seconds) + 1e-9 * static_cast<double>(lease.nanosec);
+}
+
 Participant::~Participant() {
   {
     std::lock_guard<std::mutex> lock(mutex_);

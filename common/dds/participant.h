@@ -52,6 +52,10 @@ class Participant {
   const std::string& name() const { return name_; }
   // The QoS file actually loaded.
   const std::string& qos_file() const { return qos_file_; }
+  // The participant's lease (QoS file, discovery_config leaseDuration):
+  // peers silent this long are removed, and so is this participant by
+  // peers it could not reach for this long.
+  double lease_duration_s() const;
 
   eprosima::fastdds::dds::DomainParticipant& native() { return *participant_; }
 

@@ -13,7 +13,8 @@ PeerWatch::PeerWatch(Participant& participant, std::string self, uint64_t self_i
       start_(std::chrono::steady_clock::now()),
       reader_(participant, kStatus.name, kPeersProfile),
       tracker_(std::move(required_roles), options, 0.0),
-      give_up_after_s_(options.give_up_after_s) {}
+      give_up_after_s_(options.give_up_after_s),
+      lease_s_(participant.lease_duration_s()) {}
 
 double PeerWatch::Now() const {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
@@ -45,6 +46,17 @@ std::vector<PeerTracker::Event> PeerWatch::Poll() {
         break;
       case PeerTracker::Event::Kind::kRestarted:
         spdlog::info("{}: {} restarted ({}, new incarnation)", self_, e.role, e.detail);
+        break;
+      case PeerTracker::Event::Kind::kSelfPaused:
+        if (e.seconds > lease_s_) {
+          rejoin_needed_ = true;
+          spdlog::warn("{}: this process was paused {}, longer than the DDS lease ({:.0f} s): its peers "
+                       "dropped it; saving state and exiting (code {}) to rejoin as a new incarnation",
+                       self_, e.detail, lease_s_, kRejoinExitCode);
+        } else {
+          spdlog::warn("{}: this process was paused {}; peers may have dropped what was in flight",
+                       self_, e.detail);
+        }
         break;
       case PeerTracker::Event::Kind::kGaveUp:
         give_up_message_ = "no heartbeat from " + e.role + " (" + e.detail + ", --peer-timeout " +

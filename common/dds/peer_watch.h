@@ -20,6 +20,9 @@
 
 namespace airdrop::dds {
 
+// Exit code of a process that must rejoin the domain (see rejoin_needed()).
+inline constexpr int kRejoinExitCode = 75;
+
 class PeerWatch {
  public:
   // `self` names this process in log lines; `self_incarnation` lets it
@@ -41,6 +44,13 @@ class PeerWatch {
   bool gave_up() const { return tracker_.gave_up(); }
   // "no heartbeat from replay for 300 s (--peer-timeout)"
   const std::string& give_up_message() const { return give_up_message_; }
+  // True once this process was itself paused (SIGSTOP, a frozen VM) for
+  // longer than the DDS lease: its peers have removed this participant, and
+  // Fast DDS 2.9 does not always rediscover a participant that comes back
+  // under the same identity (seen here: one side deaf for good). The process
+  // should then save its state and exit with kRejoinExitCode, so that its
+  // supervisor starts it again as a new participant and incarnation.
+  bool rejoin_needed() const { return rejoin_needed_; }
   // The status most recently heard from a process of `role`.
   const msg::ProcessStatus* Latest(const std::string& role) const;
 
@@ -56,6 +66,8 @@ class PeerWatch {
   std::map<std::string, msg::ProcessStatus> latest_;  // by role
   std::string give_up_message_;
   double give_up_after_s_;
+  double lease_s_;
+  bool rejoin_needed_ = false;
 };
 
 }  // namespace airdrop::dds

@@ -34,12 +34,12 @@ TEST(PeerTrackerTest, PeerSilentLongerThanThresholdIsLostThenBack) {
   t.Observe("replay", "replay", 7, 0.0);
   (void)t.Update(0.0);
   t.Observe("replay", "replay", 7, 1.0);
-  EXPECT_TRUE(t.Update(2.4).empty()) << "1.4 s of silence is not a loss";
+  EXPECT_FALSE(Has(t.Update(2.4), Kind::kLost, "replay")) << "1.4 s of silence is not a loss";
   EXPECT_TRUE(t.Alive("replay"));
   auto events = t.Update(2.6);
   ASSERT_TRUE(Has(events, Kind::kLost, "replay"));
   EXPECT_FALSE(t.Alive("replay"));
-  EXPECT_TRUE(t.Update(5.0).empty()) << "a loss is reported once";
+  EXPECT_FALSE(Has(t.Update(3.5), Kind::kLost, "replay")) << "a loss is reported once";
   t.Observe("replay", "replay", 7, 10.0);
   events = t.Update(10.0);
   EXPECT_TRUE(Has(events, Kind::kBack, "replay"));
@@ -89,10 +89,24 @@ TEST(PeerTrackerTest, MissingClockRestartsWhenPeerReturns) {
   EXPECT_TRUE(Has(t.Update(22.0), Kind::kGaveUp, "replay"));
 }
 
+TEST(PeerTrackerTest, AGapBetweenUpdatesIsReportedAsOwnPause) {
+  PeerTracker t({"replay"}, {1.5, 300}, 0.0);
+  t.Observe("replay", "replay", 1, 0.0);
+  EXPECT_FALSE(Has(t.Update(0.0), Kind::kSelfPaused, ""));
+  EXPECT_FALSE(Has(t.Update(1.0), Kind::kSelfPaused, ""));
+  // Stopped for 25 s; the first heartbeat after waking is fresh, so the
+  // replay never looks lost, but this process was.
+  t.Observe("replay", "replay", 1, 26.0);
+  auto events = t.Update(26.0);
+  EXPECT_TRUE(Has(events, Kind::kSelfPaused, ""));
+  EXPECT_FALSE(Has(events, Kind::kLost, "replay"));
+  EXPECT_FALSE(Has(t.Update(26.2), Kind::kSelfPaused, "")) << "reported once";
+}
+
 TEST(PeerTrackerTest, RolesNotRequiredAreNeverMissing) {
   PeerTracker t({}, {1.5, 1}, 0.0);
   t.Observe("spy", "spy", 3, 0.0);
-  EXPECT_TRUE(t.Update(100.0).empty());
+  EXPECT_FALSE(Has(t.Update(100.0), Kind::kLost, "spy"));
   EXPECT_TRUE(t.AllAlive());
   EXPECT_EQ(t.Incarnation("spy"), 3u);
 }
