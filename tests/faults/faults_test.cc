@@ -762,7 +762,9 @@ TEST_F(FaultsTest, LearnerKilledResumesFromCheckpoint) {
 
 // ---------------------------------------------------------------------------
 // 4 and 5. A frozen learner / replay: the actors notice within 3 s and pause;
-// the run goes on when it thaws.
+// when it thaws it finds it was paused longer than the DDS lease, saves its
+// state and exits 75, and run_local.sh starts it again at once as a new
+// incarnation (resuming from that state): the run goes on.
 
 void FaultsTest::FreezePeer(const std::string& exe, const std::string& role) {
   DomainLease domain;
@@ -841,18 +843,24 @@ void FaultsTest::FreezePeer(const std::string& exe, const std::string& role) {
                                 << LogTails(out, 20);
   ASSERT_EQ(*code, 0) << run.Output() << run.Errors() << LogTails(out);
   for (const std::string& log : logs) {
-    EXPECT_TRUE(FirstLineAfter(log, role + " is back", continued_at).has_value())
-        << log << " never logged \"" << role << " is back\" after the SIGCONT\n"
+    EXPECT_TRUE(FirstLineAfter(log, role + " restarted", continued_at).has_value())
+        << log << " never logged \"" << role << " restarted\" after the SIGCONT\n"
         << LogTails(out, 20);
   }
+  const std::string own_log = out + "/logs/" + role + ".log";
+  EXPECT_TRUE(FirstLineAfter(own_log, "exiting (code 75) to rejoin", continued_at).has_value())
+      << own_log << " does not say it left to rejoin\n" << LogTails(out, 20);
   ASSERT_TRUE(FileExists(out + "/report.json")) << run.Output();
   const google::protobuf::Struct report = ReadJson(out + "/report.json");
   const std::string context = Describe(report) + LogTails(out);
   EXPECT_EQ(Number(report, "episodes"), kEpisodes) << context;
   EXPECT_GE(Number(report, "eval.win_rate"), kMinWinRate) << context;
-  ExpectRestarts(report, {{"replay", 0}, {"learner", 0}, {"actor-0", 0}, {"actor-1", 0}}, context);
-  EXPECT_EQ(Number(report, "resumes"), 0) << context;
-  EXPECT_EQ(Number(report, "replay_resumes"), 0) << context;
+  ExpectRestarts(report,
+                 {{"replay", role == "replay" ? 1 : 0}, {"learner", role == "learner" ? 1 : 0},
+                  {"actor-0", 0}, {"actor-1", 0}},
+                 context);
+  EXPECT_EQ(Number(report, "resumes"), role == "learner" ? 1 : 0) << context;
+  EXPECT_EQ(Number(report, "replay_resumes"), role == "replay" ? 1 : 0) << context;
   ExpectAccounted(report, context);
   ExpectNoForcedStop(run.Errors());
   std::printf("[faults] frozen %s: win rate %.3f, whole run %.1f s\n", role.c_str(),
