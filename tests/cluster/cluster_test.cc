@@ -384,7 +384,9 @@ msg::TransitionBatch ValidBatch(const std::string& actor_id, uint64_t sequence, 
   msg::TransitionBatch b;
   b.actor_id(actor_id);
   b.actor_index(0);
+  b.incarnation(1);
   b.sequence_number(sequence);
+  b.first_transition(sequence * count);  // every batch of these streams holds `count`
   b.task(1);
   b.state_dim(2);
   b.count(count);
