@@ -123,7 +123,11 @@ for f in "${list[@]}"; do result[$f]=$(run "$f" "$f"); echo "  $f done" >&2; don
     acc=$(field "$rep" "'yes' if r['transitions_accounted'] else 'no'")
     extra=$(awk "BEGIN {printf \"%+.1f s\", $wall - $base_wall}")
     [[ $f == none ]] && extra="" && name="no fault"
-    [[ $f == kill-all ]] && wall="$wall (resumed part)" && extra=$(awk "BEGIN {printf \"%.0f %%\", 100 * $(cut -d' ' -f1 <<<"$wall") / $base_wall}")
-    echo "| $name | $code | $win | $wall s | $extra | $detect | $restarts | $resumes | $dropped | $acc |"
+    wall_text="$wall s"
+    if [[ $f == kill-all ]]; then
+      wall_text="$wall s (resumed part)"
+      extra=$(awk "BEGIN {printf \"%.0f %%\", 100 * $wall / $base_wall}")
+    fi
+    echo "| $name | $code | $win | $wall_text | $extra | $detect | $restarts | $resumes | $dropped | $acc |"
   done
 } | tee "$out/drill.md"
