@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "actor/rollout.h"
+#include "common/backoff.h"
 #include "common/dds/messages.h"
 #include "common/dds/participant.h"
 #include "common/dds/peer_watch.h"
@@ -175,19 +176,18 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
     // Retries a refused write (back-pressure) with backoff, pausing for a
     // lost peer; false only if the actor must stop first.
     auto retry_write = [&](auto& writer, const auto& msg) {
-      auto backoff = std::chrono::microseconds(100);
+      Backoff backoff;
       while (true) {
         if (!wait_for_peers()) return false;
         if (writer.Write(msg)) return true;
         service();
-        std::this_thread::sleep_for(backoff);
-        backoff = std::min(backoff * 2, std::chrono::microseconds(20000));
+        backoff.Wait();
       }
     };
     // As retry_write, but once a replay came back it first re-sends the
     // recent batches, before anything newer, so it sees the stream in order.
     auto write_reliably = [&](auto& writer, const auto& msg) {
-      auto backoff = std::chrono::microseconds(100);
+      Backoff backoff;
       while (true) {
         if (!wait_for_peers()) return false;
         if (resend) {
@@ -200,8 +200,7 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
         }
         if (writer.Write(msg)) return true;
         service();
-        std::this_thread::sleep_for(backoff);
-        backoff = std::min(backoff * 2, std::chrono::microseconds(20000));
+        backoff.Wait();
       }
     };
 

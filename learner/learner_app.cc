@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <thread>
 
+#include "common/backoff.h"
 #include "common/config.h"
 #include "common/dds/messages.h"
 #include "common/dds/participant.h"
@@ -244,11 +245,10 @@ int RunLearner(const config::RunConfig& run_cfg, const LearnerOptions& options) 
         update.request_id(batch.request_id());
         update.keys(batch.keys());
         update.abs_td_errors(abs_td);
-        auto backoff = std::chrono::microseconds(100);
+        Backoff backoff;
         while (!priorities.Write(update) && !Shutdown::Requested() && peers.Alive("replay")) {
           service();
-          std::this_thread::sleep_for(backoff);
-          backoff = std::min(backoff * 2, std::chrono::microseconds(20000));
+          backoff.Wait();
         }
         if (loop.updates() % static_cast<uint64_t>(options.weights_period) == 0) {
           FillWeights(ddpg.actor(), incarnation, loop.updates(), task, &weights_msg);

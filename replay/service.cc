@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "common/dds/messages.h"
+#include "common/backoff.h"
 #include "common/checkpoint_file.h"
 #include "common/dds/participant.h"
 #include "common/dds/peer_watch.h"
@@ -290,11 +291,8 @@ int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& o
         while (batches.MatchedSubscriptions() == 0 && !stop_serving) {
           batches.WaitForMatch(1, std::chrono::milliseconds(100));
         }
-        auto backoff = std::chrono::microseconds(100);
-        while (!batches.Write(out) && !stop_serving) {
-          std::this_thread::sleep_for(backoff);
-          backoff = std::min(backoff * 2, std::chrono::microseconds(20000));
-        }
+        Backoff backoff;
+        while (!batches.Write(out) && !stop_serving) backoff.Wait();
         ++served;
         have_request = false;
       }
