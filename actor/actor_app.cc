@@ -12,6 +12,7 @@
 #include "common/dds/messages.h"
 #include "common/dds/participant.h"
 #include "common/dds/peer_watch.h"
+#include "common/dds/sample_gate.h"
 #include "common/incarnation.h"
 #include "common/process_summary.h"
 #include "common/shutdown.h"
@@ -33,12 +34,20 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
   const auto start = Clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
   try {
-    dds::Participant participant(options.domain, name, options.qos_file);
+    dds::Participant participant(options.domain, name,
+                                 dds::MemberOptions(options.qos_file, options.run_id, "actor", name, incarnation,
+                                                    options.secure, options.security_dir));
     dds::TransitionWriter transitions(participant, dds::kTransitions);
     dds::EpisodeWriter episodes(participant, dds::kEpisodes);
     dds::StatusWriter status(participant, dds::kStatus);
     dds::WeightsReader weights(participant, dds::kWeights);
     dds::ControlReader control(participant, dds::kControl);
+    dds::AckReader acks(participant, dds::kAcks);
+    // Weights and control only from the run's learner, acks only from its
+    // replay (by the publication's identity).
+    dds::SampleGate weights_gate(participant, std::string(dds::kWeights.name), {"learner"});
+    dds::SampleGate control_gate(participant, std::string(dds::kControl.name), {"learner"});
+    dds::SampleGate acks_gate(participant, std::string(dds::kAcks.name), {"replay"});
     // Data goes only to a live replay, and episodes only to a live learner:
     // without either the actor pauses (it never publishes into the void).
     dds::PeerWatch peers(participant, name, incarnation, {"replay", "learner"},
@@ -60,6 +69,11 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
                          static_cast<uint64_t>(options.index), std::move(policy));
     const size_t publish_batch = static_cast<size_t>(
         options.publish_batch > 0 ? options.publish_batch : cfg.replay().batch_size());
+    if (publish_batch > static_cast<size_t>(cfg.replay().max_batch_transitions())) {
+      spdlog::error("{}: --publish-batch {} is larger than replay.max_batch_transitions {}: the replay would "
+                    "reject every batch", name, publish_batch, cfg.replay().max_batch_transitions());
+      return 2;
+    }
 
     model::ProcessSummary summary;
     summary.set_process(name);
@@ -77,20 +91,23 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
     episode_msg.incarnation(incarnation);
     msg::ActorWeights weights_msg;
     msg::Control control_msg;
+    msg::StreamAck ack_msg;
+    ParticipantKey sender;
     msg::ProcessStatus status_msg;
     status_msg.process(name);
     status_msg.role("actor");
     status_msg.index(static_cast<uint32_t>(options.index));
     status_msg.incarnation(incarnation);
 
-    // The last batches written, for a replay that comes back: what its
-    // reader had not acknowledged when its lease ran out was dropped by the
-    // writer, so they are sent again (the replay ignores those it holds).
-    // The writer history (8) plus the replay reader's queue (16): a replay that
-    // wakes from a pause drops what its reader held from writers it then
-    // takes as lost (their lease ran out while it slept), acknowledged or not.
-    constexpr size_t kResendDepth = 32;
-    std::deque<msg::TransitionBatch> recent;
+    // Flow control (airdrop/acks): the batches the replay has not said it
+    // holds, at most kWindow. A replay that comes back or restarts gets them
+    // again (it ignores those it holds), so nothing the actor sent is lost
+    // in transit; and the writer never needs to block (KEEP_LAST 64 >
+    // kWindow), so no reader outside the run can stall the actor.
+    constexpr size_t kWindow = 32;
+    std::deque<msg::TransitionBatch> unacked;
+    uint64_t acked = 0, replay_incarnation = 0;
+    auto last_ack_progress = Clock::now();
     bool resend = false;
     constexpr auto kBackGrace = std::chrono::seconds(1);
     auto hold_until = Clock::now();
@@ -122,8 +139,27 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
         publish_status();
         next_status = Clock::now() + kStatusPeriod;
       }
-      while (control.TakeNext(control_msg)) {
+      while (control.TakeNext(control_msg, &sender)) {
+        if (control_gate.Admit(sender) == nullptr) continue;  // not the run's learner
         if (control_msg.command() == kStopCommand) stop = true;
+      }
+      while (acks.TakeNext(ack_msg, &sender)) {
+        if (acks_gate.Admit(sender) == nullptr || ack_msg.stream() != 1) continue;
+        if (ack_msg.consumer_incarnation() != replay_incarnation) {
+          // A new replay (restarted): it holds what its checkpoint had, so
+          // re-send every batch not acknowledged yet.
+          if (replay_incarnation != 0) resend = true;
+          replay_incarnation = ack_msg.consumer_incarnation();
+        }
+        const auto& producers = ack_msg.producer_incarnations();
+        for (size_t i = 0; i < producers.size() && i < ack_msg.next().size(); ++i) {
+          if (producers[i] != incarnation) continue;
+          if (ack_msg.next()[i] > acked) last_ack_progress = Clock::now();
+          acked = std::max(acked, ack_msg.next()[i]);
+        }
+      }
+      while (!unacked.empty() && unacked.front().first_transition() + unacked.front().count() <= acked) {
+        unacked.pop_front();
       }
       for (const PeerTracker::Event& e : peers.Poll()) {
         const bool self_paused = e.kind == PeerTracker::Event::Kind::kSelfPaused;
@@ -138,7 +174,12 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
     };
     auto apply_weights = [&] {
       bool got = false;
-      while (weights.TakeNext(weights_msg)) got = true;  // newest only
+      msg::ActorWeights incoming;
+      while (weights.TakeNext(incoming, &sender)) {  // newest only, from the run's learner only
+        if (weights_gate.Admit(sender) == nullptr) continue;
+        weights_msg = std::move(incoming);
+        got = true;
+      }
       // A restarted or resumed learner's weights are taken at once, even if
       // its version count is behind the old learner's.
       const bool new_learner = weights_msg.learner_incarnation() != learner_incarnation;
@@ -184,6 +225,19 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
         backoff.Wait();
       }
     };
+    // Sends the window again (the replay ignores what it holds).
+    auto resend_unacked = [&](const char* why) {
+      resend = false;
+      last_ack_progress = Clock::now();
+      if (unacked.empty()) return true;
+      spdlog::info("{}: {}; re-sending the {} batches it has not acknowledged", name, why, unacked.size());
+      // A copy: acks taken while re-sending pop the window.
+      const std::vector<msg::TransitionBatch> again(unacked.begin(), unacked.end());
+      for (const msg::TransitionBatch& old : again) {
+        if (!retry_write(transitions, old)) return false;
+      }
+      return true;
+    };
     // As retry_write, but once a replay came back it first re-sends the
     // recent batches, before anything newer, so it sees the stream in order.
     auto write_reliably = [&](auto& writer, const auto& msg) {
@@ -191,11 +245,7 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
       while (true) {
         if (!wait_for_peers()) return false;
         if (resend) {
-          resend = false;
-          spdlog::info("{}: replay is back; re-sending the last {} batches", name, recent.size());
-          for (const msg::TransitionBatch& old : recent) {
-            if (!retry_write(transitions, old)) return false;
-          }
+          if (!resend_unacked("replay is back")) return false;
           continue;
         }
         if (writer.Write(msg)) return true;
@@ -233,6 +283,21 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
         wins += e.outcome == Outcome::kWin ? 1 : 0;
         if (!write_reliably(episodes, episode_msg)) break;
       }
+      // The window: wait for the replay to acknowledge (its rate limiter
+      // holds acks back, so this is also the learner's back-pressure).
+      while (buffer.size() >= publish_batch && unacked.size() >= kWindow) {
+        if (!wait_for_peers()) break;
+        // A replay that came back, or nothing acknowledged for long (the
+        // limiter may hold acks back that long; re-sent batches are ignored).
+        if (resend && !resend_unacked("replay is back")) break;
+        if (Clock::now() - last_ack_progress > std::chrono::seconds(3) &&
+            !resend_unacked("no acknowledgement from the replay for 3 s")) {
+          break;
+        }
+        acks.Wait(std::chrono::milliseconds(5));
+        service();
+      }
+      if (stop || Shutdown::Requested() || peers.gave_up() || peers.rejoin_needed()) break;
       if (buffer.size() >= publish_batch) {
         batch_msg.sequence_number(sequence);
         batch_msg.first_transition(sent);
@@ -248,22 +313,32 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
           sent += buffer.size();
           ++sequence;
           buffer.clear();
-          recent.push_back(batch_msg);
-          if (recent.size() > kResendDepth) recent.pop_front();
+          if (unacked.empty()) last_ack_progress = Clock::now();
+          unacked.push_back(batch_msg);
         }
       }
 
     }
     summary.set_transitions_unsent(summary.transitions_unsent() + buffer.size());
-    // Let the reliable streams deliver what was accepted before leaving
-    // (bounded: a dead replay never acknowledges).
-    transitions.WaitForAcknowledgments(std::chrono::seconds(5));
+    // Let the replay acknowledge what was sent before leaving (bounded: a
+    // dead replay never does); it drains after the learner's stop.
+    const auto ack_deadline = Clock::now() + std::chrono::seconds(5);
+    while (!unacked.empty() && Clock::now() < ack_deadline && !peers.gave_up()) {
+      acks.Wait(std::chrono::milliseconds(20));
+      service();
+    }
+    if (!unacked.empty()) {
+      spdlog::warn("{}: leaving with {} batches the replay has not acknowledged", name, unacked.size());
+    }
     episodes.WaitForAcknowledgments(std::chrono::seconds(2));
     summary.set_wall_seconds(elapsed());
     summary.set_env_steps(worker.env_steps());
     summary.set_episodes(episodes_done);
     summary.set_wins(wins);
     summary.set_transitions_sent(sent);
+    for (const dds::SampleGate* gate : std::initializer_list<const dds::SampleGate*>{&weights_gate, &control_gate, &acks_gate, &peers.gate()}) {
+      dds::AddIgnored(*gate, summary.mutable_ignored_by_reason());
+    }
     if (peers.rejoin_needed() && !stop) summary.set_exit_reason("rejoin");
     note = "stopped";
     publish_status();

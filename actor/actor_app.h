@@ -27,6 +27,9 @@ struct ActorOptions {
   int publish_batch = 0;        // transitions per message; 0 = replay.batch_size
   double peer_timeout_s = 300;  // exit 4 when the replay or learner is missing this long
   bool resume = false;          // accepted for symmetry: actors keep no state
+  std::string run_id = "default";  // DDS partition airdrop.<run_id>; members only
+  bool secure = false;              // DDS Security with this role's identity
+  std::string security_dir;         // empty: dds::DefaultSecurityDir()
   int restart = 0;              // times this actor index was restarted before (new episodes)
 };
 

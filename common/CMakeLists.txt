@@ -26,6 +26,7 @@ target_compile_options(airdrop_proto PRIVATE -w)
 add_library(airdrop_common STATIC
   cli.cc
   process_summary.cc
+  run_roster.cc
   config.cc
   uav_env.cc
   mlp.cc

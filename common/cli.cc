@@ -193,6 +193,30 @@ void ProcessFlags::Register(FlagParser* parser, const std::string& out_help) {
                    });
   parser->AddSwitch("resume", "continue the run in --out from its last checkpoint",
                     [this] { resume = true; });
+  parser->AddValue("run-id", "ID",
+                   "the run this process belongs to (default 'default'): its DDS partition is airdrop.ID, "
+                   "and samples from outside the run are ignored",
+                   [this](const std::string& v) {
+                     if (v.empty() || v.size() > 64 ||
+                         v.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_.-") !=
+                             std::string::npos) {
+                       return Status::Error("expected 1..64 characters of letters, digits, '_', '-', '.'");
+                     }
+                     run_id = v;
+                     return Status::Ok();
+                   });
+  parser->AddSwitch("secure",
+                    "DDS Security: authenticate (PKI-DH), check permissions, encrypt (AES-GCM); identities "
+                    "from --security-dir",
+                    [this] { secure = true; });
+  parser->AddValue("security-dir", "DIR",
+                   "identities, governance and permissions made by deploy/security/make_security.sh "
+                   "(default $AIRDROP_SECURITY_DIR, else deploy/security/pki); implies --secure",
+                   [this](const std::string& v) {
+                     security_dir = v;
+                     secure = true;
+                     return Status::Ok();
+                   });
 }
 
 StatusOr<config::RunConfig> RunFlags::Build() const {

@@ -75,6 +75,9 @@ struct ProcessFlags {
   std::string out_dir;
   double peer_timeout_s = 300;  // give up on a missing peer after this long
   bool resume = false;          // continue from the checkpoint in out_dir
+  std::string run_id = "default";
+  bool secure = false;
+  std::string security_dir;     // empty with secure: the default folder
   // `out_help` says what the process writes into --out.
   void Register(FlagParser* parser, const std::string& out_help);
 };
@@ -93,6 +96,9 @@ int ParseAndRun(FlagParser& parser, const RunFlags& run_flags, const ProcessFlag
   options.qos_file = process.qos_file;
   options.peer_timeout_s = process.peer_timeout_s;
   options.resume = process.resume;
+  options.run_id = process.run_id;
+  options.secure = process.secure;
+  options.security_dir = process.security_dir;
   if (!process.out_dir.empty()) options.out_dir = process.out_dir;
   auto cfg = run_flags.Build();
   if (!cfg.ok()) {

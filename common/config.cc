@@ -941,7 +941,13 @@ Status Validate(const RunConfig& cfg) {
   if (replay.batch_size() > replay.capacity()) {
     p.Add("replay.batch_size must be <= replay.capacity (got " + Format(replay.batch_size()) +
           " > " + Format(replay.capacity()) + ")");
+  } else if (replay.batch_size() > 4096) {
+    p.Add("replay.batch_size must be <= 4096, the wire bound of a sample batch (got " +
+          Format(replay.batch_size()) + ")");
   }
+  // The wire bound of idl/airdrop.idl (MAX_BATCH transitions per message).
+  p.Closed("replay.max_batch_transitions", replay.max_batch_transitions(), 1, 4096);
+  p.Closed("replay.max_stream_gap", replay.max_stream_gap(), 0.0, 1e12);
   p.AtLeast("replay.learn_every", replay.learn_every(), 1);
   // Only meaningful when [batch_size, capacity] is not empty (reported above).
   if (replay.batch_size() <= replay.capacity() &&

@@ -109,6 +109,51 @@ double ManoeuvreFactor(double ns_over_max, double delta_psi) {
   return std::clamp(1.0 - std::abs(ns_over_max - delta_psi / kPi) * 0.5, 0.0, 1.0);
 }
 
+ValueBounds ValueBoundsOf(const EnvParams& p) {
+  ValueBounds b;
+  constexpr float kMargin = 1e-4f;
+  auto add = [&](double lo, double hi) {
+    b.obs_lo.push_back(static_cast<float>(lo) - kMargin);
+    b.obs_hi.push_back(static_cast<float>(hi) + kMargin);
+  };
+  // The farthest the UAV can be from a target inside the airspace.
+  const double max_range = p.airspace_m * std::sqrt(2.0);
+  if (p.task == config::GUIDANCE) add(0.0, max_range / p.guidance_max_range_m);
+  add(-1.0, 1.0);  // delta_psi / pi
+  add(-1.0, 1.0);  // ns / ny_max
+  if (p.observe_edges) {
+    for (int i = 0; i < 3; ++i) add(0.0, 1.0);
+  }
+  // Shaping: each factor is in [0, 1] (the pbrs distance term in
+  // [1 - max_range / guidance_max_range, 1]).
+  auto term = [](double w, double lo, double hi, double* sum_lo, double* sum_hi) {
+    *sum_lo += std::min(w * lo, w * hi);
+    *sum_hi += std::max(w * lo, w * hi);
+  };
+  double lo = 0, hi = 0;
+  const bool guidance = p.task == config::GUIDANCE;
+  if (p.reward_mode == config::PBRS) {
+    double phi_lo = 0, phi_hi = 0;
+    term(p.w_heading, 0, 1, &phi_lo, &phi_hi);
+    term(p.w_manoeuvre, 0, 1, &phi_lo, &phi_hi);
+    term(p.w_distance, 1.0 - max_range / p.guidance_max_range_m, 1, &phi_lo, &phi_hi);
+    // gamma * phi' - phi, phi' = 0 at a terminal state.
+    lo = p.gamma * std::min(phi_lo, 0.0) - phi_hi;
+    hi = p.gamma * std::max(phi_hi, 0.0) - phi_lo;
+  } else {
+    term(p.w_heading, 0, 1, &lo, &hi);
+    term(p.w_manoeuvre, 0, 1, &lo, &hi);
+    if (guidance || p.w_distance != 0.0) term(p.w_distance, 0, 1, &lo, &hi);
+  }
+  term(-p.w_smoothness, 0, 1, &lo, &hi);
+  const double terminal_lo = std::min({0.0, p.win_reward, -p.out_of_bounds_penalty});
+  const double terminal_hi = std::max({0.0, p.win_reward, -p.out_of_bounds_penalty});
+  const double margin = 1e-4 * (1.0 + std::max(std::abs(lo), std::abs(hi)) + std::abs(terminal_hi - terminal_lo));
+  b.reward_lo = lo + terminal_lo - margin;
+  b.reward_hi = hi + terminal_hi + margin;
+  return b;
+}
+
 VecEnv::VecEnv(const EnvParams& params, int num_envs)
     : params_(params),
       states_(static_cast<size_t>(num_envs)),

@@ -89,6 +89,17 @@ double HeadingFactor(double delta_psi);                               // h
 double DistanceFactor(double range_before, double range_after, double step_length);  // q
 double ManoeuvreFactor(double ns_over_max, double delta_psi);          // m
 
+// Everything the model can produce, with a small margin for float rounding:
+// per observation component [lo, hi], and the reward range implied by the
+// reward configuration (mode, weights, terminal rewards). The replay and the
+// learner reject transitions and episodes outside them (Step 5); actions
+// are always in [-1, 1].
+struct ValueBounds {
+  std::vector<float> obs_lo, obs_hi;
+  double reward_lo = 0, reward_hi = 0;  // one step's, terminal reward included
+};
+ValueBounds ValueBoundsOf(const EnvParams& p);
+
 // Per-step results written by VecEnv::Step for every environment.
 struct StepOutput {
   std::vector<float> next_obs;     // num_envs x obs_dim, row-major (terminal obs on the last step)

@@ -10,15 +10,20 @@
 # Usage: deploy/run_local.sh [--task turn_round|guidance] [--actors N]
 #          [--replay per|uniform] [--seed S] [--episodes M] [--domain D]
 #          [--out DIR] [--config FILE] [--set FIELD=VALUE ...] [--no-build]
-#          [--max-restarts N] [--peer-timeout SEC]
+#          [--max-restarts N] [--peer-timeout SEC] [--run-id ID]
+#          [--secure] [--security-dir DIR]
 #        deploy/run_local.sh --resume DIR [--no-build] [--domain D]
+# The run's processes share the DDS partition airdrop.<run id> (a new random
+# id unless --run-id; kept by --resume) and ignore every sample from outside
+# the run. --secure turns on DDS Security (deploy/security/make_security.sh
+# makes the identities in --security-dir on first use).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 
 task=guidance actors=2 replay=per seed=1 episodes="" domain=0 out="" config="" build=1
-max_restarts=5 peer_timeout=300 resume_dir=""
+max_restarts=5 peer_timeout=300 resume_dir="" run_id="" secure=0 security_dir=""
 sets=()
-usage() { sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,20p' "$0" | sed 's/^# \{0,1\}//'; }
 die() { echo "run_local.sh: $*" >&2; exit 2; }
 need() { [[ $# -ge 2 && -n "$2" ]] || die "$1 needs a value"; }
 parse() {
@@ -36,6 +41,9 @@ parse() {
       --max-restarts) need "$@"; max_restarts="$2"; shift 2 ;;
       --peer-timeout) need "$@"; peer_timeout="$2"; shift 2 ;;
       --resume) need "$@"; resume_dir="$2"; shift 2 ;;
+      --run-id) need "$@"; run_id="$2"; shift 2 ;;
+      --secure) secure=1; shift ;;
+      --security-dir) need "$@"; security_dir="$2"; secure=1; shift 2 ;;
       --no-build) build=0; shift ;;
       -h|--help) usage; exit 0 ;;
       *) die "unknown flag $1 (see --help)" ;;
@@ -63,6 +71,10 @@ fi
 [[ "$max_restarts" =~ ^[0-9]+$ ]] || die "--max-restarts must be a non-negative integer, got '$max_restarts'"
 [[ "$peer_timeout" =~ ^[0-9]+([.][0-9]+)?$ ]] || die "--peer-timeout must be a positive number of seconds, got '$peer_timeout'"
 [[ -z "$config" || -f "$config" ]] || die "--config file '$config' does not exist"
+[[ -z "$run_id" || "$run_id" =~ ^[A-Za-z0-9_.-]{1,64}$ ]] || die "--run-id must be 1..64 characters of letters, digits, '_', '-', '.', got '$run_id'"
+if [[ -z "$run_id" ]]; then
+  run_id="r$(date +%Y%m%d-%H%M%S)-$(od -An -N4 -tx4 /dev/urandom | tr -d ' ')"
+fi
 out="${out:-runs/${task}-${replay}-a${actors}-s${seed}}"
 
 if (( build )); then
@@ -89,7 +101,11 @@ else
   rm -f "$out"/*.json "$out"/*.pb "$out"/*.pb.prev "$out"/metrics.csv "$out"/validation.csv
   # What --resume needs to relaunch the same run.
   saved=(--task "$task" --actors "$actors" --replay "$replay" --seed "$seed"
-         --max-restarts "$max_restarts" --peer-timeout "$peer_timeout")
+         --max-restarts "$max_restarts" --peer-timeout "$peer_timeout" --run-id "$run_id")
+  if (( secure )); then
+    saved+=(--secure)
+    [[ -n "$security_dir" ]] && saved+=(--security-dir "$(cd "$security_dir" 2>/dev/null && pwd || echo "$security_dir")")
+  fi
   [[ -n "$episodes" ]] && saved+=(--episodes "$episodes")
   [[ -n "$config" ]] && saved+=(--config "$(cd "$(dirname "$config")" && pwd)/$(basename "$config")")
   saved+=("${sets[@]+"${sets[@]}"}")
@@ -98,7 +114,14 @@ else
 fi
 rm -f "$out/report.json"
 export FASTRTPS_DEFAULT_PROFILES_FILE="${FASTRTPS_DEFAULT_PROFILES_FILE:-$root/deploy/qos/airdrop_qos.xml}"
-proc_args=(--domain "$domain" --out "$out" --peer-timeout "$peer_timeout")
+proc_args=(--domain "$domain" --out "$out" --peer-timeout "$peer_timeout" --run-id "$run_id")
+if (( secure )); then
+  security_dir="${security_dir:-${AIRDROP_SECURITY_DIR:-$root/deploy/security/pki}}"
+  # Makes the CA, identities, governance and permissions on first use.
+  "$root/deploy/security/make_security.sh" --out "$security_dir" >/dev/null \
+    || die "cannot make the security files in $security_dir (deploy/security/make_security.sh)"
+  proc_args+=(--security-dir "$security_dir")
+fi
 
 # ---- supervision -------------------------------------------------------
 declare -A pid=() restarts=() next_start=() finished=()
@@ -148,7 +171,7 @@ cleanup() {
 trap 'echo "run_local.sh: interrupted, stopping the cluster (continue with: deploy/run_local.sh --resume $out)" >&2; exit 130' INT TERM
 trap cleanup EXIT
 
-echo "airdrop: task=$task replay=$replay actors=$actors seed=$seed domain=$domain out=$out$( ((resuming)) && echo ' (resuming)')"
+echo "airdrop: task=$task replay=$replay actors=$actors seed=$seed domain=$domain run=$run_id$( ((secure)) && echo ' secure') out=$out$( ((resuming)) && echo ' (resuming)')"
 start=$(date +%s.%N)
 for n in "${names[@]}"; do start_process "$n"; done
 

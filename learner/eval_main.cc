@@ -90,11 +90,17 @@ Status WriteRunReport(const Options& o, const airdrop::config::RunConfig& cfg, c
   std::set<std::string> rejoined;                  // streams of actors that left to rejoin
   std::optional<airdrop::model::ProcessSummary> replay;
   uint64_t resumes = 0, actor_incarnations = 0;
+  // Samples ignored (from outside the run) and rejected (a member's, out of
+  // bounds), by "<role>: <topic>: <reason>", kept apart from the run's own
+  // transition accounting.
+  std::map<std::string, uint64_t> ignored, rejected;
   for (const auto& entry : std::filesystem::directory_iterator(o.run_dir)) {
     const std::string name = entry.path().filename().string();
     if (entry.path().extension() != ".json" || name == "report.json") continue;
     auto s = airdrop::ReadSummaryJson(entry.path().string());
     if (!s.ok()) return s.status();
+    for (const auto& [reason, n] : s->ignored_by_reason()) ignored[s->role() + ": " + reason] += n;
+    for (const auto& [reason, n] : s->rejected_by_reason()) rejected[s->role() + ": " + reason] += n;
     if (s->role() == "actor") {
       actor_names.insert(s->process());
       ++actor_incarnations;
@@ -141,22 +147,39 @@ Status WriteRunReport(const Options& o, const airdrop::config::RunConfig& cfg, c
       }
     }
   }
-  std::string reasons_json;
-  for (const auto& [reason, count] : reasons) {
-    reasons_json += (reasons_json.empty() ? "" : ", ") + ("\"" + reason + "\": " + std::to_string(count));
-  }
+  auto json_map = [](const std::map<std::string, uint64_t>& m, uint64_t* total) {
+    std::string json;
+    for (const auto& [reason, count] : m) {
+      std::string key;
+      for (char c : reason) {
+        if (c == '"' || c == '\\') key += '\\';
+        key += c;
+      }
+      json += (json.empty() ? "" : ", ") + ("\"" + key + "\": " + std::to_string(count));
+      if (total) *total += count;
+    }
+    return "{" + json + "}";
+  };
+  const std::string reasons_json = json_map(reasons, nullptr);
+  uint64_t ignored_total = 0, rejected_total = 0;
+  const std::string ignored_json = json_map(ignored, &ignored_total);
+  const std::string rejected_json = json_map(rejected, &rejected_total);
   if (o.wall_seconds >= 0) summary.wall_seconds = o.wall_seconds;
   const uint64_t accounted = summary.transitions.received + summary.transitions.dropped;
   auto restarts = RestartsJson(o.restarts);
   if (!restarts.ok()) return restarts.status();
-  summary.extra_json = "\"dropped_by_reason\": {" + reasons_json + "}, \"transitions_accounted\": " +
+  summary.extra_json = "\"dropped_by_reason\": " + reasons_json + ", \"transitions_accounted\": " +
                        std::string(accounted == summary.transitions.sent ? "true" : "false") +
                        ",\n  \"actor_incarnations\": " + std::to_string(actor_incarnations + killed) +
                        ", \"killed_actor_incarnations\": " + std::to_string(killed) +
                        ", \"transitions_unaccounted\": " + std::to_string(unaccounted) +
                        ",\n  \"resumes\": " + std::to_string(resumes) +
                        ", \"replay_resumes\": " + std::to_string(replay ? replay->resumes() : 0) +
-                       ", \"restarts\": " + *restarts;
+                       ", \"restarts\": " + *restarts +
+                       ",\n  \"ignored_samples\": " + std::to_string(ignored_total) +
+                       ", \"ignored_by_reason\": " + ignored_json +
+                       ",\n  \"rejected_samples\": " + std::to_string(rejected_total) +
+                       ", \"rejected_by_reason\": " + rejected_json;
   return airdrop::WriteTextFile(o.run_dir + "/report.json", airdrop::ReportJson(cfg, summary));
 }
 

@@ -3,6 +3,8 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <cmath>
+#include <map>
 #include <chrono>
 #include <cstdio>
 #include <thread>
@@ -12,6 +14,7 @@
 #include "common/dds/messages.h"
 #include "common/dds/participant.h"
 #include "common/dds/peer_watch.h"
+#include "common/dds/sample_gate.h"
 #include "common/incarnation.h"
 #include "common/process_summary.h"
 #include "common/shutdown.h"
@@ -68,7 +71,9 @@ int RunLearner(const config::RunConfig& run_cfg, const LearnerOptions& options) 
                  loop.episodes(), loop.budget(), loop.updates(), loop.resumes());
   }
   try {
-    dds::Participant participant(options.domain, "learner", options.qos_file);
+    dds::Participant participant(options.domain, "learner",
+                                 dds::MemberOptions(options.qos_file, options.run_id, "learner", "learner",
+                                                    incarnation, options.secure, options.security_dir));
     dds::SampleRequestWriter requests(participant, dds::kSampleRequests);
     dds::SampleBatchReader batches(participant, dds::kSampleBatches);
     dds::PriorityUpdateWriter priorities(participant, dds::kPriorityUpdates);
@@ -78,6 +83,18 @@ int RunLearner(const config::RunConfig& run_cfg, const LearnerOptions& options) 
     dds::StatusWriter status(participant, dds::kStatus);
     dds::PeerWatch peers(participant, "learner", incarnation, {"replay", "actor"},
                          PeerTrackerOptions{1.5, options.peer_timeout_s});
+    // Sample batches only from the run's replay, episodes only from its actors.
+    dds::SampleGate batches_gate(participant, std::string(dds::kSampleBatches.name), {"replay"});
+    dds::SampleGate episodes_gate(participant, std::string(dds::kEpisodes.name), {"actor"});
+    ParticipantKey sender;
+    const ValueBounds bounds = ValueBoundsOf(EnvParams::FromConfig(cfg));
+    const int max_steps = EnvParams::FromConfig(cfg).max_steps;
+    // Per actor incarnation: the next actor_episode expected. Episodes
+    // re-sent or duplicated are ignored, a gap is counted.
+    std::map<uint64_t, uint64_t> next_episode;
+    uint64_t episodes_rejected = 0, episodes_lost = 0;
+    spdlog::info("learner: run {} (DDS partition {}){}", options.run_id, dds::RunPartition(options.run_id),
+                 participant.secure() ? ", DDS Security on" : "");
 
     Ddpg& ddpg = loop.ddpg();
     const uint8_t task = static_cast<uint8_t>(cfg.task());
@@ -190,7 +207,40 @@ int RunLearner(const config::RunConfig& run_cfg, const LearnerOptions& options) 
 
     while (!loop.done() && !Shutdown::Requested() && !failed && !peers.gave_up() && !peers.rejoin_needed()) {
       service();
-      while (!loop.done() && episodes.TakeNext(episode)) {
+      while (!loop.done() && episodes.TakeNext(episode, &sender)) {
+        const RunClaims* claims = episodes_gate.Admit(sender);
+        if (claims == nullptr) continue;  // not one of the run's actors
+        if (episode.actor_id() != claims->process || episode.incarnation() != claims->incarnation ||
+            episode.actor_id() != "actor-" + std::to_string(episode.actor_index())) {
+          episodes_gate.Ignore(sender, "episode names another actor or incarnation than its sender");
+          continue;
+        }
+        // Bounds: what an episode of this task can be.
+        const char* bad = nullptr;
+        if (episode.steps() < 1 || episode.steps() > static_cast<uint32_t>(max_steps)) {
+          bad = "steps outside [1, env.max_steps]";
+        } else if (episode.win() && episode.out_of_bounds()) {
+          bad = "both won and out of bounds";
+        } else if (!std::isfinite(episode.total_reward()) ||
+                   episode.total_reward() < episode.steps() * std::min(0.0, bounds.reward_lo) ||
+                   episode.total_reward() > episode.steps() * std::max(0.0, bounds.reward_hi)) {
+          bad = "total reward outside the bound of the reward configuration";
+        }
+        uint64_t& expected = next_episode[episode.incarnation()];
+        if (bad == nullptr && episode.actor_episode() < expected) continue;  // a duplicate
+        if (bad == nullptr && episode.actor_episode() > expected + 4096) bad = "episode number far from the expected one";
+        if (bad != nullptr) {
+          ++episodes_rejected;
+          (*summary.mutable_rejected_by_reason())[std::string(dds::kEpisodes.name) + ": " + bad] += 1;
+          spdlog::warn("learner: rejected episode {} of {}: {}", episode.actor_episode(), episode.actor_id(), bad);
+          continue;
+        }
+        if (episode.actor_episode() > expected) {
+          episodes_lost += episode.actor_episode() - expected;
+          spdlog::warn("learner: {} episode results of {} missing (got {}, expected {})",
+                       episode.actor_episode() - expected, episode.actor_id(), episode.actor_episode(), expected);
+        }
+        expected = episode.actor_episode() + 1;
         if (Status s = loop.AddEpisode(episode.actor_index(), static_cast<int>(episode.steps()),
                                        EpisodeOutcome(episode), episode.total_reward());
             !s.ok()) {
@@ -221,7 +271,8 @@ int RunLearner(const config::RunConfig& run_cfg, const LearnerOptions& options) 
         in_flight = 0;
         last_batch = Clock::now();
       }
-      if (batches.Wait(std::chrono::milliseconds(5)) && batches.TakeNext(batch)) {
+      if (batches.Wait(std::chrono::milliseconds(5)) && batches.TakeNext(batch, &sender) &&
+          batches_gate.Admit(sender) != nullptr) {
         last_batch = Clock::now();
         if (in_flight > 0) --in_flight;
         Status s = CheckSampleBatch(batch, state_dim, batch_size);
@@ -294,6 +345,11 @@ int RunLearner(const config::RunConfig& run_cfg, const LearnerOptions& options) 
     }
     loop.FillProcessSummary(&summary);
     summary.set_batches_rejected(rejected_batches);
+    summary.set_episodes_rejected(episodes_rejected);
+    if (episodes_lost > 0) (*summary.mutable_rejected_by_reason())["episodes: missing from an actor's numbering"] += episodes_lost;
+    for (const dds::SampleGate* gate : std::initializer_list<const dds::SampleGate*>{&batches_gate, &episodes_gate, &peers.gate()}) {
+      dds::AddIgnored(*gate, summary.mutable_ignored_by_reason());
+    }
     summary.set_policy_source(chosen->source);
     if (Status s = loop.artifacts().WriteProcessSummary("learner.json", summary); !s.ok()) {
       spdlog::error("learner: {}", s.message());

@@ -32,6 +32,9 @@ struct LearnerOptions {
   int actors = 0;                // expected actors (for the progress line only)
   double peer_timeout_s = 300;   // exit 4 when the replay or every actor is missing this long
   bool resume = false;           // continue the run in out_dir from its checkpoint
+  std::string run_id = "default";  // DDS partition airdrop.<run_id>; members only
+  bool secure = false;              // DDS Security with this role's identity
+  std::string security_dir;         // empty: dds::DefaultSecurityDir()
 };
 
 int RunLearner(const config::RunConfig& cfg, const LearnerOptions& options);

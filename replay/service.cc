@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <map>
+#include <set>
 #include <mutex>
 #include <thread>
 
@@ -14,6 +15,7 @@
 #include "common/checkpoint_file.h"
 #include "common/dds/participant.h"
 #include "common/dds/peer_watch.h"
+#include "common/dds/sample_gate.h"
 #include "common/incarnation.h"
 #include "common/process_summary.h"
 #include "common/proto/replay_service.pb.h"
@@ -37,6 +39,11 @@ constexpr const char* kCheckpointKind = "replay";
 Status CheckBatchShape(const msg::TransitionBatch& b, const config::RunConfig& cfg, size_t state_dim) {
   if (b.task() != static_cast<uint8_t>(cfg.task())) {
     return Status::Error("unknown or wrong task " + std::to_string(b.task()));
+  }
+  const size_t max_batch = static_cast<size_t>(cfg.replay().max_batch_transitions());
+  if (b.count() > max_batch || b.rewards().size() > max_batch) {
+    return Status::Error("batch of " + std::to_string(std::max<size_t>(b.count(), b.rewards().size())) +
+                         " transitions > replay.max_batch_transitions " + std::to_string(max_batch));
   }
   if (b.state_dim() != state_dim) {
     return Status::Error("state_dim " + std::to_string(b.state_dim()) + " != " + std::to_string(state_dim));
@@ -77,13 +84,55 @@ Status CheckBatchValues(const msg::TransitionBatch& b) {
   }
   return Status::Ok();
 }
+// Rejects the whole batch if any value is outside what the task can produce
+// (common/uav_env.h ValueBounds): observations, actions in [-1, 1], rewards
+// within the bound implied by the reward configuration.
+Status CheckBatchBounds(const msg::TransitionBatch& b, const ValueBounds& bounds) {
+  const size_t dim = bounds.obs_lo.size();
+  auto check_states = [&](const std::vector<float>& v, const char* name) -> Status {
+    for (size_t i = 0; i < v.size(); ++i) {
+      const size_t c = i % dim;
+      if (v[i] < bounds.obs_lo[c] || v[i] > bounds.obs_hi[c]) {
+        return Status::Error(std::string(name) + " component " + std::to_string(c) + " = " + std::to_string(v[i]) +
+                             " is outside the observation bounds [" + std::to_string(bounds.obs_lo[c]) + ", " +
+                             std::to_string(bounds.obs_hi[c]) + "]");
+      }
+    }
+    return Status::Ok();
+  };
+  if (Status s = check_states(b.states(), "states"); !s.ok()) return s;
+  if (Status s = check_states(b.next_states(), "next_states"); !s.ok()) return s;
+  for (float a : b.actions()) {
+    if (a < -1.0f || a > 1.0f) return Status::Error("action " + std::to_string(a) + " is outside [-1, 1]");
+  }
+  for (float r : b.rewards()) {
+    if (r < bounds.reward_lo || r > bounds.reward_hi) {
+      return Status::Error("reward " + std::to_string(r) + " is outside the bound [" +
+                           std::to_string(bounds.reward_lo) + ", " + std::to_string(bounds.reward_hi) +
+                           "] of the reward configuration");
+    }
+  }
+  return Status::Ok();
+}
+// "rejected: <reason>" with the numbers cut off, so that reasons group.
+std::string ReasonKey(const std::string& message) {
+  std::string key = message.substr(0, message.find_first_of("0123456789-"));
+  while (!key.empty() && (key.back() == ' ' || key.back() == '[' || key.back() == '=')) key.pop_back();
+  return key.empty() ? message.substr(0, 60) : key;
+}
+uint64_t IncarnationOfKey(const std::string& key) {
+  const size_t slash = key.rfind('/');
+  return slash == std::string::npos ? 0 : std::strtoull(key.c_str() + slash + 1, nullptr, 16);
+}
 }  // namespace
 
 int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& options) {
   const auto start = Clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
   const uint64_t incarnation = NewIncarnation();
-  const size_t state_dim = static_cast<size_t>(EnvParams::FromConfig(cfg).obs_dim());
+  const EnvParams env_params = EnvParams::FromConfig(cfg);
+  const size_t state_dim = static_cast<size_t>(env_params.obs_dim());
+  const ValueBounds bounds = ValueBoundsOf(env_params);
   auto table_or = replay::MakeReplayTable(cfg, static_cast<int>(state_dim));
   if (!table_or.ok()) {
     spdlog::error("replay: {}", table_or.status().message());
@@ -145,53 +194,140 @@ int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& o
     return WriteCheckpoint(checkpoint_path, kCheckpointKind, checkpoint);
   };
   try {
-    dds::Participant participant(options.domain, "replay", options.qos_file);
+    dds::Participant participant(options.domain, "replay",
+                                 dds::MemberOptions(options.qos_file, options.run_id, "replay", "replay",
+                                                    incarnation, options.secure, options.security_dir));
     dds::TransitionReader transitions(participant, dds::kTransitions);
     dds::SampleRequestReader requests(participant, dds::kSampleRequests);
     dds::SampleBatchWriter batches(participant, dds::kSampleBatches);
     dds::PriorityUpdateReader priorities(participant, dds::kPriorityUpdates);
     dds::ControlReader control(participant, dds::kControl);
     dds::StatusWriter status(participant, dds::kStatus);
+    dds::AckWriter acks(participant, dds::kAcks);
+    // Who may write what: transitions come from the run's actors only;
+    // requests, priorities and control from its learner only.
+    dds::SampleGate transitions_gate(participant, std::string(dds::kTransitions.name), {"actor"});
+    dds::SampleGate requests_gate(participant, std::string(dds::kSampleRequests.name), {"learner"});
+    dds::SampleGate priorities_gate(participant, std::string(dds::kPriorityUpdates.name), {"learner"});
+    dds::SampleGate control_gate(participant, std::string(dds::kControl.name), {"learner"});
+    spdlog::info("replay: run {} (DDS partition {}){}", options.run_id, dds::RunPartition(options.run_id),
+                 participant.secure() ? ", DDS Security on" : "");
     dds::PeerWatch peers(participant, "replay", incarnation, {"learner", "actor"},
                          PeerTrackerOptions{1.5, options.peer_timeout_s});
 
     std::atomic<bool> stop_serving{false}, draining{false}, ingest_done{false};
     std::string last_note;                                // GUARDED_BY(summary_mutex)
 
+    // Streams this replay incarnation has taken a batch of: the first batch
+    // of a stream after a restart may skip ahead (data lost with the
+    // restart); after that, batches come in order (an actor re-sends what
+    // the acks do not cover, so a gap is never legitimate).
+    std::set<std::string> synced;  // ingest thread only
+    msg::StreamAck ack;
+    ack.stream(1);
+    ack.consumer_incarnation(incarnation);
+    auto last_ack = Clock::now();
+    bool ack_dirty = false;
+    // The stream positions of every stream seen by this incarnation, newest
+    // MAX_STREAMS, to the actors (flow control: they keep at most a window
+    // of unacknowledged batches and re-send those).
+    auto publish_acks = [&] {
+      std::vector<uint64_t> producers, next;
+      {
+        std::lock_guard<std::mutex> lock(summary_mutex);
+        for (const std::string& key : synced) {
+          const auto it = streams.find(key);
+          if (it == streams.end()) continue;
+          producers.push_back(IncarnationOfKey(key));
+          next.push_back(it->second.next_transition());
+          if (producers.size() >= msg::MAX_STREAMS) break;
+        }
+      }
+      ack.producer_incarnations(std::move(producers));
+      ack.next(std::move(next));
+      (void)acks.Write(ack);  // KEEP_LAST: never blocks
+      last_ack = Clock::now();
+      ack_dirty = false;
+    };
     std::thread ingest([&] {
       msg::TransitionBatch b;
-      auto last_data = Clock::now();
+      ParticipantKey sender;
+      auto last_data = Clock::now(), drain_deadline = Clock::now();
       bool drain_started = false;
       while (true) {
         if (draining && !drain_started) {
           drain_started = true;
           last_data = Clock::now();  // the drain's quiet time counts from its start
+          drain_deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                              std::chrono::duration<double>(options.drain_max_s));
         }
         if (draining) {
+          // Quiet means no data from the run's actors (others may go on
+          // writing forever); and the drain never outlasts drain_max_s.
           const double idle = std::chrono::duration<double>(Clock::now() - last_data).count();
-          if (idle > options.drain_idle_s) break;
+          if (idle > options.drain_idle_s || Clock::now() > drain_deadline) break;
         }
-        if (!transitions.Wait(std::chrono::milliseconds(50))) continue;
-        if (!transitions.TakeNext(b)) continue;
+        // Acks: at once when the queue is empty, else at least every 2 ms;
+        // and every 100 ms anyway (a lost one is repaired soon).
+        if ((ack_dirty || Clock::now() - last_ack > std::chrono::milliseconds(100)) &&
+            (!transitions.Wait(std::chrono::nanoseconds(0)) || Clock::now() - last_ack > std::chrono::milliseconds(2))) {
+          publish_acks();
+        }
+        if (!transitions.Wait(std::chrono::milliseconds(20))) continue;
+        if (!transitions.TakeNext(b, &sender)) continue;
+        // The publication's identity first: only the run's actors, each
+        // writing under its own name and incarnation.
+        const RunClaims* claims = transitions_gate.Admit(sender);
+        if (claims == nullptr) continue;
+        if (b.actor_id() != claims->process || b.incarnation() != claims->incarnation) {
+          transitions_gate.Ignore(sender, "batch names another actor or incarnation than its sender");
+          continue;
+        }
         last_data = Clock::now();
-        const size_t n = b.count();
+        // A malformed batch claims no more transitions than it carries.
+        Status shape = CheckBatchShape(b, cfg, state_dim);
+        const size_t n = shape.ok() ? b.count() : std::min<size_t>(b.count(), b.rewards().size());
         const std::string stream_key = b.actor_id() + "/" + IncarnationHex(b.incarnation());
         {
-          // An actor re-sends its last batches when this replay comes back
-          // after a pause (they may have been lost in transit); those it
-          // already holds are ignored.
           std::lock_guard<std::mutex> lock(summary_mutex);
           const auto it = streams.find(stream_key);
-          if (it != streams.end() && b.first_transition() + n <= it->second.next_transition()) {
+          const uint64_t next = it == streams.end() ? 0 : it->second.next_transition();
+          std::string out_of_sequence;
+          if (b.first_transition() + n <= next && it != streams.end()) {
+            // An actor re-sends the batches not acknowledged yet when this
+            // replay comes back or restarts; those it already holds are
+            // ignored (and acknowledged again).
             ++duplicates;
+            synced.insert(stream_key);
+            ack_dirty = true;
+            continue;
+          }
+          if (b.first_transition() < next) {
+            out_of_sequence = "overlaps what the stream holds";
+          } else if (b.first_transition() > next) {
+            const bool first_after_restart = synced.count(stream_key) == 0 && resumes > 0;
+            if (!first_after_restart) {
+              out_of_sequence = "far from the stream's expected next transition";
+            } else if (static_cast<double>(b.first_transition() - next) > cfg.replay().max_stream_gap()) {
+              out_of_sequence = "farther than replay.max_stream_gap from the stream's checkpoint";
+            }
+          }
+          if (!out_of_sequence.empty()) {
+            // Not data of the stream: rejected, not counted as a drop, and
+            // the stream does not move.
+            (*summary.mutable_rejected_by_reason())[std::string(dds::kTransitions.name) + ": " + out_of_sequence] += 1;
+            summary.set_batches_rejected(summary.batches_rejected() + 1);
+            last_note = b.actor_id() + ": batch " + out_of_sequence;
+            spdlog::warn("replay: rejected batch {} of {}: starts at transition {}, the stream expects {} ({})",
+                         b.sequence_number(), stream_key, b.first_transition(), next, out_of_sequence);
             continue;
           }
         }
-        Status shape = CheckBatchShape(b, cfg, state_dim);
         const replay::TransitionBatchView view{n, state_dim, 1, b.states().data(), b.actions().data(),
                                                b.rewards().data(), b.next_states().data(),
                                                b.terminals().data()};
         Status stored = shape.ok() ? CheckBatchValues(b) : shape;
+        if (stored.ok()) stored = CheckBatchBounds(b, bounds);
         if (stored.ok()) {
           const float* prio = b.priorities().empty() ? nullptr : b.priorities().data();
           // Insert in chunks of at most one learner batch, so a message of
@@ -211,34 +347,37 @@ int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& o
           }
         }
         std::lock_guard<std::mutex> lock(summary_mutex);
-        // Per actor incarnation, batches have no gaps: a gap is data lost in
-        // transit or with an earlier replay incarnation (sent after its last
-        // checkpoint). A rejected batch arrived, so it advances the stream too.
         model::ActorStreamState& stream = streams[stream_key];
         if (b.first_transition() > stream.next_transition()) {
-          spdlog::warn("replay: {} transitions missing from {} (batch {} starts at {}, expected {})",
+          // Only the first batch of a stream after a restart gets here: what
+          // the actor sent to the earlier replay incarnation after its last
+          // checkpoint.
+          spdlog::warn("replay: {} transitions of {} lost with a replay restart (batch {} starts at {}, the "
+                       "checkpoint holds {})",
                        b.first_transition() - stream.next_transition(), stream_key, b.sequence_number(),
                        b.first_transition(), stream.next_transition());
-          CountDropped(&summary,
-                       stream.next_sequence() == 0 && resumes > 0
-                           ? "lost with a replay restart"
-                           : "gap in an actor's stream (lost in transit or with a replay restart)",
-                       b.first_transition() - stream.next_transition());
+          CountDropped(&summary, "lost with a replay restart", b.first_transition() - stream.next_transition());
         }
+        synced.insert(stream_key);
+        ack_dirty = true;
+        // A rejected batch of a member arrived, so it advances the stream
+        // too (and is acknowledged: re-sending it would not help).
         stream.set_next_sequence(std::max(stream.next_sequence(), b.sequence_number() + 1));
         stream.set_next_transition(std::max<uint64_t>(stream.next_transition(), b.first_transition() + n));
         if (stored.ok()) {
           received += n;
           stream.set_received(stream.received() + n);
         } else {
-          const size_t claimed = shape.ok() ? n : std::min<size_t>(b.rewards().size(), n);
           summary.set_batches_rejected(summary.batches_rejected() + 1);
-          CountDropped(&summary, "rejected: " + stored.message().substr(0, 60), claimed);
+          CountDropped(&summary, "rejected: " + ReasonKey(stored.message()), n);
+          (*summary.mutable_rejected_by_reason())[std::string(dds::kTransitions.name) + ": " +
+                                                  ReasonKey(stored.message())] += 1;
           last_note = b.actor_id() + ": " + stored.message();
           spdlog::warn("replay: rejected batch {} from {}: {}", b.sequence_number(), b.actor_id(), stored.message());
         }
         last_receive_ns = static_cast<uint64_t>(elapsed() * 1e9);
       }
+      publish_acks();
       ingest_done = true;
     });
 
@@ -247,10 +386,12 @@ int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& o
       msg::PriorityUpdate update;
       msg::SampleBatch out;
       replay::SampledBatch sampled;
+      ParticipantKey sender;
       Rng rng(cfg.seed(), 0x5EB7E);
       bool have_request = false;
       while (!stop_serving) {
-        while (priorities.TakeNext(update)) {
+        while (priorities.TakeNext(update, &sender)) {
+          if (priorities_gate.Admit(sender) == nullptr) continue;
           Status s = update.keys().size() == update.abs_td_errors().size()
                          ? table.UpdatePriorities(update.keys(), update.abs_td_errors())
                          : Status::Error("keys and errors differ in length");
@@ -262,8 +403,12 @@ int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& o
           }
         }
         if (!have_request) {
-          if (requests.Wait(std::chrono::milliseconds(20))) have_request = requests.TakeNext(request);
+          if (requests.Wait(std::chrono::milliseconds(20))) have_request = requests.TakeNext(request, &sender);
           if (!have_request) continue;
+          if (requests_gate.Admit(sender) == nullptr) {
+            have_request = false;
+            continue;
+          }
           if (request.batch_size() == 0 || request.batch_size() > static_cast<uint32_t>(table.capacity())) {
             spdlog::warn("replay: ignoring sample request {} with batch size {}", request.request_id(),
                          request.batch_size());
@@ -333,7 +478,9 @@ int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& o
     };
     while (!stop && !failed && !Shutdown::Requested() && !peers.gave_up() && !peers.rejoin_needed()) {
       Shutdown::SleepFor(std::chrono::milliseconds(50));
-      while (control.TakeNext(control_msg)) {
+      ParticipantKey control_sender;
+      while (control.TakeNext(control_msg, &control_sender)) {
+        if (control_gate.Admit(control_sender) == nullptr) continue;  // only the run's learner
         if (control_msg.command() == kStopCommand) stop = true;
         // The learner checkpoints at its own schedule and asks the replay to
         // do the same, so that both halves of a resumed run are close in time.
@@ -370,6 +517,10 @@ int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& o
       for (const auto& [key, stream] : streams) {
         (*summary.mutable_received_by_incarnation())[key] = stream.received();
         (*summary.mutable_seen_by_incarnation())[key] = stream.next_transition();
+      }
+      for (const dds::SampleGate* gate : std::initializer_list<const dds::SampleGate*>
+           {&transitions_gate, &requests_gate, &priorities_gate, &control_gate, &peers.gate()}) {
+        dds::AddIgnored(*gate, summary.mutable_ignored_by_reason());
       }
     }
     if (!failed) checkpoint_now("stop");

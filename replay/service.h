@@ -37,6 +37,9 @@ struct ReplayServiceOptions {
   double drain_max_s = 10.0;    // after stop: longest drain (enforced)
   double peer_timeout_s = 300;  // exit 4 when the learner or every actor is missing this long
   bool resume = false;          // restore DIR/replay-checkpoint.pb first
+  std::string run_id = "default";  // DDS partition airdrop.<run_id>; members only
+  bool secure = false;              // DDS Security with this role's identity
+  std::string security_dir;         // empty: dds::DefaultSecurityDir()
 };
 
 int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& options);

@@ -3,7 +3,9 @@
 add_library(airdrop_dds
   participant.cc
   peer_watch.cc
+  sample_gate.cc
   reader.cc
+  security.cc
   writer.cc)
 target_include_directories(airdrop_dds PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(airdrop_dds
@@ -13,6 +15,8 @@ target_link_libraries(airdrop_dds
 # nor an installed copy next to the executable is found (participant.h).
 target_compile_definitions(airdrop_dds PRIVATE
   AIRDROP_SOURCE_QOS_FILE="${PROJECT_SOURCE_DIR}/deploy/qos/airdrop_qos.xml")
+# Default security folder, <source>/deploy/security/pki (security.h).
+set_source_files_properties(security.cc PROPERTIES COMPILE_DEFINITIONS AIRDROP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 install(FILES ${PROJECT_SOURCE_DIR}/deploy/qos/airdrop_qos.xml DESTINATION share/airdrop/qos)
 

@@ -28,5 +28,7 @@ using ControlWriter = Writer<msg::Control, msg::ControlPubSubType>;
 using ControlReader = Reader<msg::Control, msg::ControlPubSubType>;
 using StatusWriter = Writer<msg::ProcessStatus, msg::ProcessStatusPubSubType>;
 using StatusReader = Reader<msg::ProcessStatus, msg::ProcessStatusPubSubType>;
+using AckWriter = Writer<msg::StreamAck, msg::StreamAckPubSubType>;
+using AckReader = Reader<msg::StreamAck, msg::StreamAckPubSubType>;
 
 }  // namespace airdrop::dds

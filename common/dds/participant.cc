@@ -6,10 +6,15 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <cstdlib>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
+#include <fastdds/rtps/participant/ParticipantDiscoveryInfo.h>
+#include <spdlog/spdlog.h>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/qos/TopicQos.hpp>
@@ -20,7 +25,9 @@
 #include <utility>
 #include <vector>
 
+#include "common/dds/security.h"
 #include "common/dds/topics.h"
+#include "common/incarnation.h"
 #include "common/status.h"
 
 #ifndef AIRDROP_SOURCE_QOS_FILE
@@ -118,7 +125,84 @@ class ParticipantIdLock {
   int fd_ = -1;
 };
 
+constexpr const char* kRunIdProperty = "airdrop.run_id";
+constexpr const char* kRoleProperty = "airdrop.role";
+constexpr const char* kProcessProperty = "airdrop.process";
+constexpr const char* kIncarnationProperty = "airdrop.incarnation";
+
+ParticipantKey KeyOf(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix) {
+  ParticipantKey key;
+  std::copy(std::begin(prefix.value), std::end(prefix.value), key.begin());
+  return key;
+}
+
 }  // namespace
+
+ParticipantOptions MemberOptions(const std::string& qos_file, const std::string& run_id, const std::string& role,
+                                 const std::string& process, uint64_t incarnation, bool secure,
+                                 const std::string& security_dir) {
+  ParticipantOptions o;
+  o.qos_file = qos_file;
+  o.run_id = run_id;
+  o.role = role;
+  o.process = process;
+  o.incarnation = incarnation;
+  if (secure) o.security_dir = security_dir.empty() ? DefaultSecurityDir() : security_dir;
+  return o;
+}
+
+std::string RunPartition(const std::string& run_id) { return "airdrop." + run_id; }
+
+std::string RunIdError(const std::string& run_id) {
+  if (run_id.size() > 64) return "run id '" + run_id + "' is longer than 64 characters";
+  for (char c : run_id) {
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.')) {
+      return "run id '" + run_id + "' has the character '" + std::string(1, c) +
+             "'; use letters, digits, '_', '-' and '.'";
+    }
+  }
+  return "";
+}
+
+// Feeds the roster from discovery. Fast DDS calls it from its own threads.
+class Participant::Listener : public fdds::DomainParticipantListener {
+ public:
+  explicit Listener(RunRoster& roster) : roster_(roster) {}
+
+  void on_participant_discovery(fdds::DomainParticipant*,
+                                eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    using Info = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
+    const ParticipantKey key = KeyOf(info.info.m_guid.guidPrefix);
+    std::string line;
+    switch (info.status) {
+      case Info::DISCOVERED_PARTICIPANT:
+      case Info::CHANGED_QOS_PARTICIPANT: {
+        RunClaims claims;
+        claims.name = info.info.m_participantName.to_string();
+        for (const auto& property : info.info.m_properties) {
+          const std::string name = property.first();
+          if (name == kRunIdProperty) claims.run_id = property.second();
+          else if (name == kRoleProperty) claims.role = property.second();
+          else if (name == kProcessProperty) claims.process = property.second();
+          else if (name == kIncarnationProperty) claims.incarnation = std::strtoull(property.second().c_str(), nullptr, 16);
+        }
+        line = roster_.Add(key, claims);
+        if (!line.empty()) spdlog::warn("dds: {}", line);
+        break;
+      }
+      case Info::REMOVED_PARTICIPANT:
+      case Info::DROPPED_PARTICIPANT:
+        line = roster_.Remove(key);
+        if (!line.empty()) spdlog::info("dds: {}", line);
+        break;
+      default:
+        break;
+    }
+  }
+
+ private:
+  RunRoster& roster_;
+};
 
 std::string ResolveQosFile(std::string_view explicit_path) {
   if (!explicit_path.empty()) {
@@ -153,7 +237,19 @@ std::string ResolveQosFile(std::string_view explicit_path) {
 }
 
 Participant::Participant(int domain_id, std::string_view name, std::string_view qos_file)
-    : domain_id_(domain_id), name_(name) {
+    : Participant(domain_id, name, ParticipantOptions{std::string(qos_file)}) {}
+
+Participant::Participant(int domain_id, std::string_view name, const ParticipantOptions& options)
+    : domain_id_(domain_id), name_(name), options_(options) {
+  if (options_.process.empty()) options_.process = name_;
+  if (const std::string error = RunIdError(options_.run_id); !error.empty()) {
+    throw std::runtime_error("airdrop::dds: " + error);
+  }
+  partitions_ = options_.partitions;
+  if (partitions_.empty() && !options_.run_id.empty()) partitions_.push_back(RunPartition(options_.run_id));
+  roster_ = std::make_unique<RunRoster>(options_.run_id);
+  listener_ = std::make_unique<Listener>(*roster_);
+  const std::string& qos_file = options_.qos_file;
   if (domain_id < 0 || domain_id > kMaxDomainId) {
     throw std::runtime_error("airdrop::dds: domain id " + std::to_string(domain_id) +
                              " is outside 0.." + std::to_string(kMaxDomainId));
@@ -170,17 +266,34 @@ Participant::Participant(int domain_id, std::string_view name, std::string_view 
                              "'");
   }
   qos.name(name_);
+  if (!options_.run_id.empty()) {
+    auto& properties = qos.properties().properties();
+    properties.emplace_back(kRunIdProperty, options_.run_id, true);
+    properties.emplace_back(kRoleProperty, options_.role, true);
+    properties.emplace_back(kProcessProperty, options_.process, true);
+    properties.emplace_back(kIncarnationProperty, IncarnationHex(options_.incarnation), true);
+  }
+  if (!options_.security_dir.empty()) {
+    AddSecurityProperties(ResolveSecurityFiles(options_.security_dir, options_.role), qos);
+  }
   {
     ParticipantIdLock lock(domain_id);
     if (qos.wire_protocol().participant_id < 0) {
       qos.wire_protocol().participant_id = ChooseParticipantId(domain_id);
     }
-    participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain_id), qos);
+    // No status callbacks (StatusMask::none()): the listener only hears
+    // discovery, which Fast DDS reports whatever the mask.
+    participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain_id), qos, listener_.get(),
+                                               fdds::StatusMask::none());
   }
   if (participant_ == nullptr) {
     throw std::runtime_error("airdrop::dds: cannot create DomainParticipant '" + name_ +
                              "' on domain " + std::to_string(domain_id) + " with profile '" +
-                             std::string(kParticipantProfile) + "' from '" + qos_file_ + "'");
+                             std::string(kParticipantProfile) + "' from '" + qos_file_ + "'" +
+                             (options_.security_dir.empty()
+                                  ? std::string()
+                                  : " with DDS Security from '" + options_.security_dir +
+                                        "' (see Fast DDS's security error above)"));
   }
 }
 

@@ -12,16 +12,47 @@
 
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <string_view>
+#include <vector>
+
+#include "common/run_roster.h"
 
 namespace eprosima::fastdds::dds {
 class DomainParticipant;
+class DomainParticipantListener;
 class Topic;
 }  // namespace eprosima::fastdds::dds
 
 namespace airdrop::dds {
+
+// The DDS partition of run `run_id`: every publisher and subscriber of the
+// run's processes is in it. Tools join with this name or "*".
+std::string RunPartition(const std::string& run_id);
+// Checks a run id: 1..64 characters of [A-Za-z0-9_.-]. Empty = fine.
+std::string RunIdError(const std::string& run_id);
+
+// How a process joins a run (all optional: the defaults make a participant
+// of no run, in the default partition, as plain DDS tools are).
+struct ParticipantOptions {
+  std::string qos_file;  // see ResolveQosFile
+  // The run: its partition scopes every endpoint, and the participant
+  // announces run id, role, process name and incarnation in its discovery
+  // data (properties airdrop.run_id, airdrop.role, airdrop.process,
+  // airdrop.incarnation), from which peers tell members from everyone else
+  // (common/run_roster.h).
+  std::string run_id;
+  std::string role;          // replay | learner | actor | monitor
+  std::string process;       // default: the participant name
+  uint64_t incarnation = 0;
+  // Partitions instead of the run's (a monitor: {"*"} sees every run).
+  std::vector<std::string> partitions;
+  // Non-empty: DDS Security (PKI-DH, permissions, AES-GCM-GMAC) with the
+  // identity of `role` from this folder (deploy/security/make_security.sh).
+  std::string security_dir;
+};
 
 // Which QoS file a Participant loads. The first of these that is given wins:
 //   1. explicit_path, if not empty;
@@ -33,6 +64,13 @@ namespace airdrop::dds {
 // path tried when none is usable.
 std::string ResolveQosFile(std::string_view explicit_path);
 
+// The options of a run's process: run id, role, process name, incarnation;
+// with `secure`, DDS Security with `role`'s identity from `security_dir`
+// (empty: DefaultSecurityDir() of common/dds/security.h).
+ParticipantOptions MemberOptions(const std::string& qos_file, const std::string& run_id, const std::string& role,
+                                 const std::string& process, uint64_t incarnation, bool secure,
+                                 const std::string& security_dir);
+
 class Participant {
  public:
   // Joins DDS domain `domain_id` (0..kMaxDomainId) as a participant named
@@ -41,6 +79,9 @@ class Participant {
   // Throws std::runtime_error naming what failed (bad domain id, missing or
   // unparsable QoS file, missing profile, participant creation).
   Participant(int domain_id, std::string_view name, std::string_view qos_file = {});
+  // As above, joining a run as `options` says. Also throws when the run id
+  // is malformed or the security files are missing (naming the file).
+  Participant(int domain_id, std::string_view name, const ParticipantOptions& options);
   ~Participant();
 
   Participant(const Participant&) = delete;
@@ -59,6 +100,14 @@ class Participant {
 
   eprosima::fastdds::dds::DomainParticipant& native() { return *participant_; }
 
+  // The partitions every Writer and Reader of this participant uses (empty:
+  // the default partition).
+  const std::vector<std::string>& partitions() const { return partitions_; }
+  const std::string& run_id() const { return options_.run_id; }
+  bool secure() const { return !options_.security_dir.empty(); }
+  // Who is who on the domain, from discovery (never null).
+  const RunRoster& roster() const { return *roster_; }
+
   // For Writer and Reader: the topic `topic_name` carrying `type`, created on
   // first use (registering the type) and shared by every endpoint of this
   // participant on that topic. Each call must be paired with ReleaseTopic.
@@ -74,9 +123,15 @@ class Participant {
     int users = 0;
   };
 
+  class Listener;
+
   int domain_id_;
   std::string name_;
+  ParticipantOptions options_;
   std::string qos_file_;
+  std::vector<std::string> partitions_;
+  std::unique_ptr<RunRoster> roster_;
+  std::unique_ptr<Listener> listener_;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
 
   std::mutex mutex_;

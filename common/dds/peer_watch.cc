@@ -12,6 +12,7 @@ PeerWatch::PeerWatch(Participant& participant, std::string self, uint64_t self_i
       self_incarnation_(self_incarnation),
       start_(std::chrono::steady_clock::now()),
       reader_(participant, kStatus.name, kPeersProfile),
+      gate_(participant, std::string(kStatus.name), {"replay", "learner", "actor"}),
       tracker_(std::move(required_roles), options, 0.0),
       give_up_after_s_(options.give_up_after_s),
       lease_s_(participant.lease_duration_s()) {}
@@ -26,10 +27,21 @@ const msg::ProcessStatus* PeerWatch::Latest(const std::string& role) const {
 }
 
 std::vector<PeerTracker::Event> PeerWatch::Poll() {
-  while (reader_.TakeNext(sample_)) {
+  ParticipantKey sender;
+  while (reader_.TakeNext(sample_, &sender)) {
     if (sample_.incarnation() == self_incarnation_) continue;
-    tracker_.Observe(sample_.role(), sample_.process(), sample_.incarnation(), Now());
-    latest_[sample_.role()] = sample_;
+    // Who sent it is the publication's identity (discovery), not the
+    // sample's own process and role fields: a heartbeat from outside the
+    // run, or from a participant posing as a member, is ignored.
+    const RunClaims* claims = gate_.Admit(sender);
+    if (claims == nullptr) continue;
+    if (sample_.role() != claims->role || sample_.process() != claims->process ||
+        sample_.incarnation() != claims->incarnation) {
+      gate_.Ignore(sender, "status names another process than its sender");
+      continue;
+    }
+    tracker_.Observe(claims->role, claims->process, claims->incarnation, Now());
+    latest_[claims->role] = sample_;
   }
   std::vector<PeerTracker::Event> events = tracker_.Update(Now());
   for (const PeerTracker::Event& e : events) {

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "common/dds/messages.h"
+#include "common/dds/sample_gate.h"
 #include "common/peer_tracker.h"
 
 namespace airdrop::dds {
@@ -53,6 +54,8 @@ class PeerWatch {
   bool rejoin_needed() const { return rejoin_needed_; }
   // The status most recently heard from a process of `role`.
   const msg::ProcessStatus* Latest(const std::string& role) const;
+  // Heartbeats ignored (from outside the run, or not matching their sender).
+  const SampleGate& gate() const { return gate_; }
 
  private:
   double Now() const;
@@ -61,6 +64,7 @@ class PeerWatch {
   uint64_t self_incarnation_;
   std::chrono::steady_clock::time_point start_;
   StatusReader reader_;
+  SampleGate gate_;
   PeerTracker tracker_;
   msg::ProcessStatus sample_;
   std::map<std::string, msg::ProcessStatus> latest_;  // by role

@@ -11,6 +11,7 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <fastdds/dds/subscriber/qos/SubscriberQos.hpp>
+#include <algorithm>
 #include <stdexcept>
 #include <utility>
 
@@ -30,7 +31,11 @@ ReaderBase::ReaderBase(Participant& participant, std::string_view topic_name,
   topic_ = participant_.AcquireTopic(topic_name, type);
   fdds::DomainParticipant& native = participant_.native();
   try {
-    subscriber_ = native.create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+    fdds::SubscriberQos subscriber_qos = native.get_default_subscriber_qos();
+    for (const std::string& partition : participant_.partitions()) {
+      subscriber_qos.partition().push_back(partition.c_str());
+    }
+    subscriber_ = native.create_subscriber(subscriber_qos);
     if (subscriber_ == nullptr) {
       throw std::runtime_error("airdrop::dds: cannot create Subscriber for topic '" + topic_name_ +
                                "'");
@@ -89,10 +94,14 @@ ReaderBase::~ReaderBase() {
   participant_.ReleaseTopic(topic_);
 }
 
-ReaderBase::TakeResult ReaderBase::TakeNext(void* sample) {
+ReaderBase::TakeResult ReaderBase::TakeNext(void* sample, ParticipantKey* sender) {
   fdds::SampleInfo info;
   if (reader_->take_next_sample(sample, &info) != ReturnCode_t::RETCODE_OK) {
     return TakeResult::kEmpty;
+  }
+  if (sender != nullptr) {
+    const auto& prefix = info.sample_identity.writer_guid().guidPrefix.value;
+    std::copy(std::begin(prefix), std::end(prefix), sender->begin());
   }
   return info.valid_data ? TakeResult::kValid : TakeResult::kInvalid;
 }

@@ -48,7 +48,8 @@ class ReaderBase {
 
   enum class TakeResult { kValid, kInvalid, kEmpty };
   // Takes the next sample, deserialising into *sample if it is valid data.
-  TakeResult TakeNext(void* sample);
+  // `sender` (if not null) gets the writer's participant GUID prefix.
+  TakeResult TakeNext(void* sample, ParticipantKey* sender = nullptr);
   bool Wait(std::chrono::nanoseconds timeout);
   void Wake();
   int MatchedPublications() const;
@@ -102,9 +103,11 @@ class Reader {
 
   // Takes one sample into `sample`, reusing its storage; returns false (and
   // leaves `sample` unspecified) when no sample with data is waiting.
-  bool TakeNext(T& sample) {
+  // `sender`, if given, gets the GUID prefix of the writer's participant:
+  // the publication's identity, to look up in participant.roster().
+  bool TakeNext(T& sample, ParticipantKey* sender = nullptr) {
     while (true) {
-      switch (base_.TakeNext(&sample)) {
+      switch (base_.TakeNext(&sample, sender)) {
         case detail::ReaderBase::TakeResult::kValid:
           return true;
         case detail::ReaderBase::TakeResult::kEmpty:

@@ -47,16 +47,20 @@ inline constexpr TopicSpec kPriorityUpdates{"priority_updates", "airdrop/priorit
                                             "airdrop::msg::PriorityUpdate", kLosslessProfile};
 inline constexpr TopicSpec kWeights{"weights", "airdrop/weights", "airdrop::msg::ActorWeights",
                                     kLatestStateProfile};
+inline constexpr std::string_view kEpisodesProfile = "episodes";
 inline constexpr TopicSpec kEpisodes{"episodes", "airdrop/episodes", "airdrop::msg::EpisodeResult",
-                                     kLosslessProfile};
+                                     kEpisodesProfile};
 inline constexpr TopicSpec kControl{"control", "airdrop/control", "airdrop::msg::Control",
                                     kLatestStateProfile};
 inline constexpr TopicSpec kStatus{"status", "airdrop/status", "airdrop::msg::ProcessStatus",
                                    kStatusProfile};
+// Flow control of the actors' streams (replay -> actors): KEEP_LAST 1.
+inline constexpr std::string_view kAcksProfile = "acks";
+inline constexpr TopicSpec kAcks{"acks", "airdrop/acks", "airdrop::msg::StreamAck", kAcksProfile};
 
-inline constexpr std::array<TopicSpec, 8> kAllTopics{
-    kTransitions, kSampleRequests, kSampleBatches, kPriorityUpdates,
-    kWeights,     kEpisodes,       kControl,       kStatus};
+inline constexpr std::array<TopicSpec, 9> kAllTopics{
+    kTransitions, kSampleRequests, kSampleBatches, kPriorityUpdates, kWeights,
+    kEpisodes,    kControl,        kStatus,        kAcks};
 
 // The topic whose short name is `short_name`, or nullptr.
 constexpr const TopicSpec* FindTopic(std::string_view short_name) {

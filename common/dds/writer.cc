@@ -32,7 +32,11 @@ WriterBase::WriterBase(Participant& participant, std::string_view topic_name,
   topic_ = participant_.AcquireTopic(topic_name, type);
   fdds::DomainParticipant& native = participant_.native();
   try {
-    publisher_ = native.create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+    fdds::PublisherQos publisher_qos = native.get_default_publisher_qos();
+    for (const std::string& partition : participant_.partitions()) {
+      publisher_qos.partition().push_back(partition.c_str());
+    }
+    publisher_ = native.create_publisher(publisher_qos);
     if (publisher_ == nullptr) {
       throw std::runtime_error("airdrop::dds: cannot create Publisher for topic '" + topic_name_ +
                                "'");

@@ -10,14 +10,19 @@
   idl/airdrop.idl can read every topic over UDPv4.
 
   Profiles (data_writer and data_reader of the same name go together):
-    lossless      RELIABLE, KEEP_ALL, VOLATILE, bounded history. A full
-                  history makes write() block up to max_blocking_time and then
-                  fail: back-pressure, never a silent drop. sample_requests,
-                  sample_batches, priority_updates, episodes.
-    transitions   lossless with short queues (writer 8, reader 16) so the
-                  replay's rate limiter reaches the actors within a few
-                  batches; 5 ms heartbeats, immediate acknowledgements.
-                  transitions.
+    Every writer is KEEP_LAST and so never blocks: a reader that is not one
+    of the run's processes (a stuck tool on the run's partition) can never
+    stall training. Losslessness to the run's own readers comes from the
+    application: request/response with few messages in flight, and the
+    actors' window of batches unacknowledged on airdrop/acks (Step 5).
+    Readers are KEEP_ALL with payloads preallocated at the IDL bounds, so an
+    oversized sample is refused before it is stored.
+    lossless      RELIABLE, writer KEEP_LAST 64, reader KEEP_ALL 64.
+                  sample_requests, sample_batches, priority_updates.
+    transitions   writer KEEP_LAST 64, reader KEEP_ALL 16; 5 ms heartbeats,
+                  immediate acknowledgements. transitions.
+    episodes      writer KEEP_LAST 1024, reader KEEP_ALL 1024. episodes.
+    acks          KEEP_LAST, reliable: the replay's stream positions.
     latest_state  RELIABLE, KEEP_LAST 1, TRANSIENT_LOCAL: a late joiner gets
                   the newest sample. weights, control.
     status        BEST_EFFORT, KEEP_LAST 4, VOLATILE. status.
@@ -87,21 +92,22 @@
 
     <!-- ===================== lossless ===================== -->
     <data_writer profile_name="lossless">
+      <!-- KEEP_LAST 64, never blocks: a reader outside the run that never acknowledges cannot stall it. Lossless to the run readers because the traffic is request/response with at most a few messages in flight (sample_requests, sample_batches, priority_updates). -->
       <topic>
         <historyQos>
-          <kind>KEEP_ALL</kind>
+          <kind>KEEP_LAST</kind>
+          <depth>64</depth>
         </historyQos>
         <resourceLimitsQos>
-          <max_samples>1024</max_samples>
+          <max_samples>64</max_samples>
           <max_instances>1</max_instances>
-          <max_samples_per_instance>1024</max_samples_per_instance>
-          <allocated_samples>64</allocated_samples>
+          <max_samples_per_instance>64</max_samples_per_instance>
+          <allocated_samples>16</allocated_samples>
         </resourceLimitsQos>
       </topic>
       <qos>
         <reliability>
           <kind>RELIABLE</kind>
-          <!-- How long write() may block on a full history before it fails. -->
           <max_blocking_time>
             <sec>0</sec>
             <nanosec>100000000</nanosec>
@@ -118,7 +124,6 @@
         </data_sharing>
       </qos>
       <times>
-        <!-- Recover lost fragments / a full reader quickly (default 3 s). -->
         <heartbeatPeriod>
           <sec>0</sec>
           <nanosec>50000000</nanosec>
@@ -133,10 +138,10 @@
           <kind>KEEP_ALL</kind>
         </historyQos>
         <resourceLimitsQos>
-          <max_samples>4096</max_samples>
+          <max_samples>64</max_samples>
           <max_instances>1</max_instances>
-          <max_samples_per_instance>4096</max_samples_per_instance>
-          <allocated_samples>64</allocated_samples>
+          <max_samples_per_instance>64</max_samples_per_instance>
+          <allocated_samples>4</allocated_samples>
         </resourceLimitsQos>
       </topic>
       <qos>
@@ -152,14 +157,15 @@
       </qos>
       <times>
         <!-- Acknowledge a heartbeat at once instead of after Fast DDS's default
-             5 ms: with a short writer history every acknowledgement frees the
-             writer, and 5 ms per round capped transitions at ~90 k/s. -->
+             5 ms: with short queues every acknowledgement frees the writer. -->
         <heartbeatResponseDelay>
           <sec>0</sec>
           <nanosec>0</nanosec>
         </heartbeatResponseDelay>
       </times>
-      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+      <!-- Payloads preallocated at the type's bound (idl/airdrop.idl): a
+           sample larger than the bound is refused before it is stored. -->
+      <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>
     </data_reader>
 
     <!-- ===================== transitions ===================== -->
@@ -169,21 +175,22 @@
          instead of after thousands; a 5 ms heartbeat keeps acknowledgements,
          and so throughput, flowing with such short queues. -->
     <data_writer profile_name="transitions">
+      <!-- KEEP_LAST 64, never blocks. The actor keeps at most 32 batches that the replay has not acknowledged on airdrop/acks (and re-sends them to a replay that came back), so no batch the replay lacks is ever overwritten; a reader outside the run that never acknowledges cannot stall it. -->
       <topic>
         <historyQos>
-          <kind>KEEP_ALL</kind>
+          <kind>KEEP_LAST</kind>
+          <depth>64</depth>
         </historyQos>
         <resourceLimitsQos>
-          <max_samples>8</max_samples>
+          <max_samples>64</max_samples>
           <max_instances>1</max_instances>
-          <max_samples_per_instance>8</max_samples_per_instance>
-          <allocated_samples>8</allocated_samples>
+          <max_samples_per_instance>64</max_samples_per_instance>
+          <allocated_samples>16</allocated_samples>
         </resourceLimitsQos>
       </topic>
       <qos>
         <reliability>
           <kind>RELIABLE</kind>
-          <!-- How long write() may block on a full history before it fails. -->
           <max_blocking_time>
             <sec>0</sec>
             <nanosec>100000000</nanosec>
@@ -200,7 +207,6 @@
         </data_sharing>
       </qos>
       <times>
-        <!-- Recover lost fragments / a full reader quickly (default 3 s). -->
         <heartbeatPeriod>
           <sec>0</sec>
           <nanosec>5000000</nanosec>
@@ -233,15 +239,154 @@
       </qos>
       <times>
         <!-- Acknowledge a heartbeat at once instead of after Fast DDS's default
-             5 ms: with a short writer history every acknowledgement frees the
-             writer, and 5 ms per round capped transitions at ~90 k/s. -->
+             5 ms: with short queues every acknowledgement frees the writer. -->
         <heartbeatResponseDelay>
           <sec>0</sec>
           <nanosec>0</nanosec>
         </heartbeatResponseDelay>
       </times>
-      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+      <!-- Payloads preallocated at the type's bound (idl/airdrop.idl): a
+           sample larger than the bound is refused before it is stored. -->
+      <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>
     </data_reader>
+
+    <!-- ===================== episodes ===================== -->
+    <data_writer profile_name="episodes">
+      <!-- KEEP_LAST 1024, never blocks. The actors are held to the pace of the learner by the rate limiter of the replay, so far fewer episodes than that are ever unacknowledged; the learner counts any gap in the episode numbers of an actor. -->
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1024</depth>
+        </historyQos>
+        <resourceLimitsQos>
+          <max_samples>1024</max_samples>
+          <max_instances>1</max_instances>
+          <max_samples_per_instance>1024</max_samples_per_instance>
+          <allocated_samples>16</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+          <max_blocking_time>
+            <sec>0</sec>
+            <nanosec>100000000</nanosec>
+          </max_blocking_time>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+        <publishMode>
+          <kind>SYNCHRONOUS</kind>
+        </publishMode>
+        <data_sharing>
+          <kind>OFF</kind>
+        </data_sharing>
+      </qos>
+      <times>
+        <heartbeatPeriod>
+          <sec>0</sec>
+          <nanosec>50000000</nanosec>
+        </heartbeatPeriod>
+      </times>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="episodes">
+      <topic>
+        <historyQos>
+          <kind>KEEP_ALL</kind>
+        </historyQos>
+        <resourceLimitsQos>
+          <max_samples>1024</max_samples>
+          <max_instances>1</max_instances>
+          <max_samples_per_instance>1024</max_samples_per_instance>
+          <allocated_samples>64</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+        <data_sharing>
+          <kind>OFF</kind>
+        </data_sharing>
+      </qos>
+      <times>
+        <!-- Acknowledge a heartbeat at once instead of after Fast DDS's default
+             5 ms: with short queues every acknowledgement frees the writer. -->
+        <heartbeatResponseDelay>
+          <sec>0</sec>
+          <nanosec>0</nanosec>
+        </heartbeatResponseDelay>
+      </times>
+      <!-- Payloads preallocated at the type's bound (idl/airdrop.idl): a
+           sample larger than the bound is refused before it is stored. -->
+      <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>
+    </data_reader>
+
+    <!-- ===================== acks ===================== -->
+    <data_writer profile_name="acks">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+        <data_sharing>
+          <kind>OFF</kind>
+        </data_sharing>
+      </qos>
+      <times>
+        <heartbeatPeriod>
+          <sec>0</sec>
+          <nanosec>20000000</nanosec>
+        </heartbeatPeriod>
+      </times>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="acks">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>4</depth>
+        </historyQos>
+        <resourceLimitsQos>
+          <max_samples>4</max_samples>
+          <max_instances>1</max_instances>
+          <max_samples_per_instance>4</max_samples_per_instance>
+          <allocated_samples>4</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+        <data_sharing>
+          <kind>OFF</kind>
+        </data_sharing>
+      </qos>
+      <times>
+        <heartbeatResponseDelay>
+          <sec>0</sec>
+          <nanosec>0</nanosec>
+        </heartbeatResponseDelay>
+      </times>
+      <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>
+    </data_reader>
+
     <!-- ===================== latest_state ===================== -->
     <data_writer profile_name="latest_state">
       <topic>
@@ -290,10 +435,10 @@
           <depth>1</depth>
         </historyQos>
         <resourceLimitsQos>
-          <max_samples>8</max_samples>
+          <max_samples>2</max_samples>
           <max_instances>1</max_instances>
-          <max_samples_per_instance>8</max_samples_per_instance>
-          <allocated_samples>8</allocated_samples>
+          <max_samples_per_instance>2</max_samples_per_instance>
+          <allocated_samples>2</allocated_samples>
         </resourceLimitsQos>
       </topic>
       <qos>
@@ -307,7 +452,7 @@
           <kind>OFF</kind>
         </data_sharing>
       </qos>
-      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+      <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>
     </data_reader>
 
     <!-- ===================== status ===================== -->
@@ -368,7 +513,7 @@
           <kind>OFF</kind>
         </data_sharing>
       </qos>
-      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+      <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>
     </data_reader>
 
     <!-- peers (reader only, status topic): how actors and the learner learn
@@ -399,7 +544,7 @@
           <kind>OFF</kind>
         </data_sharing>
       </qos>
-      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+      <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>
     </data_reader>
 
     <!-- ===================== monitor (tools) ===================== -->

@@ -16,7 +16,8 @@ target_link_libraries(dds_integration_test PRIVATE airdrop_dds GTest::gtest_main
   Threads::Threads)
 target_compile_definitions(dds_integration_test PRIVATE
   AIRDROP_SPY_PATH="$<TARGET_FILE:airdrop-spy>"
-  AIRDROP_BURST_READER_PATH="$<TARGET_FILE:airdrop_dds_burst_reader>")
+  AIRDROP_BURST_READER_PATH="$<TARGET_FILE:airdrop_dds_burst_reader>"
+  AIRDROP_MAKE_SECURITY_SCRIPT="${PROJECT_SOURCE_DIR}/deploy/security/make_security.sh")
 add_dependencies(dds_integration_test airdrop-spy airdrop_dds_burst_reader)
 gtest_discover_tests(dds_integration_test
   TEST_PREFIX "dds."

@@ -1,6 +1,9 @@
-// The "lossless" profile under a burst: batches written as fast as the writer
-// can, retrying on back-pressure, reach a reader in another process exactly
-// once and in order per writer.
+// The "transitions" profile under a burst, used as the actors use it: the
+// writer is KEEP_LAST 64 and never blocks (so no reader outside the run can
+// stall it), and the actor keeps at most 32 batches unacknowledged (its
+// window on airdrop/acks; here the writer's own acknowledgements stand in,
+// which come no later). Batches written as fast as that allows reach a
+// reader in another process exactly once and in order per writer.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -42,10 +45,15 @@ msg::TransitionBatch MakeBatch(const std::string& actor_id, std::uint32_t actor_
 // Publishes `batches` batches numbered 0.. (contents as burst_reader_main.cc
 // checks them), retrying every write that meets back-pressure. Returns the
 // number of retries, or -1 if it could not finish in time.
+constexpr std::uint64_t kWindow = 32;  // actor/actor_app.cc
+
 long long PublishBurst(TransitionWriter& writer, msg::TransitionBatch& batch, std::uint64_t batches,
                        Clock::time_point give_up) {
   long long retries = 0;
   for (std::uint64_t sequence = 0; sequence < batches; ++sequence) {
+    if (sequence % kWindow == 0 && sequence > 0 && !writer.WaitForAcknowledgments(seconds(10))) {
+      return -1;
+    }
     batch.sequence_number(sequence);
     const float base = static_cast<float>(sequence % 1000);
     batch.states().front() = base;
@@ -74,7 +82,7 @@ TEST(LosslessBurst, EveryBatchArrivesOnceAndInOrderInAnotherProcess) {
   const Clock::time_point start = Clock::now();
   const long long retries = PublishBurst(writer, batch, kBatches, start + seconds(20));
   const double write_seconds = std::chrono::duration<double>(Clock::now() - start).count();
-  ASSERT_GE(retries, 0) << "writer still back-pressured after 20 s";
+  ASSERT_GE(retries, 0) << "writer still back-pressured or unacknowledged after 20 s";
 
   const auto exit_code = reader_process.Finish(std::chrono::seconds(20));
   ASSERT_TRUE(exit_code.has_value()) << "reader did not finish: " << reader_process.stdout_text();

@@ -1,7 +1,10 @@
 // airdrop-spy's line formats and flag parsing (no DDS traffic).
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <filesystem>
 #include <initializer_list>
 #include <limits>
 #include <string>
@@ -9,6 +12,8 @@
 
 #include "common/dds/spy/format.h"
 #include "common/dds/spy/spy.h"
+#include "common/dds/participant.h"
+#include "common/dds/security.h"
 
 namespace airdrop::dds::spy {
 namespace {
@@ -59,6 +64,24 @@ TEST(SpyFormat, JsonEscapesStringsAndNullsNonFiniteNumbers) {
   EXPECT_EQ(JsonQuote(std::string("a\x01z", 3)), "\"a\\u0001z\"");
 }
 
+TEST(SpyFormat, AcksShowIncarnationsAndPositions) {
+  msg::StreamAck ack;
+  ack.stream(1);
+  ack.consumer_incarnation(0xfeedULL);
+  ack.producer_incarnations({11, 12, 13, 14, 15});
+  ack.next({100, 200, 300, 400, 500});
+  EXPECT_EQ(FormatSample("acks", ack, Format::kText),
+            "acks stream=1 consumer_incarnation=65261 producer_incarnations=[5: 11 12 13 14 ...] "
+            "next=[5: 100 200 300 400 ...]");
+  EXPECT_EQ(FormatSample("acks", ack, Format::kJson),
+            "{\"topic\":\"acks\",\"stream\":1,\"consumer_incarnation\":65261,"
+            "\"producer_incarnations\":{\"len\":5,\"first\":[11,12,13,14]},"
+            "\"next\":{\"len\":5,\"first\":[100,200,300,400]}}");
+  msg::StreamAck empty;
+  EXPECT_EQ(FormatSample("acks", empty, Format::kText),
+            "acks stream=0 consumer_incarnation=0 producer_incarnations=[0:] next=[0:]");
+}
+
 StatusOr<SpyOptions> Parse(std::initializer_list<const char*> args) {
   std::vector<const char*> argv;
   argv.reserve(args.size() + 1);
@@ -82,12 +105,80 @@ TEST(SpyArgs, ParsesFlagsAndTopics) {
   EXPECT_EQ(options->topics[1]->name, "airdrop/status");
 }
 
-TEST(SpyArgs, DefaultsToAllTopics) {
+TEST(SpyArgs, DefaultsToAllTopicsEveryRunAndNoSecurity) {
   auto options = Parse({"--domain", "0"});
   ASSERT_TRUE(options.ok());
-  EXPECT_EQ(options->topics.size(), kAllTopics.size());
+  ASSERT_EQ(kAllTopics.size(), 9u);
+  ASSERT_EQ(options->topics.size(), kAllTopics.size());
+  EXPECT_EQ(options->topics.back()->name, "airdrop/acks");
   EXPECT_EQ(options->format, Format::kText);
   EXPECT_FALSE(options->count.has_value());
+  // "*" for every run, "" for writers in the default partition (Fast DDS
+  // does not match those with "*").
+  EXPECT_EQ(options->partitions, (std::vector<std::string>{"*", ""}));
+  EXPECT_TRUE(options->run_id.empty());
+  EXPECT_FALSE(options->secure);
+  EXPECT_TRUE(options->security_dir.empty());
+}
+
+TEST(SpyArgs, AcksIsATopic) {
+  auto options = Parse({"--domain", "0", "acks"});
+  ASSERT_TRUE(options.ok()) << options.status().message();
+  ASSERT_EQ(options->topics.size(), 1u);
+  EXPECT_EQ(options->topics[0]->name, kAcks.name);
+  EXPECT_EQ(options->topics[0]->profile, "acks");
+}
+
+TEST(SpyArgs, RunIdJoinsThatRunsPartitionOnly) {
+  auto options = Parse({"--domain", "3", "--run-id", "exp-7.a_b"});
+  ASSERT_TRUE(options.ok()) << options.status().message();
+  EXPECT_EQ(options->run_id, "exp-7.a_b");
+  EXPECT_EQ(options->partitions, (std::vector<std::string>{RunPartition("exp-7.a_b")}));
+  EXPECT_EQ(options->partitions[0], "airdrop.exp-7.a_b");
+  auto inline_value = Parse({"--domain", "3", "--run-id=r1"});
+  ASSERT_TRUE(inline_value.ok()) << inline_value.status().message();
+  EXPECT_EQ(inline_value->partitions, (std::vector<std::string>{"airdrop.r1"}));
+}
+
+TEST(SpyArgs, PartitionsAreTakenAsGivenOnceEach) {
+  auto options = Parse({"--domain", "3", "--partition", "airdrop.r*", "--partition=",
+                        "--partition", "airdrop.r*"});
+  ASSERT_TRUE(options.ok()) << options.status().message();
+  EXPECT_EQ(options->partitions, (std::vector<std::string>{"airdrop.r*", ""}));
+  EXPECT_TRUE(options->run_id.empty());
+}
+
+TEST(SpyArgs, SecureUsesTheDefaultFolderUnlessOneIsGiven) {
+  auto secure = Parse({"--domain", "3", "--secure"});
+  ASSERT_TRUE(secure.ok()) << secure.status().message();
+  EXPECT_TRUE(secure->secure);
+  EXPECT_EQ(secure->security_dir, DefaultSecurityDir());
+  auto with_dir = Parse({"--domain", "3", "--security-dir", "/etc/airdrop/pki"});
+  ASSERT_TRUE(with_dir.ok()) << with_dir.status().message();
+  EXPECT_TRUE(with_dir->secure) << "--security-dir implies --secure";
+  EXPECT_EQ(with_dir->security_dir, "/etc/airdrop/pki");
+  auto both = Parse({"--domain", "3", "--security-dir=/x", "--secure"});
+  ASSERT_TRUE(both.ok()) << both.status().message();
+  EXPECT_EQ(both->security_dir, "/x");
+}
+
+TEST(SpyArgs, MissingSecurityFilesAreNamed) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() /
+      ("airdrop-spy-format-test-" + std::to_string(static_cast<long>(getpid())));
+  std::filesystem::create_directories(dir);
+  auto options = Parse({"--domain", "3", "--security-dir", dir.c_str()});
+  ASSERT_TRUE(options.ok()) << options.status().message();
+  const Status status = CheckSecurityFiles(*options);
+  std::filesystem::remove_all(dir);
+  ASSERT_FALSE(status.ok());
+  EXPECT_NE(status.message().find((dir / "monitor.pem").string()), std::string::npos)
+      << status.message();
+  EXPECT_NE(status.message().find("permissions-monitor.p7s"), std::string::npos)
+      << status.message();
+  auto plain = Parse({"--domain", "3"});
+  ASSERT_TRUE(plain.ok());
+  EXPECT_TRUE(CheckSecurityFiles(*plain).ok()) << "no --secure: nothing to check";
 }
 
 TEST(SpyArgs, ErrorsNameTheCulprit) {
@@ -107,11 +198,44 @@ TEST(SpyArgs, ErrorsNameTheCulprit) {
             std::string::npos);
 }
 
+TEST(SpyArgs, BadRunPartitionAndSecurityFlagsAreNamed) {
+  const auto message = [](std::initializer_list<const char*> args) {
+    auto parsed = Parse(args);
+    return parsed.ok() ? std::string("(parsed fine)") : parsed.status().message();
+  };
+  std::string error = message({"--domain", "1", "--run-id", "run/1"});
+  EXPECT_NE(error.find("--run-id"), std::string::npos) << error;
+  EXPECT_NE(error.find("'/'"), std::string::npos) << error;
+  error = message({"--domain", "1", "--run-id", "bad id"});
+  EXPECT_NE(error.find("--run-id"), std::string::npos) << error;
+  error = message({"--domain", "1", "--run-id="});
+  EXPECT_NE(error.find("--run-id"), std::string::npos) << error;
+  error = message({"--domain", "1", "--run-id", std::string(65, 'a').c_str()});
+  EXPECT_NE(error.find("--run-id"), std::string::npos) << error;
+  error = message({"--domain", "1", "--run-id"});
+  EXPECT_NE(error.find("'--run-id' needs a value"), std::string::npos) << error;
+  error = message({"--domain", "1", "--partition"});
+  EXPECT_NE(error.find("'--partition' needs a value"), std::string::npos) << error;
+  error = message({"--domain", "1", "--run-id", "r1", "--partition", "airdrop.r2"});
+  EXPECT_NE(error.find("'--run-id'"), std::string::npos) << error;
+  EXPECT_NE(error.find("'--partition'"), std::string::npos) << error;
+  error = message({"--domain", "1", "--secure=yes"});
+  EXPECT_NE(error.find("'--secure' takes no value"), std::string::npos) << error;
+  error = message({"--domain", "1", "--security-dir"});
+  EXPECT_NE(error.find("'--security-dir' needs a value"), std::string::npos) << error;
+  error = message({"--domain", "1", "--security-dir="});
+  EXPECT_NE(error.find("--security-dir"), std::string::npos) << error;
+}
+
 TEST(SpyArgs, HelpNeedsNothingElse) {
   auto options = Parse({"--help"});
   ASSERT_TRUE(options.ok());
   EXPECT_TRUE(options->help);
-  EXPECT_NE(Usage().find("--duration SEC"), std::string::npos);
+  const std::string usage = Usage();
+  for (const char* flag : {"--duration SEC", "--run-id ID", "--partition P", "--secure",
+                           "--security-dir DIR", "acks"}) {
+    EXPECT_NE(usage.find(flag), std::string::npos) << flag << " missing from:\n" << usage;
+  }
 }
 
 }  // namespace

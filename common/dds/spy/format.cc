@@ -271,4 +271,13 @@ std::string FormatSample(std::string_view topic, const msg::ProcessStatus& s, Fo
       .Finish();
 }
 
+std::string FormatSample(std::string_view topic, const msg::StreamAck& s, Format format) {
+  return LineBuilder(topic, format)
+      .Scalar("stream", s.stream())
+      .Scalar("consumer_incarnation", s.consumer_incarnation())
+      .Array("producer_incarnations", s.producer_incarnations())
+      .Array("next", s.next())
+      .Finish();
+}
+
 }  // namespace airdrop::dds::spy

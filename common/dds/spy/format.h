@@ -28,6 +28,7 @@ std::string FormatSample(std::string_view topic, const msg::ActorWeights& sample
 std::string FormatSample(std::string_view topic, const msg::EpisodeResult& sample, Format format);
 std::string FormatSample(std::string_view topic, const msg::Control& sample, Format format);
 std::string FormatSample(std::string_view topic, const msg::ProcessStatus& sample, Format format);
+std::string FormatSample(std::string_view topic, const msg::StreamAck& sample, Format format);
 
 // `text` as a JSON string literal, quotes included.
 std::string JsonQuote(std::string_view text);

@@ -1,6 +1,7 @@
 // airdrop-spy: prints the samples on airdrop's DDS topics (see spy.h, --help).
 //
-// main parses flags, runs the Spy on a thread and turns SIGINT/SIGTERM into
+// main parses flags (exit 2 on a bad flag or, with --secure, a missing
+// security file; exit 1 if a DDS entity cannot be created), runs the Spy on a thread and turns SIGINT/SIGTERM into
 // Spy::Stop(). Signals are blocked in every thread and taken synchronously
 // with sigwait() here, so no handler runs in signal context; the app thread
 // sends SIGUSR1 to main when Run() returns. A second SIGINT/SIGTERM while
@@ -28,6 +29,12 @@ int main(int argc, char** argv) {
   if (parsed->help) {
     std::fputs(airdrop::dds::spy::Usage().c_str(), stdout);
     return 0;
+  }
+  // Before any DDS entity: a missing identity file is a usage error, not a crash.
+  if (const airdrop::Status security = airdrop::dds::spy::CheckSecurityFiles(*parsed);
+      !security.ok()) {
+    std::fprintf(stderr, "airdrop-spy: --secure: %s\n", security.message().c_str());
+    return 2;
   }
 
   // Stdout carries samples only (it may be JSON lines): Fast DDS logs go to stderr.

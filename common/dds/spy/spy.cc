@@ -1,5 +1,7 @@
 #include "common/dds/spy/spy.h"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <charconv>
 #include <chrono>
@@ -8,12 +10,14 @@
 #include <fastdds/dds/core/condition/WaitSet.hpp>
 #include <limits>
 #include <ostream>
+#include <stdexcept>
 #include <string_view>
 #include <system_error>
 
 #include "common/dds/internal.h"
 #include "common/dds/messages.h"
 #include "common/dds/participant.h"
+#include "common/dds/security.h"
 
 namespace airdrop::dds::spy {
 
@@ -50,8 +54,8 @@ class TypedTap final : public Spy::Tap {
  private:
   // A tool must never acknowledge a lossless stream: a slow or stopped spy
   // would otherwise hold back the writers (see spy.h). Only the latest-state
-  // and status profiles are safe to share; everything else is watched with
-  // the best-effort monitor profile.
+  // and status profiles are safe to share; everything else (lossless
+  // streams, episodes, acks) is watched with the best-effort monitor profile.
   static std::string_view ReaderProfile(const TopicSpec& topic) {
     if (topic.profile == kLatestStateProfile || topic.profile == kStatusProfile) {
       return topic.profile;
@@ -97,6 +101,9 @@ std::unique_ptr<Spy::Tap> MakeTap(Participant& participant, const TopicSpec& top
     return std::make_unique<TypedTap<msg::ProcessStatus, msg::ProcessStatusPubSubType>>(participant,
                                                                                         topic);
   }
+  if (name == kAcks.short_name) {
+    return std::make_unique<TypedTap<msg::StreamAck, msg::StreamAckPubSubType>>(participant, topic);
+  }
   AIRDROP_CHECK(false && "topic missing from MakeTap");
   return nullptr;
 }
@@ -119,31 +126,48 @@ std::string KnownTopics() {
 }  // namespace
 
 std::string Usage() {
-  return "usage: airdrop-spy --domain D [--json] [--count N] [--duration SEC] [--qos FILE]"
-         " [topic ...]\n"
+  return "usage: airdrop-spy --domain D [--run-id ID | --partition P ...] [--secure]\n"
+         "                   [--security-dir DIR] [--json] [--count N] [--duration SEC]\n"
+         "                   [--qos FILE] [topic ...]\n"
          "\n"
          "Prints every sample received on the airdrop topics of DDS domain D, one line each.\n"
          "\n"
-         "  --domain D      DDS domain id (0.." +
+         "  --domain D          DDS domain id (0.." +
          std::to_string(kMaxDomainId) +
          "), required\n"
-         "  --json          one JSON object per line (with a \"topic\" field) instead of text\n"
-         "  --count N       exit after N samples in total\n"
-         "  --duration SEC  exit after SEC seconds\n"
-         "  --qos FILE      Fast DDS XML profiles (default: FASTRTPS_DEFAULT_PROFILES_FILE,\n"
-         "                  else the installed or source-tree deploy/qos/airdrop_qos.xml)\n"
-         "  --help          this text\n"
+         "  --run-id ID         watch run ID only (partition airdrop.ID); default: every run\n"
+         "                      and unpartitioned writers (partitions \"*\" and \"\")\n"
+         "  --partition P       join partition P instead (a name or fnmatch pattern, \"\" is\n"
+         "                      the default partition); repeatable; not with --run-id\n"
+         "  --secure            DDS Security with the \"monitor\" identity (see --security-dir)\n"
+         "  --security-dir DIR  folder made by deploy/security/make_security.sh; implies\n"
+         "                      --secure (default: $AIRDROP_SECURITY_DIR, else\n"
+         "                      " +
+         DefaultSecurityDir() +
+         ")\n"
+         "  --json              one JSON object per line (with a \"topic\" field) instead of text\n"
+         "  --count N           exit after N samples in total\n"
+         "  --duration SEC      exit after SEC seconds\n"
+         "  --qos FILE          Fast DDS XML profiles (default: FASTRTPS_DEFAULT_PROFILES_FILE,\n"
+         "                      else the installed or source-tree deploy/qos/airdrop_qos.xml)\n"
+         "  --help              this text\n"
          "\n"
          "topics (default: all): " +
          KnownTopics() +
          "\n"
          "Arrays are summarised as their length and first " +
-         std::to_string(kPreviewValues) + " values. SIGINT/SIGTERM stop it.\n";
+         std::to_string(kPreviewValues) +
+         " values. Lossless topics are read\n"
+         "best-effort, so the spy never slows the writers (it may miss samples under load).\n"
+         "SIGINT/SIGTERM stop it. Exit status: 0 done, 1 DDS failure, 2 bad arguments or\n"
+         "missing security files.\n";
 }
 
 StatusOr<SpyOptions> ParseArgs(int argc, const char* const* argv) {
   SpyOptions options;
   bool domain_given = false;
+  bool partition_given = false;
+  std::vector<std::string> partitions;  // --partition values, in order, once each
   for (int i = 1; i < argc; ++i) {
     std::string_view arg = argv[i];
     if (arg.size() < 2 || arg.substr(0, 2) != "--") {
@@ -224,6 +248,41 @@ StatusOr<SpyOptions> ParseArgs(int argc, const char* const* argv) {
         return s;
       }
       options.qos_file = std::string(value);
+    } else if (flag == "--run-id") {
+      if (Status s = takes_value(value); !s.ok()) {
+        return s;
+      }
+      const std::string run_id(value);
+      if (run_id.empty()) {
+        return Status::Error("bad --run-id '': want 1..64 characters of [A-Za-z0-9_.-]");
+      }
+      if (const std::string error = RunIdError(run_id); !error.empty()) {
+        return Status::Error("bad --run-id: " + error);
+      }
+      options.run_id = run_id;
+    } else if (flag == "--partition") {
+      if (Status s = takes_value(value); !s.ok()) {
+        return s;
+      }
+      const std::string partition(value);
+      if (std::find(partitions.begin(), partitions.end(), partition) == partitions.end()) {
+        partitions.push_back(partition);
+      }
+      partition_given = true;
+    } else if (flag == "--secure") {
+      if (Status s = no_value(); !s.ok()) {
+        return s;
+      }
+      options.secure = true;
+    } else if (flag == "--security-dir") {
+      if (Status s = takes_value(value); !s.ok()) {
+        return s;
+      }
+      if (value.empty()) {
+        return Status::Error("bad --security-dir '': want a folder");
+      }
+      options.security_dir = std::string(value);
+      options.secure = true;
     } else {
       return Status::Error("unknown flag '" + std::string(flag) + "' (see --help)");
     }
@@ -234,6 +293,21 @@ StatusOr<SpyOptions> ParseArgs(int argc, const char* const* argv) {
   if (!domain_given) {
     return Status::Error("missing required flag '--domain' (see --help)");
   }
+  if (partition_given && !options.run_id.empty()) {
+    return Status::Error(
+        "flags '--run-id' and '--partition' exclude each other (--run-id ID is --partition " +
+        RunPartition(options.run_id) + ")");
+  }
+  if (!options.run_id.empty()) {
+    options.partitions = {RunPartition(options.run_id)};
+  } else if (partition_given) {
+    options.partitions = std::move(partitions);
+  } else {
+    options.partitions = kDefaultPartitions;
+  }
+  if (options.secure && options.security_dir.empty()) {
+    options.security_dir = DefaultSecurityDir();
+  }
   if (options.topics.empty()) {
     for (const TopicSpec& topic : kAllTopics) {
       options.topics.push_back(&topic);
@@ -242,11 +316,46 @@ StatusOr<SpyOptions> ParseArgs(int argc, const char* const* argv) {
   return options;
 }
 
+Status CheckSecurityFiles(const SpyOptions& options) {
+  if (!options.secure) {
+    return Status::Ok();
+  }
+  try {
+    (void)ResolveSecurityFiles(options.security_dir, std::string(kSpyRole));
+  } catch (const std::runtime_error& error) {
+    return Status::Error(error.what());
+  }
+  return Status::Ok();
+}
+
 Spy::Spy(const SpyOptions& options, std::ostream& out)
     : options_(options), out_(out), stop_condition_(std::make_unique<fdds::GuardCondition>()) {
-  participant_ =
-      std::make_unique<Participant>(options_.domain_id, "airdrop-spy", options_.qos_file);
-  for (const TopicSpec* topic : options_.topics) {
+  ParticipantOptions participant_options;
+  participant_options.qos_file = options_.qos_file;
+  participant_options.run_id = options_.run_id;
+  participant_options.role = std::string(kSpyRole);
+  // One name per spy process: two spies on a run are not impostors of each other.
+  participant_options.process = "airdrop-spy-" + std::to_string(::getpid());
+  // Always explicit: an empty list would mean "the default partition only".
+  if (!options_.partitions.empty()) {
+    participant_options.partitions = options_.partitions;
+  } else if (!options_.run_id.empty()) {
+    participant_options.partitions = {RunPartition(options_.run_id)};
+  } else {
+    participant_options.partitions = kDefaultPartitions;
+  }
+  if (options_.secure) {
+    participant_options.security_dir =
+        options_.security_dir.empty() ? DefaultSecurityDir() : options_.security_dir;
+  }
+  participant_ = std::make_unique<Participant>(options_.domain_id, "airdrop-spy", participant_options);
+  // Status last: once a status writer matches the spy, all its readers
+  // exist (tests wait for that).
+  std::vector<const TopicSpec*> topics = options_.topics;
+  std::stable_partition(topics.begin(), topics.end(), [](const TopicSpec* topic) {
+    return topic->short_name != kStatus.short_name;
+  });
+  for (const TopicSpec* topic : topics) {
     taps_.push_back(MakeTap(*participant_, *topic));
   }
 }

@@ -1,12 +1,30 @@
 // airdrop-spy: subscribes to airdrop topics on a domain and prints every
 // sample received, one line each (common/dds/spy/format.h), until stopped,
-// a sample count or a duration is reached.
+// a sample count or a duration is reached. It reads all of kAllTopics,
+// including the replay's flow-control acknowledgements (airdrop/acks).
+//
+// Partitions: every run's endpoints live in partition "airdrop.<run_id>"
+// (common/dds/participant.h RunPartition). By default the spy joins
+// {"*", ""}: "*" matches every named partition (every run), and "" is needed
+// as well because Fast DDS 2.9 matches a writer of the default partition (no
+// partition at all) only with a reader that lists the empty partition
+// literally; "*" alone does not match it (seen by experiment, and so is
+// EDP::valid_matching's code). --run-id ID joins the one partition of run ID
+// (and announces ID, role "monitor", in the discovery data); --partition P
+// (repeatable) joins the given names or fnmatch patterns instead.
+//
+// --secure: DDS Security with the "monitor" identity of a folder made by
+// deploy/security/make_security.sh (--security-dir, default
+// DefaultSecurityDir()); its permissions let it read every airdrop/* topic in
+// any partition and write nothing. A missing file is reported by
+// CheckSecurityFiles before any DDS entity exists.
 //
 // It never slows the system it watches: lossless topics (profiles "lossless"
-// and "transitions") are read with the BEST_EFFORT "monitor" profile (no
-// acknowledgements, so no back-pressure);
-// weights and control use "latest_state" (the newest sample arrives even if
-// published before the spy started); status uses "status".
+// and "transitions"), episodes and acks are read with the BEST_EFFORT
+// "monitor" profile (no acknowledgements, so no back-pressure and no effect
+// on a reliable writer's history); weights and control use "latest_state"
+// (the newest sample arrives even if published before the spy started);
+// status uses "status".
 //
 // Thread-safety: Spy::Stop() may be called from any thread while Run() runs
 // on another; nothing else is concurrent.
@@ -18,6 +36,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "common/dds/spy/format.h"
@@ -41,8 +60,21 @@ struct SpyOptions {
   std::optional<double> duration_s;      // stop after this many seconds
   std::vector<const TopicSpec*> topics;  // default: all of kAllTopics
   std::string qos_file;                  // empty: ResolveQosFile's default
+  std::string run_id;                    // --run-id: announced, and its partition joined
+  // The partitions joined, always explicit after ParseArgs: RunPartition(run_id)
+  // with --run-id, the --partition values, else kDefaultPartitions.
+  std::vector<std::string> partitions;
+  bool secure = false;                   // --secure or --security-dir
+  std::string security_dir;              // with secure: the folder (default DefaultSecurityDir())
   bool help = false;                     // --help given: print Usage(), run nothing
 };
+
+// The partitions joined without --run-id or --partition: every run ("*")
+// and writers of the default partition ("", see above).
+inline const std::vector<std::string> kDefaultPartitions{"*", ""};
+
+// The identity the spy uses with --secure.
+inline constexpr std::string_view kSpyRole = "monitor";
 
 // The --help text.
 std::string Usage();
@@ -51,11 +83,20 @@ std::string Usage();
 // flag, value or topic.
 StatusOr<SpyOptions> ParseArgs(int argc, const char* const* argv);
 
+// With options.secure, checks that options.security_dir holds every file of
+// the "monitor" identity; the error names the missing or unreadable file.
+// Ok without --secure.
+Status CheckSecurityFiles(const SpyOptions& options);
+
 class Spy {
  public:
-  // Joins options.domain_id and subscribes to options.topics. `out` receives
-  // the lines and must outlive the Spy. Throws std::runtime_error if a DDS
-  // entity cannot be created.
+  // Joins options.domain_id in options.partitions (as process "airdrop-spy",
+  // role "monitor", run options.run_id; secure if options.secure) and
+  // subscribes to options.topics. `out` receives the lines and must outlive
+  // the Spy. The status reader is created last, so a status writer that
+  // matches the spy knows every reader exists. Throws std::runtime_error if
+  // a DDS entity cannot be created (including missing or invalid security
+  // files).
   Spy(const SpyOptions& options, std::ostream& out);
   ~Spy();
 
