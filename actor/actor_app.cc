@@ -319,6 +319,33 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
       }
 
     }
+    // At the learner's stop the replay drains (it stores without the rate
+    // limiter): send what the environments produced since the last batch,
+    // so every step of every reported episode reaches the replay.
+    if (stop && peers.Alive("replay")) {
+      while (buffer.size() > 0 && unacked.size() < 2 * kWindow) {
+        const size_t n_left = std::min(buffer.size(), publish_batch);
+        const size_t dim = buffer.state_dim;
+        batch_msg.sequence_number(sequence);
+        batch_msg.first_transition(sent);
+        batch_msg.state_dim(static_cast<uint32_t>(dim));
+        batch_msg.count(static_cast<uint32_t>(n_left));
+        batch_msg.weight_version(weight_version);
+        batch_msg.states(std::vector<float>(buffer.states.begin(), buffer.states.begin() + n_left * dim));
+        batch_msg.actions(std::vector<float>(buffer.actions.begin(), buffer.actions.begin() + n_left));
+        batch_msg.rewards(std::vector<float>(buffer.rewards.begin(), buffer.rewards.begin() + n_left));
+        batch_msg.next_states(std::vector<float>(buffer.next_states.begin(), buffer.next_states.begin() + n_left * dim));
+        batch_msg.terminals(std::vector<uint8_t>(buffer.terminals.begin(), buffer.terminals.begin() + n_left));
+        Backoff backoff;
+        bool written = false;
+        for (int attempt = 0; attempt < 20 && !(written = transitions.Write(batch_msg)); ++attempt) backoff.Wait();
+        if (!written) break;
+        sent += n_left;
+        ++sequence;
+        unacked.push_back(batch_msg);
+        buffer.EraseFront(n_left);
+      }
+    }
     summary.set_transitions_unsent(summary.transitions_unsent() + buffer.size());
     // Let the replay acknowledge what was sent before leaving (bounded: a
     // dead replay never does); it drains after the learner's stop.

@@ -33,6 +33,15 @@ struct TransitionBuffer {
     next_states.clear();
     terminals.clear();
   }
+  // Drops the first n transitions (n <= size()).
+  void EraseFront(size_t n) {
+    const size_t dim = static_cast<size_t>(state_dim);
+    states.erase(states.begin(), states.begin() + static_cast<ptrdiff_t>(n * dim));
+    next_states.erase(next_states.begin(), next_states.begin() + static_cast<ptrdiff_t>(n * dim));
+    actions.erase(actions.begin(), actions.begin() + static_cast<ptrdiff_t>(n));
+    rewards.erase(rewards.begin(), rewards.begin() + static_cast<ptrdiff_t>(n));
+    terminals.erase(terminals.begin(), terminals.begin() + static_cast<ptrdiff_t>(n));
+  }
 };
 
 struct EpisodeRecord {

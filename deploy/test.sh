@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The README's test command: installs what is missing, builds, and runs the
-# unit, integration and fault-injection suites (including the slow learning
+# unit, integration, fault-injection and security suites (including the slow learning
 # test). The fault tests kill, pause and restart cluster processes; the
 # disk-full one needs root (it mounts a small tmpfs) and skips otherwise.
 # Usage: deploy/test.sh [extra ctest args]
@@ -13,6 +13,6 @@ cd "$root/build/release"
 # to correctness but waste /dev/shm; clean them before and after.
 "$root/deploy/shm_clean.sh" || true
 status=0
-ctest -L 'unit|integration|faults' --output-on-failure --timeout 900 "$@" || status=$?
+ctest -L 'unit|integration|faults|security' --output-on-failure --timeout 900 "$@" || status=$?
 "$root/deploy/shm_clean.sh" || true
 exit $status

@@ -42,8 +42,9 @@ Status CheckBatchShape(const msg::TransitionBatch& b, const config::RunConfig& c
   }
   const size_t max_batch = static_cast<size_t>(cfg.replay().max_batch_transitions());
   if (b.count() > max_batch || b.rewards().size() > max_batch) {
-    return Status::Error("batch of " + std::to_string(std::max<size_t>(b.count(), b.rewards().size())) +
-                         " transitions > replay.max_batch_transitions " + std::to_string(max_batch));
+    return Status::Error("batch larger than replay.max_batch_transitions: " +
+                         std::to_string(std::max<size_t>(b.count(), b.rewards().size())) + " > " +
+                         std::to_string(max_batch) + " transitions");
   }
   if (b.state_dim() != state_dim) {
     return Status::Error("state_dim " + std::to_string(b.state_dim()) + " != " + std::to_string(state_dim));
@@ -93,9 +94,9 @@ Status CheckBatchBounds(const msg::TransitionBatch& b, const ValueBounds& bounds
     for (size_t i = 0; i < v.size(); ++i) {
       const size_t c = i % dim;
       if (v[i] < bounds.obs_lo[c] || v[i] > bounds.obs_hi[c]) {
-        return Status::Error(std::string(name) + " component " + std::to_string(c) + " = " + std::to_string(v[i]) +
-                             " is outside the observation bounds [" + std::to_string(bounds.obs_lo[c]) + ", " +
-                             std::to_string(bounds.obs_hi[c]) + "]");
+        return Status::Error("state outside the observation bounds: " + std::string(name) + " component " +
+                             std::to_string(c) + " = " + std::to_string(v[i]) + " not in [" +
+                             std::to_string(bounds.obs_lo[c]) + ", " + std::to_string(bounds.obs_hi[c]) + "]");
       }
     }
     return Status::Ok();
@@ -103,22 +104,22 @@ Status CheckBatchBounds(const msg::TransitionBatch& b, const ValueBounds& bounds
   if (Status s = check_states(b.states(), "states"); !s.ok()) return s;
   if (Status s = check_states(b.next_states(), "next_states"); !s.ok()) return s;
   for (float a : b.actions()) {
-    if (a < -1.0f || a > 1.0f) return Status::Error("action " + std::to_string(a) + " is outside [-1, 1]");
+    if (a < -1.0f || a > 1.0f) return Status::Error("action outside [-1, 1]: " + std::to_string(a));
   }
   for (float r : b.rewards()) {
     if (r < bounds.reward_lo || r > bounds.reward_hi) {
-      return Status::Error("reward " + std::to_string(r) + " is outside the bound [" +
-                           std::to_string(bounds.reward_lo) + ", " + std::to_string(bounds.reward_hi) +
-                           "] of the reward configuration");
+      return Status::Error("reward outside the bound of the reward configuration: " + std::to_string(r) +
+                           " not in [" + std::to_string(bounds.reward_lo) + ", " +
+                           std::to_string(bounds.reward_hi) + "]");
     }
   }
   return Status::Ok();
 }
-// "rejected: <reason>" with the numbers cut off, so that reasons group.
+// A rejection's reason as a report key: the message up to its first ':'
+// (the bounds' messages put the varying numbers after it), at most 60
+// characters, so that reasons group.
 std::string ReasonKey(const std::string& message) {
-  std::string key = message.substr(0, message.find_first_of("0123456789-"));
-  while (!key.empty() && (key.back() == ' ' || key.back() == '[' || key.back() == '=')) key.pop_back();
-  return key.empty() ? message.substr(0, 60) : key;
+  return message.substr(0, std::min<size_t>(message.find(':'), 60));
 }
 uint64_t IncarnationOfKey(const std::string& key) {
   const size_t slash = key.rfind('/');

@@ -237,7 +237,11 @@ std::string ResolveQosFile(std::string_view explicit_path) {
 }
 
 Participant::Participant(int domain_id, std::string_view name, std::string_view qos_file)
-    : Participant(domain_id, name, ParticipantOptions{std::string(qos_file)}) {}
+    : Participant(domain_id, name, [&] {
+        ParticipantOptions o;
+        o.qos_file = std::string(qos_file);
+        return o;
+      }()) {}
 
 Participant::Participant(int domain_id, std::string_view name, const ParticipantOptions& options)
     : domain_id_(domain_id), name_(name), options_(options) {

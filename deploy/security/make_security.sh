@@ -147,6 +147,22 @@ criteria_xml() {
   echo "        </$kind>"
 }
 
+# The Fast DDS statistics writers (topics _fastdds_statistics_*, no
+# partition) that FASTDDS_STATISTICS turns on: Fast DDS 2.9.1 crashes
+# (SIGSEGV) when access control refuses one, so the process roles may
+# publish them (encrypted like every topic; only the monitor may read them).
+# A rule of its own: Fast DDS matches an endpoint's partitions against the
+# partitions of every <publish> of the rule that names its topic, not only
+# of the <publish> that names it; "*" here must not widen the airdrop topics.
+# The monitor publishes nothing, so it must run without FASTDDS_STATISTICS.
+statistics_rule() {
+  [[ "$1" != monitor ]] || return 0
+  echo "      <allow_rule>"
+  domains_xml "        "
+  (set -f; criteria_xml publish '*' '_fastdds_statistics_*')
+  echo "      </allow_rule>"
+}
+
 # permissions_xml <role> <not_before> <not_after>  (UTC, YYYY-MM-DDTHH:MM:SS)
 permissions_xml() {
   local role="$1" not_before="$2" not_after="$3" partition
@@ -174,6 +190,7 @@ $(domains_xml "        "
   criteria_xml publish "$partition" $(publish_topics "$role")
   criteria_xml subscribe "$partition" $(subscribe_topics "$role"))
       </allow_rule>
+$(statistics_rule "$role")
       <default>DENY</default>
     </grant>
   </permissions>

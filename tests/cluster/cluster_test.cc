@@ -392,9 +392,9 @@ msg::TransitionBatch ValidBatch(const std::string& actor_id, uint64_t sequence, 
   b.count(count);
   b.weight_version(0);
   for (uint32_t i = 0; i < count; ++i) {
-    b.states().push_back(0.1f * static_cast<float>(i));
+    b.states().push_back(0.1f * static_cast<float>(i % 10));  // within the observation bounds
     b.states().push_back(-0.2f);
-    b.next_states().push_back(0.1f * static_cast<float>(i) + 0.05f);
+    b.next_states().push_back(0.1f * static_cast<float>(i % 10) + 0.05f);
     b.next_states().push_back(-0.1f);
     b.actions().push_back(0.5f);
     b.rewards().push_back(-0.01f);
@@ -403,11 +403,14 @@ msg::TransitionBatch ValidBatch(const std::string& actor_id, uint64_t sequence, 
   return b;
 }
 
-// The test process as a rogue actor: a participant with a transitions writer
-// and a status reader (to see the replay's counters).
+// The test process as an actor of the replay's run (run id "default",
+// process actor-0, incarnation 1: what ValidBatch writes) that sends
+// hand-made batches: a transitions writer and a status reader (to see the
+// replay's counters).
 struct RogueActor {
   explicit RogueActor(int domain)
-      : participant(domain, "cluster-test-rogue", Paths::QosFile()),
+      : participant(domain, "cluster-test-rogue",
+                    dds::MemberOptions(Paths::QosFile(), "default", "actor", "actor-0", 1, false, "")),
         transitions(participant, dds::kTransitions),
         status(participant, dds::kStatus) {}
 
@@ -440,42 +443,51 @@ TEST_F(ClusterTest, BadTransitionsRejectedAndCounted) {
   Child replay(TurnRoundReplay(domain, out));
   ASSERT_TRUE(rogue.transitions.WaitForMatch(1, seconds(15))) << replay.Output();
 
+  // One stream (actor-0, incarnation 1, as its participant announces),
+  // valid batches of 8 interleaved with bad ones of 4; each batch starts
+  // where the previous one ended (a rejected batch still advances it).
   std::vector<msg::TransitionBatch> bad;
   {  // (a) wrong state_dim: guidance-shaped states on a turn_round replay.
-    msg::TransitionBatch b = ValidBatch("bad-state-dim", 0, 4);
+    msg::TransitionBatch b = ValidBatch("actor-0", 0, 4);
     b.state_dim(3);
     b.states().assign(12, 0.f);
     b.next_states().assign(12, 0.f);
     bad.push_back(b);
   }
   {  // (b) a NaN reward.
-    msg::TransitionBatch b = ValidBatch("bad-nan-reward", 0, 4);
+    msg::TransitionBatch b = ValidBatch("actor-0", 0, 4);
     b.rewards()[1] = std::numeric_limits<float>::quiet_NaN();
     bad.push_back(b);
   }
   {  // (c) an Inf state.
-    msg::TransitionBatch b = ValidBatch("bad-inf-state", 0, 4);
+    msg::TransitionBatch b = ValidBatch("actor-0", 0, 4);
     b.states()[2] = std::numeric_limits<float>::infinity();
     bad.push_back(b);
   }
   {  // (d) unknown task 7.
-    msg::TransitionBatch b = ValidBatch("bad-task", 0, 4);
+    msg::TransitionBatch b = ValidBatch("actor-0", 0, 4);
     b.task(7);
     bad.push_back(b);
   }
   {  // (e) mismatched array lengths (3 actions for 4 transitions).
-    msg::TransitionBatch b = ValidBatch("bad-lengths", 0, 4);
+    msg::TransitionBatch b = ValidBatch("actor-0", 0, 4);
     b.actions().pop_back();
     bad.push_back(b);
   }
   // Interleave valid batches (3 x 8 from one actor, in sequence) with the bad ones.
   std::vector<msg::TransitionBatch> all;
   for (size_t i = 0; i < bad.size(); ++i) {
-    if (i < 3) all.push_back(ValidBatch("actor-good", i, 8));
+    if (i < 3) all.push_back(ValidBatch("actor-0", 0, 8));
     all.push_back(bad[i]);
   }
+  uint64_t first = 0;
+  for (size_t i = 0; i < all.size(); ++i) {
+    all[i].sequence_number(i);
+    all[i].first_transition(first);
+    first += all[i].rewards().size();
+  }
   for (const msg::TransitionBatch& b : all) {
-    ASSERT_TRUE(rogue.transitions.Write(b)) << "write refused for " << b.actor_id();
+    ASSERT_TRUE(rogue.transitions.Write(b)) << "write refused for batch " << b.sequence_number();
   }
   ASSERT_TRUE(rogue.transitions.WaitForAcknowledgments(seconds(10)));
   const auto st = rogue.WaitForReplayStatus(5, 24, seconds(10));
@@ -547,7 +559,7 @@ TEST_F(ClusterTest, ReplayDrainsEverythingAcceptedAfterLongBackPressure) {
   Child replay(TurnRoundReplay(domain, out));
   ASSERT_TRUE(rogue.transitions.WaitForMatch(1, seconds(15))) << replay.Output();
   // The limiter admits 96 transitions without sampling (min_size 32 +
-  // tolerance 64); 12 batches of 32 = 384 fit in the DDS queues (8 at the
+  // tolerance 64); 12 batches of 32 = 384 fit in the DDS queues (64 at the
   // writer, 16 at the replay's reader) behind the one it holds.
   constexpr int kBatches = 12;
   for (int i = 0; i < kBatches; ++i) {
@@ -579,8 +591,14 @@ TEST_F(ClusterTest, ReplayDrainsEverythingAcceptedAfterLongBackPressure) {
 class FakeLearner {
  public:
   explicit FakeLearner(int domain)
-      : participant_(domain, "cluster-test-fake-learner", Paths::QosFile()),
-        transitions_(participant_, dds::kTransitions),
+      : replay_(domain, "cluster-test-fake-replay",
+                dds::MemberOptions(Paths::QosFile(), "default", "replay", "replay", kReplayIncarnation, false, "")),
+        participant_(domain, "cluster-test-fake-learner",
+                     dds::MemberOptions(Paths::QosFile(), "default", "learner", "learner", kLearnerIncarnation,
+                                        false, "")),
+        transitions_(replay_, dds::kTransitions),
+        replay_status_(replay_, dds::kStatus),
+        acks_(replay_, dds::kAcks),
         episodes_(participant_, dds::kEpisodes),
         status_(participant_, dds::kStatus),
         peer_status_(participant_, dds::kStatus),
@@ -654,19 +672,37 @@ class FakeLearner {
     while (!stop_) {
       // The actor starts only once it has heard the replay and the learner.
       if (Clock::now() >= next_peer_status) {
-        for (const char* role : {"replay", "learner"}) {
-          msg::ProcessStatus peer;
-          peer.process(role);
-          peer.role(role);
-          (void)peer_status_.Write(peer);
-        }
+        msg::ProcessStatus peer;
+        peer.process("replay");
+        peer.role("replay");
+        peer.incarnation(kReplayIncarnation);
+        (void)replay_status_.Write(peer);
+        peer.process("learner");
+        peer.role("learner");
+        peer.incarnation(kLearnerIncarnation);
+        (void)peer_status_.Write(peer);
         next_peer_status = Clock::now() + milliseconds(200);
       }
       transitions_.Wait(milliseconds(20));
+      bool got = false;
       while (transitions_.TakeNext(b)) {
         const double sum = std::accumulate(b.actions().begin(), b.actions().end(), 0.0);
         std::lock_guard<std::mutex> lock(mutex_);
         batches_.push_back({b.sequence_number(), b.weight_version(), sum, b.count()});
+        // Acknowledged as stored, as the replay does (the actor's window).
+        acked_[b.incarnation()] = std::max(acked_[b.incarnation()], b.first_transition() + b.count());
+        got = true;
+      }
+      if (got) {
+        msg::StreamAck ack;
+        ack.stream(1);
+        ack.consumer_incarnation(kReplayIncarnation);
+        std::lock_guard<std::mutex> lock(mutex_);
+        for (const auto& [incarnation, next] : acked_) {
+          ack.producer_incarnations().push_back(incarnation);
+          ack.next().push_back(next);
+        }
+        (void)acks_.Write(ack);
       }
       while (episodes_.TakeNext(e)) {
       }
@@ -678,16 +714,21 @@ class FakeLearner {
     }
   }
 
-  dds::Participant participant_;
+  static constexpr uint64_t kReplayIncarnation = 0x7e57, kLearnerIncarnation = 0x1ea7;
+  dds::Participant replay_;       // poses as the replay
+  dds::Participant participant_;  // poses as the learner
   dds::TransitionReader transitions_;
+  dds::StatusWriter replay_status_;
+  dds::AckWriter acks_;
   dds::EpisodeReader episodes_;
   dds::StatusReader status_;
-  dds::StatusWriter peer_status_;  // poses as the replay and the learner
+  dds::StatusWriter peer_status_;
   dds::WeightsWriter weights_;
   dds::ControlWriter control_;
   std::atomic<bool> stop_{false};
   std::mutex mutex_;
   std::vector<Received> batches_;                // GUARDED_BY(mutex_)
+  std::map<uint64_t, uint64_t> acked_;           // GUARDED_BY(mutex_)
   std::optional<msg::ProcessStatus> last_status_;  // GUARDED_BY(mutex_)
   std::thread thread_;                           // last: starts after the rest
 };

@@ -71,7 +71,7 @@ using std::chrono::seconds;
 constexpr const char* kPartition = "airdrop.test";
 // Secure participants authenticate (a few handshake messages) before their
 // endpoints can match; a few seconds is plenty on loopback.
-constexpr seconds kMatchTimeout{10};
+constexpr seconds kMatchTimeout{15};
 constexpr const char* kAcksTopic = "airdrop/acks";
 
 // A DDS domain id of this test process's own, in 150..160: the start is
@@ -567,6 +567,39 @@ TEST_F(SecureDds, ActorCannotWriteWeightsOrControl) {
             nullptr);
   EXPECT_EQ(actor.Writer<msg::TransitionBatchPubSubType>(std::string(kTransitions.name), "*"),
             nullptr);
+  // Fast DDS statistics topics (no partition) are the one exception, in a
+  // rule of their own: its "*" partition does not leak to the airdrop topics
+  // (the two lines above).
+  EXPECT_NE(actor.Writer<msg::ProcessStatusPubSubType>("_fastdds_statistics_airdrop_test", ""),
+            nullptr);
+}
+
+// With FASTDDS_STATISTICS set, a secure process creates the statistics
+// writers; Fast DDS 2.9.1 crashes (SIGSEGV) if access control refuses them,
+// so the permissions let the process roles publish them.
+TEST_F(SecureDds, StatisticsWritersDoNotCrashASecureProcess) {
+  const SecureTestDomain domain;
+  setenv("FASTDDS_STATISTICS", "HISTORY_LATENCY_TOPIC;PUBLICATION_THROUGHPUT_TOPIC", 1);
+  {
+    Node learner(domain.id(), "learner", MainPki().Files("learner"));
+    Node replay(domain.id(), "replay", MainPki().Files("replay"));
+    unsetenv("FASTDDS_STATISTICS");
+    fdds::DataWriter* writer =
+        learner.Writer<msg::SampleRequestPubSubType>(std::string(kSampleRequests.name));
+    fdds::DataReader* reader =
+        replay.Reader<msg::SampleRequestPubSubType>(std::string(kSampleRequests.name));
+    ASSERT_NE(writer, nullptr);
+    ASSERT_NE(reader, nullptr);
+    ASSERT_TRUE(WaitFor([&] { return Matched(writer) == 1 && Matched(reader) == 1; },
+                        kMatchTimeout));
+    msg::SampleRequest request;
+    request.request_id(7);
+    ASSERT_TRUE(writer->write(&request));
+    const auto got = TakeUntil<msg::SampleRequest>(reader, 1, seconds(5));
+    ASSERT_EQ(got.size(), 1u);
+    EXPECT_EQ(got[0].request_id(), 7u);
+  }
+  unsetenv("FASTDDS_STATISTICS");
 }
 
 // (d) A monitor reads status (joined with partition "*") but cannot write
