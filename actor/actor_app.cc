@@ -41,7 +41,7 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
     dds::EpisodeWriter episodes(participant, dds::kEpisodes);
     dds::StatusWriter status(participant, dds::kStatus);
     dds::WeightsReader weights(participant, dds::kWeights);
-    dds::ControlReader control(participant, dds::kControl);
+    dds::ControlReader control(participant, dds::kControl.name, dds::kControlReaderProfile);
     dds::AckReader acks(participant, dds::kAcks);
     // Weights and control only from the run's learner, acks only from its
     // replay (by the publication's identity).

@@ -202,7 +202,7 @@ int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& o
     dds::SampleRequestReader requests(participant, dds::kSampleRequests);
     dds::SampleBatchWriter batches(participant, dds::kSampleBatches);
     dds::PriorityUpdateReader priorities(participant, dds::kPriorityUpdates);
-    dds::ControlReader control(participant, dds::kControl);
+    dds::ControlReader control(participant, dds::kControl.name, dds::kControlReaderProfile);
     dds::StatusWriter status(participant, dds::kStatus);
     dds::AckWriter acks(participant, dds::kAcks);
     // Who may write what: transitions come from the run's actors only;

@@ -297,7 +297,10 @@ Participant::Participant(int domain_id, std::string_view name, const Participant
                              (options_.security_dir.empty()
                                   ? std::string()
                                   : " with DDS Security from '" + options_.security_dir +
-                                        "' (see Fast DDS's security error above)"));
+                                        "': a certificate, governance or permissions file is invalid, "
+                                        "expired or from another CA (Fast DDS does not say which; "
+                                        "re-run deploy/security/make_security.sh --out " +
+                                        options_.security_dir + " and give every host files of the same CA)"));
   }
 }
 

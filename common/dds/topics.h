@@ -17,6 +17,9 @@ inline constexpr std::string_view kParticipantProfile = "airdrop_participant";
 inline constexpr std::string_view kLosslessProfile = "lossless";
 // RELIABLE, KEEP_LAST 1, TRANSIENT_LOCAL: late joiners get the newest sample.
 inline constexpr std::string_view kLatestStateProfile = "latest_state";
+// Reader only, control topic: KEEP_ALL, so a foreign writer's samples
+// cannot displace the learner's stop before it is taken.
+inline constexpr std::string_view kControlReaderProfile = "control";
 // BEST_EFFORT, KEEP_LAST small.
 inline constexpr std::string_view kStatusProfile = "status";
 // Reader only: BEST_EFFORT KEEP_LAST, for tools that must never slow a

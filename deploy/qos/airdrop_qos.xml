@@ -429,16 +429,49 @@
     </data_writer>
 
     <data_reader profile_name="latest_state">
+      <!-- Depth 4, not 1: on an unkeyed topic every writer shares one
+           instance, so a foreign writer flooding it could otherwise push the
+           learner's newest sample out before it is taken (the readers take
+           everything waiting and use the newest from the run's learner). -->
       <topic>
         <historyQos>
           <kind>KEEP_LAST</kind>
-          <depth>1</depth>
+          <depth>4</depth>
         </historyQos>
         <resourceLimitsQos>
-          <max_samples>2</max_samples>
+          <max_samples>4</max_samples>
           <max_instances>1</max_instances>
-          <max_samples_per_instance>2</max_samples_per_instance>
-          <allocated_samples>2</allocated_samples>
+          <max_samples_per_instance>4</max_samples_per_instance>
+          <allocated_samples>1</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>TRANSIENT_LOCAL</kind>
+        </durability>
+        <data_sharing>
+          <kind>OFF</kind>
+        </data_sharing>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>
+    </data_reader>
+
+    <!-- control (reader only): KEEP_ALL, so no other writer on the topic can
+         displace the learner's stop before it is taken; transient-local, so
+         a late joiner still gets the stop. -->
+    <data_reader profile_name="control">
+      <topic>
+        <historyQos>
+          <kind>KEEP_ALL</kind>
+        </historyQos>
+        <resourceLimitsQos>
+          <max_samples>256</max_samples>
+          <max_instances>1</max_instances>
+          <max_samples_per_instance>256</max_samples_per_instance>
+          <allocated_samples>8</allocated_samples>
         </resourceLimitsQos>
       </topic>
       <qos>
