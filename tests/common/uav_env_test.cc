@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 #include "common/random.h"
 
@@ -358,6 +359,50 @@ TEST(VecEnv, OutOfBoundsPenaltyIsTheTerminalReward) {
   env.Step(&a, &out);
   EXPECT_EQ(out.outcome[0], Outcome::kOutOfBounds);
   EXPECT_FLOAT_EQ(out.reward[0], -2.0f);
+}
+
+// ValueBoundsOf (what the replay accepts) holds every observation and
+// reward the model produces: random bang-bang and smooth actions, both
+// tasks, both reward modes, edge rays on and off, terminal rewards included.
+TEST(ValueBounds, HoldEverythingTheModelProduces) {
+  for (EnvParams p : {TurnRound(), Guidance()}) {
+    for (config::RewardMode mode : {config::PAPER, config::PBRS}) {
+      for (bool edges : {false, true}) {
+        p.reward_mode = mode;
+        p.observe_edges = edges;
+        p.out_of_bounds_penalty = 2.0;
+        p.w_smoothness = 0.1;
+        const ValueBounds b = ValueBoundsOf(p);
+        ASSERT_EQ(static_cast<int>(b.obs_lo.size()), p.obs_dim());
+        VecEnv env(p, 16);
+        Rng rng(7, static_cast<uint64_t>(mode) * 2 + edges);
+        std::vector<float> obs(16 * static_cast<size_t>(p.obs_dim())), actions(16);
+        StepOutput out;
+        uint64_t episode = 0, steps = 0;
+        for (int i = 0; i < 16; ++i) env.Reset(i, 11, episode++);
+        for (int t = 0; t < 3000; ++t) {
+          for (float& a : actions) a = static_cast<float>(t % 3 == 0 ? (rng.Uniform() < 0.5 ? -1.0 : 1.0) : rng.Uniform(-1, 1));
+          env.Step(actions.data(), &out);
+          for (int i = 0; i < 16; ++i) {
+            if (out.outcome[static_cast<size_t>(i)] == Outcome::kNone && out.done[static_cast<size_t>(i)]) continue;
+            ++steps;
+            const float r = out.reward[static_cast<size_t>(i)];
+            ASSERT_GE(r, b.reward_lo) << "task " << p.task << " mode " << mode;
+            ASSERT_LE(r, b.reward_hi) << "task " << p.task << " mode " << mode;
+            for (int c = 0; c < p.obs_dim(); ++c) {
+              const float v = out.next_obs[static_cast<size_t>(i * p.obs_dim() + c)];
+              ASSERT_GE(v, b.obs_lo[static_cast<size_t>(c)]) << "component " << c;
+              ASSERT_LE(v, b.obs_hi[static_cast<size_t>(c)]) << "component " << c;
+            }
+            if (out.done[static_cast<size_t>(i)]) env.Reset(i, 11, episode++);
+          }
+        }
+        EXPECT_GT(steps, 40000u);
+        // Tight enough to matter: 5 per step is outside for the defaults.
+        EXPECT_LT(b.reward_hi, 5.0);
+      }
+    }
+  }
 }
 
 }  // namespace
