@@ -89,10 +89,9 @@ int RunLearner(const config::RunConfig& run_cfg, const LearnerOptions& options) 
     ParticipantKey sender;
     const ValueBounds bounds = ValueBoundsOf(EnvParams::FromConfig(cfg));
     const int max_steps = EnvParams::FromConfig(cfg).max_steps;
-    // Per actor incarnation: the next actor_episode expected. Episodes
-    // re-sent or duplicated are ignored, a gap is counted.
+    // Per actor incarnation: the newest actor_episode seen.
     std::map<uint64_t, uint64_t> next_episode;
-    uint64_t episodes_rejected = 0, episodes_lost = 0;
+    uint64_t episodes_rejected = 0;
     spdlog::info("learner: run {} (DDS partition {}){}", options.run_id, dds::RunPartition(options.run_id),
                  participant.secure() ? ", DDS Security on" : "");
 
@@ -226,21 +225,19 @@ int RunLearner(const config::RunConfig& run_cfg, const LearnerOptions& options) 
                    episode.total_reward() > episode.steps() * std::max(0.0, bounds.reward_hi)) {
           bad = "total reward outside the bound of the reward configuration";
         }
-        uint64_t& expected = next_episode[episode.incarnation()];
-        if (bad == nullptr && episode.actor_episode() < expected) continue;  // a duplicate
-        if (bad == nullptr && episode.actor_episode() > expected + 4096) bad = "episode number far from the expected one";
+        // Episodes of a vectorised actor finish out of order, so only a
+        // number far beyond the newest seen is impossible.
+        uint64_t& newest = next_episode[episode.incarnation()];
+        if (bad == nullptr && episode.actor_episode() > newest + 4096 + static_cast<uint64_t>(cfg.schedule().envs_per_actor())) {
+          bad = "episode number far from the newest one";
+        }
         if (bad != nullptr) {
           ++episodes_rejected;
           (*summary.mutable_rejected_by_reason())[std::string(dds::kEpisodes.name) + ": " + bad] += 1;
           spdlog::warn("learner: rejected episode {} of {}: {}", episode.actor_episode(), episode.actor_id(), bad);
           continue;
         }
-        if (episode.actor_episode() > expected) {
-          episodes_lost += episode.actor_episode() - expected;
-          spdlog::warn("learner: {} episode results of {} missing (got {}, expected {})",
-                       episode.actor_episode() - expected, episode.actor_id(), episode.actor_episode(), expected);
-        }
-        expected = episode.actor_episode() + 1;
+        newest = std::max(newest, episode.actor_episode());
         if (Status s = loop.AddEpisode(episode.actor_index(), static_cast<int>(episode.steps()),
                                        EpisodeOutcome(episode), episode.total_reward());
             !s.ok()) {
@@ -346,7 +343,6 @@ int RunLearner(const config::RunConfig& run_cfg, const LearnerOptions& options) 
     loop.FillProcessSummary(&summary);
     summary.set_batches_rejected(rejected_batches);
     summary.set_episodes_rejected(episodes_rejected);
-    if (episodes_lost > 0) (*summary.mutable_rejected_by_reason())["episodes: missing from an actor's numbering"] += episodes_lost;
     for (const dds::SampleGate* gate : std::initializer_list<const dds::SampleGate*>{&batches_gate, &episodes_gate, &peers.gate()}) {
       dds::AddIgnored(*gate, summary.mutable_ignored_by_reason());
     }

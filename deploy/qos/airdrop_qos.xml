@@ -252,7 +252,7 @@
 
     <!-- ===================== episodes ===================== -->
     <data_writer profile_name="episodes">
-      <!-- KEEP_LAST 1024, never blocks. The actors are held to the pace of the learner by the rate limiter of the replay, so far fewer episodes than that are ever unacknowledged; the learner counts any gap in the episode numbers of an actor. -->
+      <!-- KEEP_LAST 1024, never blocks. The actors are held to the pace of the learner by the rate limiter of the replay, so far fewer episodes than that are ever unacknowledged. (Not guaranteed: a learner stalled while actors produce over 1024 episodes would lose some; the budget counts only episodes received.) -->
       <topic>
         <historyQos>
           <kind>KEEP_LAST</kind>
