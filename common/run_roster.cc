@@ -4,7 +4,8 @@
 
 namespace airdrop {
 
-RunRoster::RunRoster(std::string run_id) : run_id_(std::move(run_id)) {}
+RunRoster::RunRoster(std::string run_id, std::chrono::milliseconds takeover)
+    : run_id_(std::move(run_id)), takeover_(takeover) {}
 
 const char* RunRoster::VerdictName(Verdict v) {
   switch (v) {
@@ -30,7 +31,7 @@ std::string RunRoster::Add(const ParticipantKey& key, const RunClaims& claims) {
     it = entries_.end();
   }
   if (it == entries_.end()) {
-    it = entries_.emplace(key, Entry{claims, next_order_++}).first;
+    it = entries_.emplace(key, Entry{claims, next_order_++, false, false, std::chrono::steady_clock::now()}).first;
   } else {
     // A changed announcement: give up a name it held under other claims.
     const std::string& old = it->second.claims.process;
@@ -115,6 +116,31 @@ RunRoster::Identity RunRoster::LookupOrWait(const ParticipantKey& key, std::chro
     if (id.verdict != Verdict::kUnknown) return id;
     if (changed_.wait_until(lock, deadline) == std::cv_status::timeout) return LookupLocked(key);
   }
+}
+
+RunRoster::Identity RunRoster::Admit(const ParticipantKey& key, std::string* note) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  Identity id = LookupLocked(key);
+  const auto now = std::chrono::steady_clock::now();
+  auto it = entries_.find(key);
+  if (id.verdict == Verdict::kImpostor && it != entries_.end() && !it->second.departed) {
+    auto h = holders_.find(id.claims.process);
+    if (h != holders_.end()) {
+      const Entry& holder = entries_.at(h->second);
+      if (now - holder.heard > takeover_) {
+        if (note) {
+          *note = "participant '" + id.claims.name + "' is now " + id.claims.process + " of run " + run_id_ +
+                  " (nothing heard from '" + holder.claims.name + "' for " +
+                  std::to_string(std::chrono::duration_cast<std::chrono::milliseconds>(now - holder.heard).count()) +
+                  " ms: restarted)";
+        }
+        h->second = key;
+        id.verdict = Verdict::kMember;
+      }
+    }
+  }
+  if (id.verdict == Verdict::kMember && it != entries_.end()) it->second.heard = now;
+  return id;
 }
 
 std::vector<RunClaims> RunRoster::Members() const {

@@ -7,9 +7,12 @@
 // writer's participant announced this run's id; and from a given process
 // only if that participant holds the process name: the first live claimant
 // holds it, a later one claiming the same name while the first is alive is
-// an impostor (logged, its samples ignored) and takes the name over only
-// when the first leaves the domain (a restarted process, once DDS drops the
-// dead one's participant).
+// an impostor (logged, its samples ignored). It takes the name over when the
+// first leaves the domain, or when nothing has been heard from the first for
+// `takeover` (1.5 s, as PeerTracker's loss): a process restarted after
+// kill -9 is heard at once, long before DDS drops the dead one's participant
+// (its 4 s lease). Members are heard through Admit (every process reads
+// every peer's 250 ms status heartbeat).
 //
 // Without DDS Security the announcement itself is not authenticated: this
 // keeps out other runs, tools and misconfigured nodes, not a participant
@@ -48,7 +51,8 @@ struct RunClaims {
 
 class RunRoster {
  public:
-  explicit RunRoster(std::string run_id);
+  explicit RunRoster(std::string run_id,
+                     std::chrono::milliseconds takeover = std::chrono::milliseconds(1500));
 
   enum class Verdict {
     kMember,    // of this run, holds its process name
@@ -72,6 +76,10 @@ class RunRoster {
   std::string Remove(const ParticipantKey& key);
 
   Identity Lookup(const ParticipantKey& key) const;
+  // As Lookup for a sample just received: a member is marked as heard now;
+  // an impostor takes the name over if its holder has been silent for
+  // `takeover` (and a log line says so in *note).
+  Identity Admit(const ParticipantKey& key, std::string* note = nullptr);
   // As Lookup, but waits up to `wait` for an unknown key to be discovered
   // (a sample can overtake its writer's discovery callback by a moment).
   Identity LookupOrWait(const ParticipantKey& key, std::chrono::milliseconds wait) const;
@@ -88,11 +96,13 @@ class RunRoster {
     uint64_t order = 0;  // discovery order: the earliest claimant holds a name
     bool departed = false;
     bool held_at_departure = false;
+    std::chrono::steady_clock::time_point heard;  // discovery, then each admitted sample
   };
   static constexpr size_t kMaxDeparted = 4096;
   Identity LookupLocked(const ParticipantKey& key) const;
 
   const std::string run_id_;
+  const std::chrono::milliseconds takeover_;
   mutable std::mutex mutex_;
   mutable std::condition_variable changed_;
   std::map<ParticipantKey, Entry> entries_;            // GUARDED_BY(mutex_)

@@ -107,6 +107,7 @@ class Participant {
   bool secure() const { return !options_.security_dir.empty(); }
   // Who is who on the domain, from discovery (never null).
   const RunRoster& roster() const { return *roster_; }
+  RunRoster& mutable_roster() const { return *roster_; }
 
   // For Writer and Reader: the topic `topic_name` carrying `type`, created on
   // first use (registering the type) and shared by every endpoint of this

@@ -12,7 +12,10 @@ SampleGate::SampleGate(const Participant& participant, std::string topic, std::v
 
 const RunClaims* SampleGate::Admit(const ParticipantKey& sender) {
   // A sample can overtake its writer's discovery by a moment: wait briefly.
-  const RunRoster::Identity id = participant_.roster().LookupOrWait(sender, std::chrono::milliseconds(100));
+  participant_.roster().LookupOrWait(sender, std::chrono::milliseconds(100));
+  std::string note;
+  const RunRoster::Identity id = participant_.mutable_roster().Admit(sender, &note);
+  if (!note.empty()) spdlog::info("{}: {}", participant_.name(), note);
   std::string reason;
   if (id.verdict != RunRoster::Verdict::kMember) {
     reason = RunRoster::VerdictName(id.verdict);

@@ -50,6 +50,19 @@ TEST(RunRoster, SecondClaimantOfANameIsAnImpostorUntilTheFirstLeaves) {
   EXPECT_EQ(roster.Members()[0].name, "p-actor-0");
 }
 
+TEST(RunRoster, ASilentHolderLosesItsNameToARestartedProcess) {
+  RunRoster roster("r1", std::chrono::milliseconds(50));
+  roster.Add(Key(1), Claims("r1", "actor", "actor-1"));
+  EXPECT_EQ(roster.Admit(Key(1)).verdict, V::kMember);
+  roster.Add(Key(2), Claims("r1", "actor", "actor-1"));  // restarted, the old one not yet dropped
+  EXPECT_EQ(roster.Admit(Key(2)).verdict, V::kImpostor) << "the holder was heard just now";
+  std::this_thread::sleep_for(std::chrono::milliseconds(80));
+  std::string note;
+  EXPECT_EQ(roster.Admit(Key(2), &note).verdict, V::kMember);
+  EXPECT_NE(note.find("restarted"), std::string::npos) << note;
+  EXPECT_EQ(roster.Lookup(Key(1)).verdict, V::kImpostor);
+}
+
 TEST(RunRoster, LookupOrWaitSeesALateDiscovery) {
   RunRoster roster("r1");
   std::thread later([&] {

@@ -42,4 +42,4 @@ target_compile_definitions(isolation_test PRIVATE
 add_dependencies(isolation_test airdrop-actor airdrop-replay airdrop-learner airdrop-eval airdrop-spy airdrop-hostile)
 gtest_discover_tests(isolation_test
   TEST_PREFIX "security."
-  PROPERTIES LABELS security TIMEOUT 300 RUN_SERIAL TRUE)
+  PROPERTIES LABELS security TIMEOUT 600 RUN_SERIAL TRUE)

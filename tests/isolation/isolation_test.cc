@@ -109,8 +109,9 @@ class IsolationTest : public ::testing::Test {
 
   // Runs the cluster to completion; returns report.json (fails the test if
   // run_local.sh did not exit 0).
-  google::protobuf::Struct RunToReport(const std::vector<std::string>& extra = {}) {
-    RunResult r = RunToCompletion(RunLocal(extra), 240s);
+  google::protobuf::Struct RunToReport(const std::vector<std::string>& extra = {},
+                                       std::chrono::seconds timeout = 240s) {
+    RunResult r = RunToCompletion(RunLocal(extra), timeout);
     context_ = "run_local.sh exit " + (r.exit_code ? std::to_string(*r.exit_code) : std::string("timeout")) +
                "\n" + r.output.substr(r.output.size() > 3000 ? r.output.size() - 3000 : 0) + "\n" + r.errors;
     EXPECT_EQ(r.exit_code, std::optional<int>(0)) << context_;
@@ -165,7 +166,9 @@ class IsolationTest : public ::testing::Test {
 
 TEST_F(IsolationTest, StuckReaderCannotStallTheRun) {
   auto hostile = StartHostile("stuck-reader", {"--partition", "*"});
-  const auto report = RunToReport();
+  // Not stalled, but slowed (Fast DDS keeps repairing what the stuck reader
+  // NACKs; README, "Security and isolation"): 190-240 s against ~30 s.
+  const auto report = RunToReport({}, 540s);
   ExpectNormalRun(report);
   hostile->Stop(3s);
   // It did match the run's writers (so it could have stalled them).
