@@ -254,6 +254,21 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
       }
     };
 
+    // The next batch: the first n transitions of the buffer.
+    auto fill_batch = [&](size_t how_many) {
+      const auto dim = static_cast<ptrdiff_t>(buffer.state_dim);
+      const auto count = static_cast<ptrdiff_t>(how_many);
+      batch_msg.sequence_number(sequence);
+      batch_msg.first_transition(sent);
+      batch_msg.state_dim(static_cast<uint32_t>(buffer.state_dim));
+      batch_msg.count(static_cast<uint32_t>(how_many));
+      batch_msg.weight_version(weight_version);
+      batch_msg.states().assign(buffer.states.begin(), buffer.states.begin() + count * dim);
+      batch_msg.actions().assign(buffer.actions.begin(), buffer.actions.begin() + count);
+      batch_msg.rewards().assign(buffer.rewards.begin(), buffer.rewards.begin() + count);
+      batch_msg.next_states().assign(buffer.next_states.begin(), buffer.next_states.begin() + count * dim);
+      batch_msg.terminals().assign(buffer.terminals.begin(), buffer.terminals.begin() + count);
+    };
     service();
     if (!wait_for_peers()) {
       if (peers.gave_up()) {
@@ -299,16 +314,7 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
       }
       if (stop || Shutdown::Requested() || peers.gave_up() || peers.rejoin_needed()) break;
       if (buffer.size() >= publish_batch) {
-        batch_msg.sequence_number(sequence);
-        batch_msg.first_transition(sent);
-        batch_msg.state_dim(static_cast<uint32_t>(buffer.state_dim));
-        batch_msg.count(static_cast<uint32_t>(buffer.size()));
-        batch_msg.weight_version(weight_version);
-        batch_msg.states(buffer.states);
-        batch_msg.actions(buffer.actions);
-        batch_msg.rewards(buffer.rewards);
-        batch_msg.next_states(buffer.next_states);
-        batch_msg.terminals(buffer.terminals);
+        fill_batch(buffer.size());
         if (write_reliably(transitions, batch_msg)) {
           sent += buffer.size();
           ++sequence;
@@ -325,17 +331,7 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
     if (stop && peers.Alive("replay")) {
       while (buffer.size() > 0 && unacked.size() < 2 * kWindow) {
         const size_t n_left = std::min(buffer.size(), publish_batch);
-        const size_t dim = buffer.state_dim;
-        batch_msg.sequence_number(sequence);
-        batch_msg.first_transition(sent);
-        batch_msg.state_dim(static_cast<uint32_t>(dim));
-        batch_msg.count(static_cast<uint32_t>(n_left));
-        batch_msg.weight_version(weight_version);
-        batch_msg.states(std::vector<float>(buffer.states.begin(), buffer.states.begin() + n_left * dim));
-        batch_msg.actions(std::vector<float>(buffer.actions.begin(), buffer.actions.begin() + n_left));
-        batch_msg.rewards(std::vector<float>(buffer.rewards.begin(), buffer.rewards.begin() + n_left));
-        batch_msg.next_states(std::vector<float>(buffer.next_states.begin(), buffer.next_states.begin() + n_left * dim));
-        batch_msg.terminals(std::vector<uint8_t>(buffer.terminals.begin(), buffer.terminals.begin() + n_left));
+        fill_batch(n_left);
         Backoff backoff;
         bool written = false;
         for (int attempt = 0; attempt < 20 && !(written = transitions.Write(batch_msg)); ++attempt) backoff.Wait();

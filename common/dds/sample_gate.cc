@@ -22,11 +22,8 @@ const RunClaims* SampleGate::Admit(const ParticipantKey& sender) {
   } else if (std::find(roles_.begin(), roles_.end(), id.claims.role) == roles_.end()) {
     reason = "written by a " + (id.claims.role.empty() ? std::string("process without a role") : id.claims.role);
   }
-  if (reason.empty()) {
-    claims_ = id.claims;
-    return &claims_;
-  }
   claims_ = id.claims;
+  if (reason.empty()) return &claims_;
   Ignore(sender, reason);
   return nullptr;
 }
