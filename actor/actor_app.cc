@@ -13,6 +13,7 @@
 #include "common/dds/participant.h"
 #include "common/dds/peer_watch.h"
 #include "common/dds/sample_gate.h"
+#include "common/dds/summaries.h"
 #include "common/incarnation.h"
 #include "common/process_summary.h"
 #include "common/shutdown.h"
@@ -36,7 +37,7 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
   try {
     dds::Participant participant(options.domain, name,
                                  dds::MemberOptions(options.qos_file, options.run_id, "actor", name, incarnation,
-                                                    options.secure, options.security_dir));
+                                                    options.secure, options.security_dir, options.network));
     dds::TransitionWriter transitions(participant, dds::kTransitions);
     dds::EpisodeWriter episodes(participant, dds::kEpisodes);
     dds::StatusWriter status(participant, dds::kStatus);
@@ -50,6 +51,7 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
     dds::SampleGate acks_gate(participant, std::string(dds::kAcks.name), {"replay"});
     // Data goes only to a live replay, and episodes only to a live learner:
     // without either the actor pauses (it never publishes into the void).
+    dds::SummaryPublisher summary_publisher(participant);
     dds::PeerWatch peers(participant, name, incarnation, {"replay", "learner"},
                          PeerTrackerOptions{1.5, options.peer_timeout_s});
 
@@ -368,12 +370,14 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
     if (!options.out_dir.empty()) {
       // One file per incarnation: a restarted actor never overwrites the
       // accounting of its earlier life.
-      const std::string path = options.out_dir + "/" + name + "." + IncarnationHex(incarnation) + ".json";
+      const std::string path = options.out_dir + "/" + SummaryFileName(summary);
       if (Status s = WriteSummaryJson(path, summary); !s.ok()) {
         spdlog::error("{}: {}", name, s.message());
         return 1;
       }
     }
+    // For the learner's host, which writes report.json (common/dds/summaries.h).
+    (void)summary_publisher.Publish(summary, std::chrono::seconds(2));
     spdlog::info("{}: stopped after {} env steps, {} episodes, {} transitions sent, weights v{}", name,
                  worker.env_steps(), episodes_done, sent, weight_version);
     if (peers.gave_up()) {

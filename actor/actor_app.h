@@ -14,6 +14,8 @@
 
 #include <string>
 
+#include "common/network_options.h"
+
 #include "common/proto/config.pb.h"
 
 namespace airdrop {
@@ -30,6 +32,7 @@ struct ActorOptions {
   std::string run_id = "default";  // DDS partition airdrop.<run_id>; members only
   bool secure = false;              // DDS Security with this role's identity
   std::string security_dir;         // empty: dds::DefaultSecurityDir()
+  NetworkOptions network;            // transports, discovery, statistics
   int restart = 0;              // times this actor index was restarted before (new episodes)
 };
 

@@ -25,6 +25,7 @@ target_compile_options(airdrop_proto PRIVATE -w)
 
 add_library(airdrop_common STATIC
   cli.cc
+  network_options.cc
   process_summary.cc
   run_roster.cc
   config.cc

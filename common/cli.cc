@@ -217,6 +217,41 @@ void ProcessFlags::Register(FlagParser* parser, const std::string& out_help) {
                      secure = true;
                      return Status::Ok();
                    });
+  RegisterNetworkFlags(parser, &network);
+}
+
+void RegisterNetworkFlags(FlagParser* parser, NetworkOptions* network) {
+  parser->AddValue("transport", "KIND",
+                   "shm+udp (default: shared memory to processes on this host, UDPv4 to other hosts) or udp "
+                   "(UDPv4 only)",
+                   [network](const std::string& v) {
+                     auto t = ParseTransport(v);
+                     if (!t.ok()) return t.status();
+                     network->transport = *t;
+                     return Status::Ok();
+                   });
+  parser->AddValue("discovery-server", "HOST:PORT",
+                   "discover peers through the Fast DDS discovery server at HOST:PORT (`fastdds discovery -i 0 "
+                   "-l HOST -p PORT`, or deploy/run_node.sh --role discovery) instead of multicast",
+                   [network](const std::string& v) {
+                     auto e = ParseHostPort(v);
+                     if (!e.ok()) return e.status();
+                     network->discovery_server = v;
+                     return Status::Ok();
+                   });
+  parser->AddValue("peers", "HOST[,HOST...]",
+                   "unicast discovery: announce to these hosts (every host of the run, this one included; "
+                   "HOST or HOST:PORT), for networks without multicast",
+                   [network](const std::string& v) {
+                     auto p = ParsePeers(v);
+                     if (!p.ok()) return p.status();
+                     network->peers.push_back(v);
+                     return Status::Ok();
+                   });
+  parser->AddSwitch("statistics",
+                    "publish Fast DDS's statistics topics (_fastdds_statistics_*: latency, throughput, resent "
+                    "data, lost packets), as eProsima's Fast DDS Monitor and airdrop-spy --statistics read them",
+                    [network] { network->statistics = true; });
 }
 
 StatusOr<config::RunConfig> RunFlags::Build() const {

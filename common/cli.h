@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "common/network_options.h"
 #include "common/proto/config.pb.h"
 #include "common/status.h"
 
@@ -68,7 +69,8 @@ class RunFlags {
 };
 
 // The flags every cluster process shares: --domain, --qos, --out,
-// --peer-timeout, --resume.
+// --peer-timeout, --resume, --run-id, --secure, --security-dir, and the
+// network ones (--transport, --discovery-server, --peers, --statistics).
 struct ProcessFlags {
   int domain = 0;
   std::string qos_file;
@@ -78,9 +80,14 @@ struct ProcessFlags {
   std::string run_id = "default";
   bool secure = false;
   std::string security_dir;     // empty with secure: the default folder
+  NetworkOptions network;
   // `out_help` says what the process writes into --out.
   void Register(FlagParser* parser, const std::string& out_help);
 };
+
+// Registers --transport, --discovery-server, --peers and --statistics,
+// writing into *network (which must outlive the parser).
+void RegisterNetworkFlags(FlagParser* parser, NetworkOptions* network);
 
 // The common tail of a cluster process's main: parses argv, copies the
 // process flags into `options` (which has domain, qos_file and out_dir;
@@ -99,6 +106,7 @@ int ParseAndRun(FlagParser& parser, const RunFlags& run_flags, const ProcessFlag
   options.run_id = process.run_id;
   options.secure = process.secure;
   options.security_dir = process.security_dir;
+  options.network = process.network;
   if (!process.out_dir.empty()) options.out_dir = process.out_dir;
   auto cfg = run_flags.Build();
   if (!cfg.ok()) {

@@ -1,5 +1,7 @@
 #include "common/process_summary.h"
 
+#include "common/incarnation.h"
+
 #include <google/protobuf/util/json_util.h>
 
 #include <fstream>
@@ -9,16 +11,34 @@
 
 namespace airdrop {
 
-Status WriteSummaryJson(const std::string& path, const model::ProcessSummary& summary) {
+StatusOr<std::string> SummaryToJson(const model::ProcessSummary& summary) {
   std::string json;
   google::protobuf::util::JsonPrintOptions options;
   options.add_whitespace = true;
   options.always_print_primitive_fields = true;
   options.preserve_proto_field_names = true;
   if (!google::protobuf::util::MessageToJsonString(summary, &json, options).ok()) {
-    return Status::Error("cannot serialise summary for " + path);
+    return Status::Error("cannot serialise the summary of " + summary.process());
   }
-  return WriteFileAtomic(path, json + "\n");
+  return json + "\n";
+}
+
+StatusOr<model::ProcessSummary> SummaryFromJson(const std::string& json) {
+  model::ProcessSummary summary;
+  const auto status = google::protobuf::util::JsonStringToMessage(json, &summary);
+  if (!status.ok()) return Status::Error(std::string(status.message()));
+  return summary;
+}
+
+std::string SummaryFileName(const model::ProcessSummary& summary) {
+  if (summary.role() == "actor") return summary.process() + "." + IncarnationHex(summary.incarnation()) + ".json";
+  return summary.role() + ".json";
+}
+
+Status WriteSummaryJson(const std::string& path, const model::ProcessSummary& summary) {
+  auto json = SummaryToJson(summary);
+  if (!json.ok()) return Status::Error(json.status().message() + " for " + path);
+  return WriteFileAtomic(path, *json);
 }
 
 StatusOr<model::ProcessSummary> ReadSummaryJson(const std::string& path) {
@@ -26,9 +46,8 @@ StatusOr<model::ProcessSummary> ReadSummaryJson(const std::string& path) {
   if (!f) return Status::Error("cannot read " + path);
   std::stringstream text;
   text << f.rdbuf();
-  model::ProcessSummary summary;
-  const auto status = google::protobuf::util::JsonStringToMessage(text.str(), &summary);
-  if (!status.ok()) return Status::Error(path + ": " + std::string(status.message()));
+  auto summary = SummaryFromJson(text.str());
+  if (!summary.ok()) return Status::Error(path + ": " + summary.status().message());
   return summary;
 }
 

@@ -10,6 +10,14 @@
 
 namespace airdrop {
 
+// The summary as the JSON of its file, and back.
+StatusOr<std::string> SummaryToJson(const model::ProcessSummary& summary);
+StatusOr<model::ProcessSummary> SummaryFromJson(const std::string& json);
+// The file a summary is written to in a run folder: "replay.json",
+// "learner.json", "actor-3.<incarnation hex>.json" (one per incarnation, so a
+// restarted actor never overwrites the accounting of its earlier life).
+std::string SummaryFileName(const model::ProcessSummary& summary);
+
 Status WriteSummaryJson(const std::string& path, const model::ProcessSummary& summary);
 StatusOr<model::ProcessSummary> ReadSummaryJson(const std::string& path);
 // Adds `n` to dropped_by_reason[reason] and to transitions_dropped.

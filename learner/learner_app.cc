@@ -15,6 +15,7 @@
 #include "common/dds/participant.h"
 #include "common/dds/peer_watch.h"
 #include "common/dds/sample_gate.h"
+#include "common/dds/summaries.h"
 #include "common/incarnation.h"
 #include "common/process_summary.h"
 #include "common/shutdown.h"
@@ -73,7 +74,7 @@ int RunLearner(const config::RunConfig& run_cfg, const LearnerOptions& options) 
   try {
     dds::Participant participant(options.domain, "learner",
                                  dds::MemberOptions(options.qos_file, options.run_id, "learner", "learner",
-                                                    incarnation, options.secure, options.security_dir));
+                                                    incarnation, options.secure, options.security_dir, options.network));
     dds::SampleRequestWriter requests(participant, dds::kSampleRequests);
     dds::SampleBatchReader batches(participant, dds::kSampleBatches);
     dds::PriorityUpdateWriter priorities(participant, dds::kPriorityUpdates);
@@ -81,6 +82,7 @@ int RunLearner(const config::RunConfig& run_cfg, const LearnerOptions& options) 
     dds::EpisodeReader episodes(participant, dds::kEpisodes);
     dds::ControlWriter control(participant, dds::kControl);
     dds::StatusWriter status(participant, dds::kStatus);
+    dds::SummaryCollector summaries(participant);
     dds::PeerWatch peers(participant, "learner", incarnation, {"replay", "actor"},
                          PeerTrackerOptions{1.5, options.peer_timeout_s});
     // Sample batches only from the run's replay, episodes only from its actors.
@@ -343,7 +345,7 @@ int RunLearner(const config::RunConfig& run_cfg, const LearnerOptions& options) 
     loop.FillProcessSummary(&summary);
     summary.set_batches_rejected(rejected_batches);
     summary.set_episodes_rejected(episodes_rejected);
-    for (const dds::SampleGate* gate : std::initializer_list<const dds::SampleGate*>{&batches_gate, &episodes_gate, &peers.gate()}) {
+    for (const dds::SampleGate* gate : std::initializer_list<const dds::SampleGate*>{&batches_gate, &episodes_gate, &peers.gate(), &summaries.gate()}) {
       dds::AddIgnored(*gate, summary.mutable_ignored_by_reason());
     }
     summary.set_policy_source(chosen->source);
@@ -353,6 +355,11 @@ int RunLearner(const config::RunConfig& run_cfg, const LearnerOptions& options) 
     }
     // Give the stop and the last weights time to reach late readers.
     control.WaitForAcknowledgments(std::chrono::seconds(2));
+    // The other processes' exit summaries, wherever they run, for report.json.
+    if (completed && !options.out_dir.empty()) {
+      const int n = summaries.Collect(options.out_dir, std::chrono::seconds(30));
+      spdlog::info("learner: {} exit summaries collected into {}", n, options.out_dir);
+    }
     // Interrupted (signal): the final checkpoint is written; not finished.
     return completed ? 0 : 130;
   } catch (const std::exception& e) {

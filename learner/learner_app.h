@@ -18,6 +18,8 @@
 
 #include <string>
 
+#include "common/network_options.h"
+
 #include "common/proto/config.pb.h"
 
 namespace airdrop {
@@ -35,6 +37,7 @@ struct LearnerOptions {
   std::string run_id = "default";  // DDS partition airdrop.<run_id>; members only
   bool secure = false;              // DDS Security with this role's identity
   std::string security_dir;         // empty: dds::DefaultSecurityDir()
+  NetworkOptions network;            // transports, discovery, statistics
 };
 
 int RunLearner(const config::RunConfig& cfg, const LearnerOptions& options);

@@ -16,6 +16,7 @@
 #include "common/dds/participant.h"
 #include "common/dds/peer_watch.h"
 #include "common/dds/sample_gate.h"
+#include "common/dds/summaries.h"
 #include "common/incarnation.h"
 #include "common/process_summary.h"
 #include "common/proto/replay_service.pb.h"
@@ -197,7 +198,7 @@ int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& o
   try {
     dds::Participant participant(options.domain, "replay",
                                  dds::MemberOptions(options.qos_file, options.run_id, "replay", "replay",
-                                                    incarnation, options.secure, options.security_dir));
+                                                    incarnation, options.secure, options.security_dir, options.network));
     dds::TransitionReader transitions(participant, dds::kTransitions);
     dds::SampleRequestReader requests(participant, dds::kSampleRequests);
     dds::SampleBatchWriter batches(participant, dds::kSampleBatches);
@@ -213,6 +214,7 @@ int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& o
     dds::SampleGate control_gate(participant, std::string(dds::kControl.name), {"learner"});
     spdlog::info("replay: run {} (DDS partition {}){}", options.run_id, dds::RunPartition(options.run_id),
                  participant.secure() ? ", DDS Security on" : "");
+    dds::SummaryPublisher summary_publisher(participant);
     dds::PeerWatch peers(participant, "replay", incarnation, {"learner", "actor"},
                          PeerTrackerOptions{1.5, options.peer_timeout_s});
 
@@ -531,6 +533,8 @@ int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& o
         return 1;
       }
     }
+    // For the learner's host, which writes report.json (common/dds/summaries.h).
+    (void)summary_publisher.Publish(summary, std::chrono::seconds(2));
     spdlog::info("replay: stored {} transitions, dropped {}, served {} batches, ignored {} re-sent batches",
                  received.load(), summary.transitions_dropped(), served.load(), duplicates.load());
     if (failed) return 1;

@@ -25,6 +25,8 @@
 
 #include <string>
 
+#include "common/network_options.h"
+
 #include "common/proto/config.pb.h"
 
 namespace airdrop {
@@ -40,6 +42,7 @@ struct ReplayServiceOptions {
   std::string run_id = "default";  // DDS partition airdrop.<run_id>; members only
   bool secure = false;              // DDS Security with this role's identity
   std::string security_dir;         // empty: dds::DefaultSecurityDir()
+  NetworkOptions network;            // transports, discovery, statistics
 };
 
 int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& options);

@@ -1,11 +1,13 @@
 # airdrop_dds: the DDS transport (participant, typed writers/readers, topic
 # and QoS profile names) over Fast DDS 2.9 and the generated airdrop_idl types.
 add_library(airdrop_dds
+  network.cc
   participant.cc
   peer_watch.cc
   sample_gate.cc
   reader.cc
   security.cc
+  summaries.cc
   writer.cc)
 target_include_directories(airdrop_dds PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(airdrop_dds

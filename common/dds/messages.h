@@ -28,6 +28,8 @@ using ControlWriter = Writer<msg::Control, msg::ControlPubSubType>;
 using ControlReader = Reader<msg::Control, msg::ControlPubSubType>;
 using StatusWriter = Writer<msg::ProcessStatus, msg::ProcessStatusPubSubType>;
 using StatusReader = Reader<msg::ProcessStatus, msg::ProcessStatusPubSubType>;
+using ExitSummaryWriter = Writer<msg::ExitSummary, msg::ExitSummaryPubSubType>;
+using ExitSummaryReader = Reader<msg::ExitSummary, msg::ExitSummaryPubSubType>;
 using AckWriter = Writer<msg::StreamAck, msg::StreamAckPubSubType>;
 using AckReader = Reader<msg::StreamAck, msg::StreamAckPubSubType>;
 

@@ -25,6 +25,7 @@
 #include <utility>
 #include <vector>
 
+#include "common/dds/network.h"
 #include "common/dds/security.h"
 #include "common/dds/topics.h"
 #include "common/incarnation.h"
@@ -140,7 +141,7 @@ ParticipantKey KeyOf(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix) {
 
 ParticipantOptions MemberOptions(const std::string& qos_file, const std::string& run_id, const std::string& role,
                                  const std::string& process, uint64_t incarnation, bool secure,
-                                 const std::string& security_dir) {
+                                 const std::string& security_dir, const NetworkOptions& network) {
   ParticipantOptions o;
   o.qos_file = qos_file;
   o.run_id = run_id;
@@ -148,6 +149,7 @@ ParticipantOptions MemberOptions(const std::string& qos_file, const std::string&
   o.process = process;
   o.incarnation = incarnation;
   if (secure) o.security_dir = security_dir.empty() ? DefaultSecurityDir() : security_dir;
+  o.network = network;
   return o;
 }
 
@@ -270,6 +272,7 @@ Participant::Participant(int domain_id, std::string_view name, const Participant
                              "'");
   }
   qos.name(name_);
+  ApplyNetwork(options_.network, qos);
   if (!options_.run_id.empty()) {
     auto& properties = qos.properties().properties();
     properties.emplace_back(kRunIdProperty, options_.run_id, true);

@@ -1,6 +1,7 @@
 // Participant: one Fast DDS DomainParticipant configured from the project's
-// XML QoS file (deploy/qos/airdrop_qos.xml): shared memory with a 32 MiB
-// segment for same-host peers plus UDPv4 for everyone else.
+// XML QoS file (deploy/qos/airdrop_qos.xml), with the transports, discovery
+// and statistics of ParticipantOptions::network (default: shared memory with
+// a 32 MiB segment for same-host peers plus UDPv4, multicast discovery).
 //
 // Lifetime: every Writer and Reader holds a reference to its Participant,
 // which must outlive them (destroying a Participant that still has endpoints
@@ -18,6 +19,7 @@
 #include <string_view>
 #include <vector>
 
+#include "common/network_options.h"
 #include "common/run_roster.h"
 
 namespace eprosima::fastdds::dds {
@@ -52,6 +54,8 @@ struct ParticipantOptions {
   // Non-empty: DDS Security (PKI-DH, permissions, AES-GCM-GMAC) with the
   // identity of `role` from this folder (deploy/security/make_security.sh).
   std::string security_dir;
+  // Transports, discovery and statistics (common/dds/network.h).
+  NetworkOptions network;
 };
 
 // Which QoS file a Participant loads. The first of these that is given wins:
@@ -69,7 +73,7 @@ std::string ResolveQosFile(std::string_view explicit_path);
 // (empty: DefaultSecurityDir() of common/dds/security.h).
 ParticipantOptions MemberOptions(const std::string& qos_file, const std::string& run_id, const std::string& role,
                                  const std::string& process, uint64_t incarnation, bool secure,
-                                 const std::string& security_dir);
+                                 const std::string& security_dir, const NetworkOptions& network = {});
 
 class Participant {
  public:

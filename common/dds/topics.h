@@ -58,6 +58,10 @@ inline constexpr TopicSpec kControl{"control", "airdrop/control", "airdrop::msg:
 inline constexpr TopicSpec kStatus{"status", "airdrop/status", "airdrop::msg::ProcessStatus",
                                    kStatusProfile};
 // Flow control of the actors' streams (replay -> actors): KEEP_LAST 1.
+inline constexpr std::string_view kSummariesProfile = "summaries";
+// Not in kAllTopics (the spy's list): one message per process at its exit.
+inline constexpr TopicSpec kSummaries{"summaries", "airdrop/summaries", "airdrop::msg::ExitSummary",
+                                      kSummariesProfile};
 inline constexpr std::string_view kAcksProfile = "acks";
 inline constexpr TopicSpec kAcks{"acks", "airdrop/acks", "airdrop::msg::StreamAck", kAcksProfile};
 

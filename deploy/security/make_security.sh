@@ -75,16 +75,16 @@ out="$(cd -- "$out" && pwd)"
 # The topics each role may publish and subscribe (DDS names, common/dds/topics.h).
 publish_topics() {
   case "$1" in
-    actor)   echo "airdrop/transitions airdrop/episodes airdrop/status" ;;
+    actor)   echo "airdrop/transitions airdrop/episodes airdrop/status airdrop/summaries" ;;
     learner) echo "airdrop/weights airdrop/control airdrop/sample_requests airdrop/priority_updates airdrop/status airdrop/acks" ;;
-    replay)  echo "airdrop/sample_batches airdrop/status airdrop/acks" ;;
+    replay)  echo "airdrop/sample_batches airdrop/status airdrop/acks airdrop/summaries" ;;
     monitor) echo "" ;;
   esac
 }
 subscribe_topics() {
   case "$1" in
     actor)   echo "airdrop/weights airdrop/control airdrop/status airdrop/acks" ;;
-    learner) echo "airdrop/sample_batches airdrop/episodes airdrop/status airdrop/control" ;;
+    learner) echo "airdrop/sample_batches airdrop/episodes airdrop/status airdrop/control airdrop/summaries" ;;
     replay)  echo "airdrop/transitions airdrop/sample_requests airdrop/priority_updates airdrop/control airdrop/status" ;;
     monitor) echo "airdrop/* _fastdds_statistics_*" ;;
   esac

@@ -128,7 +128,8 @@ std::string KnownTopics() {
 std::string Usage() {
   return "usage: airdrop-spy --domain D [--run-id ID | --partition P ...] [--secure]\n"
          "                   [--security-dir DIR] [--json] [--count N] [--duration SEC]\n"
-         "                   [--qos FILE] [topic ...]\n"
+         "                   [--qos FILE] [--transport shm+udp|udp]\n"
+         "                   [--discovery-server HOST:PORT] [--peers HOST,...] [topic ...]\n"
          "\n"
          "Prints every sample received on the airdrop topics of DDS domain D, one line each.\n"
          "\n"
@@ -150,6 +151,11 @@ std::string Usage() {
          "  --duration SEC      exit after SEC seconds\n"
          "  --qos FILE          Fast DDS XML profiles (default: FASTRTPS_DEFAULT_PROFILES_FILE,\n"
          "                      else the installed or source-tree deploy/qos/airdrop_qos.xml)\n"
+         "  --transport KIND    shm+udp (default) or udp\n"
+         "  --discovery-server HOST:PORT\n"
+         "                      discover through this Fast DDS discovery server (as a\n"
+         "                      SUPER_CLIENT: every participant) instead of multicast\n"
+         "  --peers HOST,...    unicast discovery to these hosts (HOST or HOST:PORT)\n"
          "  --help              this text\n"
          "\n"
          "topics (default: all): " +
@@ -283,6 +289,33 @@ StatusOr<SpyOptions> ParseArgs(int argc, const char* const* argv) {
       }
       options.security_dir = std::string(value);
       options.secure = true;
+    } else if (flag == "--transport") {
+      if (Status s = takes_value(value); !s.ok()) {
+        return s;
+      }
+      auto transport = ParseTransport(std::string(value));
+      if (!transport.ok()) {
+        return Status::Error("bad --transport: " + transport.status().message());
+      }
+      options.network.transport = *transport;
+    } else if (flag == "--discovery-server") {
+      if (Status s = takes_value(value); !s.ok()) {
+        return s;
+      }
+      auto server = ParseHostPort(std::string(value));
+      if (!server.ok()) {
+        return Status::Error("bad --discovery-server: " + server.status().message());
+      }
+      options.network.discovery_server = std::string(value);
+    } else if (flag == "--peers") {
+      if (Status s = takes_value(value); !s.ok()) {
+        return s;
+      }
+      auto peers = ParsePeers(std::string(value));
+      if (!peers.ok()) {
+        return Status::Error("bad --peers: " + peers.status().message());
+      }
+      options.network.peers.push_back(std::string(value));
     } else {
       return Status::Error("unknown flag '" + std::string(flag) + "' (see --help)");
     }
@@ -348,6 +381,7 @@ Spy::Spy(const SpyOptions& options, std::ostream& out)
     participant_options.security_dir =
         options_.security_dir.empty() ? DefaultSecurityDir() : options_.security_dir;
   }
+  participant_options.network = options_.network;
   participant_ = std::make_unique<Participant>(options_.domain_id, "airdrop-spy", participant_options);
   // Status last: once a status writer matches the spy, all its readers
   // exist (tests wait for that).

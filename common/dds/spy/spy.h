@@ -41,6 +41,7 @@
 
 #include "common/dds/spy/format.h"
 #include "common/dds/topics.h"
+#include "common/network_options.h"
 #include "common/status.h"
 
 namespace eprosima::fastdds::dds {
@@ -66,6 +67,12 @@ struct SpyOptions {
   std::vector<std::string> partitions;
   bool secure = false;                   // --secure or --security-dir
   std::string security_dir;              // with secure: the folder (default DefaultSecurityDir())
+  // --transport, --discovery-server (joined as a SUPER_CLIENT), --peers.
+  NetworkOptions network = [] {
+    NetworkOptions n;
+    n.monitor = true;
+    return n;
+  }();
   bool help = false;                     // --help given: print Usage(), run nothing
 };
 
