@@ -70,7 +70,9 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
                          stream_seed,
                          static_cast<uint64_t>(options.index), std::move(policy));
     const size_t publish_batch = static_cast<size_t>(
-        options.publish_batch > 0 ? options.publish_batch : cfg.replay().batch_size());
+        options.publish_batch > 0
+            ? options.publish_batch
+            : std::min(kDefaultPublishBatch, cfg.replay().max_batch_transitions()));
     if (publish_batch > static_cast<size_t>(cfg.replay().max_batch_transitions())) {
       spdlog::error("{}: --publish-batch {} is larger than replay.max_batch_transitions {}: the replay would "
                     "reject every batch", name, publish_batch, cfg.replay().max_batch_transitions());
@@ -282,10 +284,18 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
     spdlog::info("{}: matched replay and learner on domain {} (incarnation {})", name, options.domain,
                  IncarnationHex(incarnation));
 
+    // The DDS readers (control, acks, status, weights) are polled every
+    // kServiceSteps steps of the environments, not every step: each poll
+    // takes Fast DDS's locks, and per step they cost more than the step.
+    constexpr int kServiceSteps = 32;
+    int steps_since_service = kServiceSteps;
     while (!stop && !Shutdown::Requested() && !peers.gave_up() && !peers.rejoin_needed()) {
-      service();
-      if (stop || !wait_for_peers()) break;
-      apply_weights();
+      if (++steps_since_service >= kServiceSteps) {
+        steps_since_service = 0;
+        service();
+        if (stop || !wait_for_peers()) break;
+        apply_weights();
+      }
 
       finished.clear();
       worker.Step(&buffer, &finished);
@@ -365,6 +375,7 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
       dds::AddIgnored(*gate, summary.mutable_ignored_by_reason());
     }
     if (peers.rejoin_needed() && !stop) summary.set_exit_reason("rejoin");
+    FillCpuTimes(&summary);
     note = "stopped";
     publish_status();
     if (!options.out_dir.empty()) {

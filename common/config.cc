@@ -50,7 +50,11 @@ struct TaskDefaults {
 //
 // Derived for both tasks, in ResolveDefaults():
 //   replay.min_size = replay.batch_size,
-//   replay.samples_per_insert_tolerance = 2 * replay.batch_size.
+//   replay.samples_per_insert_tolerance = 16 * replay.batch_size (Step 6: with
+//   2 batches of lead the cluster's processes took turns waiting on each
+//   other; 16 lets the learner ask for several minibatches per message and
+//   the actors run a few episodes' steps ahead, and the ratio over the run
+//   stays exact).
 //
 // The reward rows follow SPEC 3: the mode and weights with the best
 // Monte-Carlo win rate. For turn round, Phi = 0.25 h + 0.25 m beat SPEC's
@@ -746,7 +750,7 @@ void ResolveDefaults(RunConfig* cfg) {
     replay->set_min_size(replay->batch_size());
   }
   if (!replay->has_samples_per_insert_tolerance()) {
-    replay->set_samples_per_insert_tolerance(2.0 * replay->batch_size());
+    replay->set_samples_per_insert_tolerance(16.0 * replay->batch_size());
   }
 
   AgentConfig* agent = cfg->mutable_agent();

@@ -38,7 +38,7 @@ RunConfig DefaultConfig(Task task);
 // first the task defaults for cfg->task() (turn round if task is unset, which
 // is the schema default; also turn round if task is TASK_UNSPECIFIED, which
 // Validate() then rejects), then replay.min_size = replay.batch_size and
-// replay.samples_per_insert_tolerance = 2 * replay.batch_size, then every
+// replay.samples_per_insert_tolerance = 16 * replay.batch_size, then every
 // remaining field with its schema default. A repeated field counts as unset
 // when empty. Set fields are never changed. Aborts (a bug, not bad input) if
 // a field has neither a schema default nor a task default.

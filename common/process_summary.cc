@@ -4,6 +4,8 @@
 
 #include <google/protobuf/util/json_util.h>
 
+#include <sys/resource.h>
+
 #include <fstream>
 #include <sstream>
 
@@ -49,6 +51,14 @@ StatusOr<model::ProcessSummary> ReadSummaryJson(const std::string& path) {
   auto summary = SummaryFromJson(text.str());
   if (!summary.ok()) return Status::Error(path + ": " + summary.status().message());
   return summary;
+}
+
+void FillCpuTimes(model::ProcessSummary* summary) {
+  rusage usage{};
+  if (::getrusage(RUSAGE_SELF, &usage) != 0) return;
+  auto seconds = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
+  summary->set_cpu_user_seconds(seconds(usage.ru_utime));
+  summary->set_cpu_system_seconds(seconds(usage.ru_stime));
 }
 
 void CountDropped(model::ProcessSummary* summary, const std::string& reason, uint64_t n) {

@@ -20,6 +20,9 @@ std::string SummaryFileName(const model::ProcessSummary& summary);
 
 Status WriteSummaryJson(const std::string& path, const model::ProcessSummary& summary);
 StatusOr<model::ProcessSummary> ReadSummaryJson(const std::string& path);
+// Sets cpu_user_seconds and cpu_system_seconds from getrusage (this
+// process, all threads, so far).
+void FillCpuTimes(model::ProcessSummary* summary);
 // Adds `n` to dropped_by_reason[reason] and to transitions_dropped.
 void CountDropped(model::ProcessSummary* summary, const std::string& reason, uint64_t n);
 

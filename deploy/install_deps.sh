@@ -9,10 +9,12 @@ packages=(
   libeigen3-dev libprotobuf-dev protobuf-compiler libspdlog-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   gnuplot-nox
+  cyclonedds-dev cyclonedds-tools
+  iproute2 nftables
 )
-# Optional extras: PyTorch peer for the learner benchmark, Cyclone DDS tools for
-# the cross-vendor check. Only installed with --extras.
-extras=(python3-torch libopenblas0-pthread cyclonedds-tools)
+# Optional extras: PyTorch peer for the learner benchmark. Only installed with
+# --extras. (Cyclone DDS, for the cross-vendor test tests/interop, is required.)
+extras=(python3-torch libopenblas0-pthread)
 
 want=("${packages[@]}")
 if [[ "${1:-}" == "--extras" ]]; then want+=("${extras[@]}"); fi

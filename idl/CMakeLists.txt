@@ -19,7 +19,11 @@ file(MAKE_DIRECTORY ${_gen_dir})
 add_custom_command(
   OUTPUT ${_gen_files}
   COMMAND ${CMAKE_COMMAND} -E make_directory ${_gen_dir}
-  COMMAND ${AIRDROP_FASTDDSGEN} -replace -d ${_gen_dir} ${_idl_file}
+  # -t: its own temporary folder. fastddsgen preprocesses into a temporary
+  # file named after the IDL; two runs on files named airdrop.idl at once (this
+  # and tests/isolation's copy, in a parallel build) clobbered each other and
+  # generated headers without types.
+  COMMAND ${AIRDROP_FASTDDSGEN} -replace -t ${_gen_dir} -d ${_gen_dir} ${_idl_file}
   DEPENDS ${_idl_file}
   WORKING_DIRECTORY ${_gen_dir}
   COMMENT "fastddsgen: generating airdrop wire types from idl/airdrop.idl"

@@ -94,6 +94,9 @@ Status WriteRunReport(const Options& o, const airdrop::config::RunConfig& cfg, c
   // bounds), by "<role>: <topic>: <reason>", kept apart from the run's own
   // transition accounting.
   std::map<std::string, uint64_t> ignored, rejected;
+  // CPU seconds (user + system) by role, summed over incarnations.
+  std::map<std::string, double> cpu_seconds;
+  double update_seconds = 0;
   for (const auto& entry : std::filesystem::directory_iterator(o.run_dir)) {
     const std::string name = entry.path().filename().string();
     if (entry.path().extension() != ".json" || name == "report.json") continue;
@@ -101,6 +104,8 @@ Status WriteRunReport(const Options& o, const airdrop::config::RunConfig& cfg, c
     if (!s.ok()) return s.status();
     for (const auto& [reason, n] : s->ignored_by_reason()) ignored[s->role() + ": " + reason] += n;
     for (const auto& [reason, n] : s->rejected_by_reason()) rejected[s->role() + ": " + reason] += n;
+    cpu_seconds[s->role()] += s->cpu_user_seconds() + s->cpu_system_seconds();
+    if (s->role() == "learner") update_seconds = s->update_seconds();
     if (s->role() == "actor") {
       actor_names.insert(s->process());
       ++actor_incarnations;
@@ -164,7 +169,16 @@ Status WriteRunReport(const Options& o, const airdrop::config::RunConfig& cfg, c
   uint64_t ignored_total = 0, rejected_total = 0;
   const std::string ignored_json = json_map(ignored, &ignored_total);
   const std::string rejected_json = json_map(rejected, &rejected_total);
+  const double learner_wall = summary.wall_seconds;  // the learner's own, before the cluster's wall replaces it
+  auto Num = [](double v) {
+    char text[32];
+    std::snprintf(text, sizeof(text), "%.6g", v);
+    return std::string(text);
+  };
   if (o.wall_seconds >= 0) summary.wall_seconds = o.wall_seconds;
+  std::string cpu_json;
+  for (const auto& [role, seconds] : cpu_seconds) cpu_json += (cpu_json.empty() ? "" : ", ") + ("\"" + role + "\": " + Num(seconds));
+  cpu_json = "{" + cpu_json + "}";
   const uint64_t accounted = summary.transitions.received + summary.transitions.dropped;
   auto restarts = RestartsJson(o.restarts);
   if (!restarts.ok()) return restarts.status();
@@ -179,7 +193,10 @@ Status WriteRunReport(const Options& o, const airdrop::config::RunConfig& cfg, c
                        ",\n  \"ignored_samples\": " + std::to_string(ignored_total) +
                        ", \"ignored_by_reason\": " + ignored_json +
                        ",\n  \"rejected_samples\": " + std::to_string(rejected_total) +
-                       ", \"rejected_by_reason\": " + rejected_json;
+                       ", \"rejected_by_reason\": " + rejected_json + ",\n  \"cpu_seconds\": " + cpu_json +
+                       ",\n  \"learner_update_seconds\": " + Num(update_seconds) +
+                       ", \"learner_utilisation\": " +
+                       Num(learner_wall > 0 ? update_seconds / learner_wall : 0);
   return airdrop::WriteTextFile(o.run_dir + "/report.json", airdrop::ReportJson(cfg, summary));
 }
 

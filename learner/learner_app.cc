@@ -44,10 +44,14 @@ Outcome EpisodeOutcome(const msg::EpisodeResult& e) {
 }
 
 // Shape of a sample batch from the wire against what this learner asked for.
-Status CheckSampleBatch(const msg::SampleBatch& batch, int state_dim, uint32_t batch_size) {
+// A well-formed answer to a request for up to `max_minibatches` minibatches
+// of `batch_size`: minibatches in [1, max], count = minibatches * batch_size.
+Status CheckSampleBatch(const msg::SampleBatch& batch, int state_dim, uint32_t batch_size, uint32_t max_minibatches) {
   const size_t n = batch.count();
   const size_t dim = static_cast<size_t>(state_dim);
-  const bool ok = batch.state_dim() == static_cast<uint32_t>(state_dim) && n >= 1 && n <= batch_size &&
+  const bool ok = batch.state_dim() == static_cast<uint32_t>(state_dim) && batch.minibatches() >= 1 &&
+                  batch.minibatches() <= max_minibatches &&
+                  n == static_cast<size_t>(batch.minibatches()) * batch_size &&
                   batch.states().size() == n * dim && batch.next_states().size() == n * dim &&
                   batch.actions().size() == n && batch.rewards().size() == n &&
                   batch.terminals().size() == n && batch.weights().size() == n &&
@@ -60,7 +64,12 @@ int RunLearner(const config::RunConfig& run_cfg, const LearnerOptions& options) 
   const auto start = Clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
   const uint64_t incarnation = NewIncarnation();
-  auto loop_or = LearnerLoop::Create(run_cfg, {options.out_dir, options.resume, "learner"});
+  LearnerLoopOptions loop_options;
+  loop_options.out_dir = options.out_dir;
+  loop_options.resume = options.resume;
+  loop_options.checkpoint_kind = "learner";
+  loop_options.async_validation = true;  // off the update loop's critical path
+  auto loop_or = LearnerLoop::Create(run_cfg, loop_options);
   if (!loop_or.ok()) {
     spdlog::error("learner: {}", loop_or.status().message());
     return 2;
@@ -120,7 +129,11 @@ int RunLearner(const config::RunConfig& run_cfg, const LearnerOptions& options) 
     st.process("learner");
     st.role("learner");
     st.incarnation(incarnation);
-    std::vector<float> abs_td;
+    std::vector<float> abs_td, all_td;
+    const uint32_t minibatches_per_request = static_cast<uint32_t>(
+        std::clamp<int>(options.minibatches_per_request, 1, static_cast<int>(msg::MAX_BATCH / std::max<uint32_t>(1, batch_size))));
+    uint64_t last_weights_update = loop.updates();
+    double update_seconds = 0;  // in DDPG updates: the learner's utilisation
     uint64_t next_request = 0, in_flight = 0, rejected_batches = 0;
     const uint64_t first_update = loop.updates();
     auto next_progress = Clock::now() + std::chrono::duration<double>(options.progress_period_s);
@@ -258,6 +271,7 @@ int RunLearner(const config::RunConfig& run_cfg, const LearnerOptions& options) 
       while (in_flight < static_cast<uint64_t>(options.requests_in_flight)) {
         request.request_id(next_request);
         request.batch_size(batch_size);
+        request.minibatches(minibatches_per_request);
         if (!requests.Write(request)) break;
         ++next_request;
         ++in_flight;
@@ -274,13 +288,19 @@ int RunLearner(const config::RunConfig& run_cfg, const LearnerOptions& options) 
           batches_gate.Admit(sender) != nullptr) {
         last_batch = Clock::now();
         if (in_flight > 0) --in_flight;
-        Status s = CheckSampleBatch(batch, state_dim, batch_size);
+        Status s = CheckSampleBatch(batch, state_dim, batch_size, minibatches_per_request);
+        all_td.clear();
         UpdateStats stats;
-        if (s.ok()) {
-          TrainingBatch tb{static_cast<int>(batch.count()), state_dim, batch.states().data(),
-                           batch.actions().data(), batch.rewards().data(), batch.next_states().data(),
-                           batch.terminals().data(), batch.weights().data()};
+        for (uint32_t m = 0; s.ok() && m < batch.minibatches(); ++m) {
+          const size_t first = static_cast<size_t>(m) * batch_size;
+          TrainingBatch tb{static_cast<int>(batch_size), state_dim, batch.states().data() + first * state_dim,
+                           batch.actions().data() + first, batch.rewards().data() + first,
+                           batch.next_states().data() + first * state_dim, batch.terminals().data() + first,
+                           batch.weights().data() + first};
+          const auto t0 = Clock::now();
           s = loop.Train(tb, batch.beta(), &abs_td, &stats);
+          update_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+          if (s.ok()) all_td.insert(all_td.end(), abs_td.begin(), abs_td.end());
         }
         if (!s.ok()) {
           ++rejected_batches;
@@ -290,19 +310,22 @@ int RunLearner(const config::RunConfig& run_cfg, const LearnerOptions& options) 
             failed = true;
             break;
           }
-          continue;
+          // The minibatches trained before the bad one keep their updates;
+          // their priorities are still sent.
+          if (all_td.empty()) continue;
         }
         update.request_id(batch.request_id());
-        update.keys(batch.keys());
-        update.abs_td_errors(abs_td);
+        update.keys().assign(batch.keys().begin(), batch.keys().begin() + all_td.size());
+        update.abs_td_errors(all_td);
         Backoff backoff;
         while (!priorities.Write(update) && !Shutdown::Requested() && peers.Alive("replay")) {
           service();
           backoff.Wait();
         }
-        if (loop.updates() % static_cast<uint64_t>(options.weights_period) == 0) {
+        if (loop.updates() >= last_weights_update + static_cast<uint64_t>(options.weights_period)) {
           FillWeights(ddpg.actor(), incarnation, loop.updates(), task, &weights_msg);
           (void)weights.Write(weights_msg);  // KEEP_LAST 1: the newest wins
+          last_weights_update = loop.updates();
         }
       }
       if (Clock::now() >= next_progress) {
@@ -349,6 +372,8 @@ int RunLearner(const config::RunConfig& run_cfg, const LearnerOptions& options) 
       dds::AddIgnored(*gate, summary.mutable_ignored_by_reason());
     }
     summary.set_policy_source(chosen->source);
+    summary.set_update_seconds(update_seconds);
+    FillCpuTimes(&summary);
     if (Status s = loop.artifacts().WriteProcessSummary("learner.json", summary); !s.ok()) {
       spdlog::error("learner: {}", s.message());
       return 1;

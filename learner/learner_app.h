@@ -16,6 +16,7 @@
 // Thread-safety: RunLearner blocks its thread.
 #pragma once
 
+#include <cstdlib>
 #include <string>
 
 #include "common/network_options.h"
@@ -28,8 +29,11 @@ struct LearnerOptions {
   int domain = 0;
   std::string qos_file;
   std::string out_dir = ".";
-  int weights_period = 1;        // updates between weight broadcasts
-  int requests_in_flight = 2;
+  int weights_period = 1;        // updates between weight broadcasts (at most one per sample batch)
+  // Minibatches asked for per sample request (the replay answers with as
+  // many as its rate limiter allows, at least one): fewer, larger messages.
+  int minibatches_per_request = 8;
+  int requests_in_flight = 4;  // sample requests outstanding: the round trips overlap the updates
   double progress_period_s = 2;  // progress line period
   int actors = 0;                // expected actors (for the progress line only)
   double peer_timeout_s = 300;   // exit 4 when the replay or every actor is missing this long

@@ -70,6 +70,7 @@ Status LearnerLoop::StartFresh() {
   }
   log_ = std::move(log.value());
   keeper_ = BestPolicyKeeper(cfg_, artifacts_.Path(kValidationFile));
+  keeper_.set_async(options_.async_validation);
   if (!keeper_.status().ok()) {
     return keeper_.status();
   }
@@ -115,6 +116,7 @@ Status LearnerLoop::Resume() {
   }
   log_ = std::move(log.value());
   keeper_ = std::move(keeper.value());
+  keeper_.set_async(options_.async_validation);
   episodes_ = checkpoint.episodes();
   env_steps_ = checkpoint.env_steps();
   resumes_ = checkpoint.resumes() + 1;
@@ -214,6 +216,8 @@ Status LearnerLoop::WriteCheckpoint(const google::protobuf::Message* extra) {
   if (!artifacts_.enabled()) {
     return Status::Ok();
   }
+  // A validation in progress belongs to the state being saved.
+  keeper_.Settle();
   // The CSVs first: the checkpoint must never count rows that are not on disk.
   for (const Status& s : {log_.Sync(), keeper_.Sync()}) {
     if (!s.ok()) {
@@ -241,6 +245,7 @@ StatusOr<ChosenPolicy> LearnerLoop::Finish(const google::protobuf::Message* extr
   if (Status s = artifacts_.WriteConfig(cfg_); !s.ok()) {
     return s;
   }
+  keeper_.Settle();
   ChosenPolicy chosen;
   chosen.policy = keeper_.ChoosePolicy(ddpg_->actor(), &chosen.source);
   return chosen;

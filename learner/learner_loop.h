@@ -49,6 +49,10 @@ struct LearnerLoopOptions {
   // only from its own kind.
   std::string checkpoint_kind = "learner";
   int window = 100;  // episodes in the moving win rate
+  // Validation on its own thread (BestPolicyKeeper::set_async): the cluster
+  // learner's updates go on meanwhile. Same results; the in-process trainer
+  // keeps it in line (one core).
+  bool async_validation = false;
 };
 
 struct Progress {

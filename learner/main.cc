@@ -21,6 +21,15 @@ int main(int argc, char** argv) {
                     o.weights_period = static_cast<int>(*n);
                     return Status::Ok();
                   });
+  parser.AddValue("minibatches-per-request", "N",
+                  "minibatches asked of the replay per sample request (default 8; the replay sends as many as its "
+                  "rate limiter allows, at least one)",
+                  [&](const std::string& v) {
+                    auto n = airdrop::cli::ParseInt(v, 1, 4096);
+                    if (!n.ok()) return n.status();
+                    o.minibatches_per_request = static_cast<int>(*n);
+                    return Status::Ok();
+                  });
   parser.AddValue("progress-period", "SEC", "seconds between progress lines (default 2)", [&](const std::string& v) {
     auto x = airdrop::cli::ParseDouble(v);
     if (!x.ok()) return x.status();

@@ -326,13 +326,39 @@ double BestPolicyKeeper::first_time_at_or_above(double rate) const {
 
 bool BestPolicyKeeper::MaybeValidate(uint64_t episodes_done, Mlp* policy, uint64_t updates,
                                      double wall_seconds) {
+  if (pending_.valid() && pending_.wait_for(std::chrono::seconds(0)) == std::future_status::ready) Settle();
   if (every_ == 0 || episodes_done < next_) {
     return false;
   }
   while (next_ <= episodes_done) {
     next_ += every_;
   }
-  const EvalResult r = Evaluate(params_, options_, MlpPolicy(policy));
+  if (!async_) {
+    Record(Evaluate(params_, options_, MlpPolicy(policy)), episodes_done, updates, wall_seconds, *policy);
+    return true;
+  }
+  // One validation at a time, in order: the previous one is recorded first.
+  Settle();
+  auto snapshot = std::make_shared<Mlp>(*policy);
+  pending_episode_ = episodes_done;
+  pending_updates_ = updates;
+  pending_wall_ = wall_seconds;
+  pending_policy_ = snapshot;
+  pending_ = std::async(std::launch::async, [params = params_, options = options_, snapshot] {
+    return Evaluate(params, options, MlpPolicy(snapshot.get()));
+  });
+  return true;
+}
+
+void BestPolicyKeeper::Settle() {
+  if (!pending_.valid()) return;
+  const EvalResult r = pending_.get();
+  Record(r, pending_episode_, pending_updates_, pending_wall_, *pending_policy_);
+  pending_policy_.reset();
+}
+
+void BestPolicyKeeper::Record(const EvalResult& r, uint64_t episodes_done, uint64_t updates, double wall_seconds,
+                              const Mlp& policy) {
   last_win_rate_ = r.win_rate;
   history_.emplace_back(wall_seconds, r.win_rate);
   // Ties go to the later policy: it has trained longer on more data.
@@ -340,7 +366,7 @@ bool BestPolicyKeeper::MaybeValidate(uint64_t episodes_done, Mlp* policy, uint64
     best_win_rate_ = r.win_rate;
     best_episode_ = episodes_done;
     if (keep_best_) {
-      best_ = *policy;
+      best_ = policy;
     }
   }
   if (csv_.is_open()) {
@@ -355,7 +381,6 @@ bool BestPolicyKeeper::MaybeValidate(uint64_t episodes_done, Mlp* policy, uint64
       csv_status_ = s;
     }
   }
-  return true;
 }
 
 std::string ReportJson(const config::RunConfig& cfg, const RunSummary& s) {

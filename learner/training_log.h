@@ -12,6 +12,8 @@
 
 #include <cstdint>
 #include <deque>
+#include <future>
+#include <memory>
 #include <optional>
 #include <string>
 #include <utility>
@@ -99,8 +101,16 @@ class BestPolicyKeeper {
 
   bool enabled() const { return every_ > 0; }
   // Call after each finished episode; validates when a period boundary passes.
-  // Returns true if it ran a validation.
+  // Returns true if it ran (or, async, started) a validation.
   bool MaybeValidate(uint64_t episodes_done, Mlp* policy, uint64_t updates, double wall_seconds);
+  // Async: a validation evaluates a copy of the policy on its own thread
+  // while training goes on (the cluster learner: off its critical path).
+  // The results are the same as in order; they are recorded at the next
+  // MaybeValidate after they are ready, or by Settle().
+  void set_async(bool async) { async_ = async; }
+  // Waits for a validation in progress and records it. Call before reading
+  // the results (best, rates, ToProto) for a checkpoint or the end.
+  void Settle();
   // The best policy seen, if schedule.keep_best_policy (else nullopt).
   const std::optional<Mlp>& best() const { return best_; }
   // The policy to test: the best validated one if kept, else `last`; sets
@@ -131,6 +141,12 @@ class BestPolicyKeeper {
   uint64_t best_episode_ = 0;
   bool keep_best_ = false;
   std::vector<std::pair<double, double>> history_;  // (wall seconds, win rate)
+  bool async_ = false;
+  std::future<EvalResult> pending_;  // an async validation in progress
+  std::shared_ptr<const Mlp> pending_policy_;
+  uint64_t pending_episode_ = 0, pending_updates_ = 0;
+  double pending_wall_ = 0;
+  void Record(const EvalResult& r, uint64_t episodes_done, uint64_t updates, double wall_seconds, const Mlp& policy);
   AppendFile csv_;
   Status csv_status_;
 };

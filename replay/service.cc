@@ -420,19 +420,38 @@ int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& o
           }
         }
         if (!table.WaitUntilCanSample(request.batch_size(), std::chrono::milliseconds(5))) continue;
+        // As many minibatches as asked for and the rate limiter allows now
+        // (at least this first one): fewer, larger messages. Each is its own
+        // sample call, so the schedule (samples per insert) stays exact.
+        const uint32_t wanted = std::clamp<uint32_t>(
+            request.minibatches(), 1, std::max<uint32_t>(1, msg::MAX_BATCH / request.batch_size()));
         const double beta = replay::BetaAt(cfg.replay().beta0(), cfg.replay().beta_increment(), served.load());
-        if (Status s = table.Sample(request.batch_size(), beta, rng, &sampled); !s.ok()) continue;
+        uint32_t minibatches = 0;
+        for (auto* v : {&out.states(), &out.actions(), &out.rewards(), &out.next_states(), &out.weights()}) v->clear();
+        out.keys().clear();
+        out.terminals().clear();
+        while (minibatches < wanted && (minibatches == 0 || table.WaitUntilCanSample(request.batch_size(),
+                                                                                     std::chrono::nanoseconds(0)))) {
+          const double minibatch_beta =
+              replay::BetaAt(cfg.replay().beta0(), cfg.replay().beta_increment(), served.load());
+          if (Status s = table.Sample(request.batch_size(), minibatch_beta, rng, &sampled); !s.ok()) break;
+          out.keys().insert(out.keys().end(), sampled.keys.begin(), sampled.keys.end());
+          out.states().insert(out.states().end(), sampled.states.begin(), sampled.states.end());
+          out.actions().insert(out.actions().end(), sampled.actions.begin(), sampled.actions.end());
+          out.rewards().insert(out.rewards().end(), sampled.rewards.begin(), sampled.rewards.end());
+          out.next_states().insert(out.next_states().end(), sampled.next_states.begin(), sampled.next_states.end());
+          out.terminals().insert(out.terminals().end(), sampled.terminals.begin(), sampled.terminals.end());
+          out.weights().insert(out.weights().end(), sampled.importance_weights.begin(),
+                               sampled.importance_weights.end());
+          ++minibatches;
+          ++served;
+        }
+        if (minibatches == 0) continue;
         out.request_id(request.request_id());
         out.state_dim(static_cast<uint32_t>(state_dim));
-        out.count(static_cast<uint32_t>(sampled.size));
+        out.minibatches(minibatches);
+        out.count(static_cast<uint32_t>(out.rewards().size()));
         out.beta(beta);
-        out.keys(std::vector<uint64_t>(sampled.keys.begin(), sampled.keys.end()));
-        out.states(sampled.states);
-        out.actions(sampled.actions);
-        out.rewards(sampled.rewards);
-        out.next_states(sampled.next_states);
-        out.terminals(sampled.terminals);
-        out.weights(sampled.importance_weights);
         // A learner's reader can match this writer before this writer has
         // matched it (discovery is not symmetric); a sample written then
         // would reach no one, so wait for the writer-side match.
@@ -441,7 +460,6 @@ int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& o
         }
         Backoff backoff;
         while (!batches.Write(out) && !stop_serving) backoff.Wait();
-        ++served;
         have_request = false;
       }
     });
@@ -513,6 +531,7 @@ int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& o
       summary.set_transitions_received(received);
       summary.set_samples_served(served);
       summary.set_stale_priority_updates(table.stale_updates());
+      FillCpuTimes(&summary);
     }
     publish_status();
     {

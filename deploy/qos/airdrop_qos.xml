@@ -124,10 +124,17 @@
         </data_sharing>
       </qos>
       <times>
+        <!-- 5 ms (default 3 s; was 50 ms): with a few requests in flight a
+             lost message is noticed at the next heartbeat, so on a lossy
+             link this period is the stall per loss (Step 6: 5 % UDP loss). -->
         <heartbeatPeriod>
           <sec>0</sec>
-          <nanosec>50000000</nanosec>
+          <nanosec>5000000</nanosec>
         </heartbeatPeriod>
+        <nackResponseDelay>
+          <sec>0</sec>
+          <nanosec>0</nanosec>
+        </nackResponseDelay>
       </times>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_writer>

@@ -6,6 +6,7 @@
 
 #include "common/mlp.h"
 #include "common/uav_env.h"
+#include "common/config.h"
 #include "learner/ddpg.h"
 
 namespace airdrop {
@@ -96,6 +97,43 @@ void BM_DdpgUpdate(benchmark::State& state) {
   state.SetLabel(guidance ? "guidance" : "turn_round");
 }
 BENCHMARK(BM_DdpgUpdate)->ArgNames({"guidance", "batch"})->Args({1, 64})->Args({1, 256})->Args({0, 32});
+
+// The update exactly as airdrop-train and the cluster run it by default
+// (config defaults of the task: for guidance, twin critics with a delayed
+// actor step), on a batch of the configured size.
+void BM_DdpgUpdateDefaultConfig(benchmark::State& state) {
+  const bool guidance = state.range(0) == 1;
+  auto cfg = config::BuildConfig("", guidance ? config::TASK_GUIDANCE : config::TASK_TURN_ROUND, {});
+  if (!cfg.ok()) {
+    state.SkipWithError(cfg.status().message().c_str());
+    return;
+  }
+  DdpgOptions o = DdpgOptions::FromConfig(*cfg);
+  const int batch = cfg->replay().batch_size();
+  o.max_batch = std::max(o.max_batch, batch);
+  Ddpg ddpg(o);
+  Rng rng(2);
+  const size_t n = static_cast<size_t>(batch), sd = n * static_cast<size_t>(o.state_dim);
+  std::vector<float> s(sd), s2(sd), a(n), r(n), w(n);
+  std::vector<uint8_t> t(n, 0);
+  for (auto& v : s) v = static_cast<float>(rng.Normal());
+  for (auto& v : s2) v = static_cast<float>(rng.Normal());
+  for (auto& v : a) v = static_cast<float>(rng.Uniform(-1, 1));
+  for (auto& v : r) v = static_cast<float>(rng.Normal());
+  for (auto& v : w) v = static_cast<float>(rng.Uniform());
+  TrainingBatch b{batch, o.state_dim, s.data(), a.data(), r.data(), s2.data(), t.data(), w.data()};
+  std::vector<float> td(n);
+  UpdateStats stats;
+  for (auto _ : state) {
+    if (!ddpg.Update(b, &td, &stats).ok()) state.SkipWithError("update failed");
+    benchmark::DoNotOptimize(td.data());
+  }
+  state.counters["us_per_update"] = benchmark::Counter(
+      1e-6, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.SetLabel(std::string(guidance ? "guidance" : "turn_round") + (o.twin_critics ? ", twin critics" : "") +
+                 ", batch " + std::to_string(batch));
+}
+BENCHMARK(BM_DdpgUpdateDefaultConfig)->ArgNames({"guidance"})->Arg(1)->Arg(0);
 
 }  // namespace
 }  // namespace airdrop

@@ -117,7 +117,7 @@ TEST(ConfigDefaults, TurnRoundTaskValuesMatchSpec) {
   EXPECT_EQ(cfg.replay().batch_size(), 32);
   EXPECT_EQ(cfg.replay().capacity(), 5000);
   EXPECT_EQ(cfg.replay().min_size(), 32);
-  EXPECT_EQ(cfg.replay().samples_per_insert_tolerance(), 64.0);
+  EXPECT_EQ(cfg.replay().samples_per_insert_tolerance(), 512.0);
   EXPECT_EQ(Sizes(cfg.agent().actor_hidden()), (std::vector<int32_t>{32, 64}));
   EXPECT_EQ(Sizes(cfg.agent().critic_hidden()), (std::vector<int32_t>{32, 64}));
   EXPECT_EQ(cfg.reward().mode(), PBRS);
@@ -134,7 +134,7 @@ TEST(ConfigDefaults, GuidanceTaskValuesMatchSpec) {
   EXPECT_EQ(cfg.replay().batch_size(), 64);
   EXPECT_EQ(cfg.replay().capacity(), 10000);
   EXPECT_EQ(cfg.replay().min_size(), 64);
-  EXPECT_EQ(cfg.replay().samples_per_insert_tolerance(), 128.0);
+  EXPECT_EQ(cfg.replay().samples_per_insert_tolerance(), 1024.0);
   EXPECT_EQ(Sizes(cfg.agent().actor_hidden()), (std::vector<int32_t>{32, 64, 64}));
   EXPECT_EQ(Sizes(cfg.agent().critic_hidden()), (std::vector<int32_t>{32, 64, 64, 64}));
   EXPECT_EQ(cfg.reward().mode(), PBRS);
@@ -169,7 +169,7 @@ TEST(ConfigDefaults, ResolveKeepsSetFieldsAndDerivesFromBatchSize) {
   EXPECT_EQ(cfg.env().speed_mps(), 150.0);
   EXPECT_EQ(cfg.replay().batch_size(), 128);
   EXPECT_EQ(cfg.replay().min_size(), 128);
-  EXPECT_EQ(cfg.replay().samples_per_insert_tolerance(), 256.0);
+  EXPECT_EQ(cfg.replay().samples_per_insert_tolerance(), 2048.0);
   EXPECT_EQ(cfg.reward().w_heading(), 0.25);
   EXPECT_EQ(Sizes(cfg.agent().actor_hidden()), (std::vector<int32_t>{16}));
   EXPECT_EQ(cfg.replay().capacity(), 10000);  // Still the guidance default.

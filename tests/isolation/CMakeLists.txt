@@ -14,7 +14,7 @@ add_custom_command(
   OUTPUT ${_hostile_files}
   COMMAND ${CMAKE_COMMAND} -E make_directory ${_hostile_gen}
   COMMAND sed -E -e "s/sequence<([a-z ]+), *[A-Z_]+>/sequence<\\1>/" -e "w ${_hostile_idl}" -n ${PROJECT_SOURCE_DIR}/idl/airdrop.idl
-  COMMAND ${AIRDROP_FASTDDSGEN} -replace -d ${_hostile_gen} ${_hostile_idl}
+  COMMAND ${AIRDROP_FASTDDSGEN} -replace -t ${_hostile_gen} -d ${_hostile_gen} ${_hostile_idl}
   DEPENDS ${PROJECT_SOURCE_DIR}/idl/airdrop.idl
   WORKING_DIRECTORY ${_hostile_gen}
   COMMENT "fastddsgen: unbounded copy of the wire types for airdrop-hostile"
