@@ -44,7 +44,8 @@ void ApplyNetwork(const NetworkOptions& options, eprosima::fastdds::dds::DomainP
 
   auto& builtin = qos.wire_protocol().builtin;
   for (const std::string& list : options.peers) {
-    for (const Endpoint& peer : *ParsePeers(list)) {
+    const auto peers = ParsePeers(list);  // named: *ParsePeers(list) in the range-for would dangle
+    for (const Endpoint& peer : *peers) {
       builtin.initialPeersList.push_back(UdpLocator(peer));  // port 0: ids 0..kPeerParticipantIds-1
     }
   }

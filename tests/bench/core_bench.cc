@@ -103,7 +103,7 @@ BENCHMARK(BM_DdpgUpdate)->ArgNames({"guidance", "batch"})->Args({1, 64})->Args({
 // actor step), on a batch of the configured size.
 void BM_DdpgUpdateDefaultConfig(benchmark::State& state) {
   const bool guidance = state.range(0) == 1;
-  auto cfg = config::BuildConfig("", guidance ? config::TASK_GUIDANCE : config::TASK_TURN_ROUND, {});
+  auto cfg = config::BuildConfig("", guidance ? config::GUIDANCE : config::TURN_ROUND, {});
   if (!cfg.ok()) {
     state.SkipWithError(cfg.status().message().c_str());
     return;
