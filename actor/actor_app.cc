@@ -72,7 +72,7 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
     const size_t publish_batch = static_cast<size_t>(
         options.publish_batch > 0
             ? options.publish_batch
-            : std::min(kDefaultPublishBatch, cfg.replay().max_batch_transitions()));
+            : std::min(kDefaultPublishBatches * cfg.replay().batch_size(), cfg.replay().max_batch_transitions()));
     if (publish_batch > static_cast<size_t>(cfg.replay().max_batch_transitions())) {
       spdlog::error("{}: --publish-batch {} is larger than replay.max_batch_transitions {}: the replay would "
                     "reject every batch", name, publish_batch, cfg.replay().max_batch_transitions());
@@ -107,8 +107,13 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
     // holds, at most kWindow. A replay that comes back or restarts gets them
     // again (it ignores those it holds), so nothing the actor sent is lost
     // in transit; and the writer never needs to block (KEEP_LAST 64 >
-    // kWindow), so no reader outside the run can stall the actor.
-    constexpr size_t kWindow = 32;
+    // kWindow), so no reader outside the run can stall the actor. The
+    // window holds about 32 learner batches of transitions (8 messages of
+    // the default size): what is in flight at the stop is stored without
+    // being trained on, so a larger window would bend the run's sample to
+    // insert ratio.
+    const size_t kWindow = std::clamp<size_t>(
+        32 * static_cast<size_t>(cfg.replay().batch_size()) / publish_batch, 2, 32);
     std::deque<msg::TransitionBatch> unacked;
     uint64_t acked = 0, replay_incarnation = 0;
     auto last_ack_progress = Clock::now();
@@ -323,6 +328,7 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
         }
         acks.Wait(std::chrono::milliseconds(5));
         service();
+        apply_weights();  // held back, still act with the newest policy next
       }
       if (stop || Shutdown::Requested() || peers.gave_up() || peers.rejoin_needed()) break;
       if (buffer.size() >= publish_batch) {

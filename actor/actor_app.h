@@ -20,10 +20,10 @@
 
 namespace airdrop {
 
-// Transitions per published message by default: 256 rather than one
-// learner batch (64) cut the cluster's CPU by about a sixth (Step 6,
-// docs/scaling.md): fewer messages, acknowledgements and wake-ups.
-inline constexpr int kDefaultPublishBatch = 256;
+// Transitions per published message by default, in learner batches: 4
+// (256 for guidance) rather than 1 cut the cluster's CPU by about a sixth
+// (Step 6, docs/scaling.md): fewer messages, acknowledgements and wake-ups.
+inline constexpr int kDefaultPublishBatches = 4;
 
 struct ActorOptions {
   int index = 0;
@@ -31,7 +31,7 @@ struct ActorOptions {
   std::string qos_file;
   std::string out_dir;          // summary file; empty = none
   double noise_scale = 1.0;     // multiplies noise.sigma (Ape-X style per-actor exploration)
-  int publish_batch = 0;        // transitions per message; 0 = kDefaultPublishBatch (capped by replay.max_batch_transitions)
+  int publish_batch = 0;        // transitions per message; 0 = kDefaultPublishBatches * replay.batch_size (capped by replay.max_batch_transitions)
   double peer_timeout_s = 300;  // exit 4 when the replay or learner is missing this long
   bool resume = false;          // accepted for symmetry: actors keep no state
   std::string run_id = "default";  // DDS partition airdrop.<run_id>; members only

@@ -30,7 +30,7 @@ int main(int argc, char** argv) {
                     o.noise_scale = *x;
                     return Status::Ok();
                   });
-  parser.AddValue("publish-batch", "N", "transitions per published message (default 256, at most replay.max_batch_transitions)",
+  parser.AddValue("publish-batch", "N", "transitions per published message (default 4 * replay.batch_size, at most replay.max_batch_transitions)",
                   [&](const std::string& v) {
                     auto n = airdrop::cli::ParseInt(v, 1, 65536);
                     if (!n.ok()) return n.status();

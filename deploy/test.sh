@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The README's test command: installs what is missing, builds, and runs the
-# unit, integration, fault-injection and security suites (including the slow learning
-# test). The fault tests kill, pause and restart cluster processes; the
+# unit, integration, fault-injection, security and multi-host suites (including
+# the slow learning test; the multi-host tests emulate hosts with network
+# namespaces and skip without root). The fault tests kill, pause and restart cluster processes; the
 # disk-full one needs root (it mounts a small tmpfs) and skips otherwise.
 # Usage: deploy/test.sh [extra ctest args]
 set -euo pipefail
@@ -13,6 +14,6 @@ cd "$root/build/release"
 # to correctness but waste /dev/shm; clean them before and after.
 "$root/deploy/shm_clean.sh" || true
 status=0
-ctest -L 'unit|integration|faults|security' --output-on-failure --timeout 900 "$@" || status=$?
+ctest -L 'unit|integration|faults|security|multihost' --output-on-failure --timeout 900 "$@" || status=$?
 "$root/deploy/shm_clean.sh" || true
 exit $status

@@ -133,6 +133,9 @@ int RunLearner(const config::RunConfig& run_cfg, const LearnerOptions& options) 
     const uint32_t minibatches_per_request = static_cast<uint32_t>(
         std::clamp<int>(options.minibatches_per_request, 1, static_cast<int>(msg::MAX_BATCH / std::max<uint32_t>(1, batch_size))));
     uint64_t last_weights_update = loop.updates();
+    auto last_weights_time = Clock::now();
+    const auto weights_min_interval = std::chrono::duration_cast<Clock::duration>(
+        std::chrono::duration<double>(options.weights_min_interval_s));
     double update_seconds = 0;  // in DDPG updates: the learner's utilisation
     uint64_t next_request = 0, in_flight = 0, rejected_batches = 0;
     const uint64_t first_update = loop.updates();
@@ -322,10 +325,15 @@ int RunLearner(const config::RunConfig& run_cfg, const LearnerOptions& options) 
           service();
           backoff.Wait();
         }
-        if (loop.updates() >= last_weights_update + static_cast<uint64_t>(options.weights_period)) {
+        // At most every weights_min_interval_s: each broadcast is a copy of
+        // the actor network to every actor, and with many actors a copy per
+        // sample batch cost more than the updates (Step 6).
+        if (loop.updates() >= last_weights_update + static_cast<uint64_t>(options.weights_period) &&
+            Clock::now() - last_weights_time >= weights_min_interval) {
           FillWeights(ddpg.actor(), incarnation, loop.updates(), task, &weights_msg);
           (void)weights.Write(weights_msg);  // KEEP_LAST 1: the newest wins
           last_weights_update = loop.updates();
+          last_weights_time = Clock::now();
         }
       }
       if (Clock::now() >= next_progress) {

@@ -30,6 +30,7 @@ struct LearnerOptions {
   std::string qos_file;
   std::string out_dir = ".";
   int weights_period = 1;        // updates between weight broadcasts (at most one per sample batch)
+  double weights_min_interval_s = 0.005;  // and at least this long between two broadcasts
   // Minibatches asked for per sample request (the replay answers with as
   // many as its rate limiter allows, at least one): fewer, larger messages.
   int minibatches_per_request = 8;

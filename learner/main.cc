@@ -21,6 +21,15 @@ int main(int argc, char** argv) {
                     o.weights_period = static_cast<int>(*n);
                     return Status::Ok();
                   });
+  parser.AddValue("weights-min-interval", "SEC",
+                  "at least this long between two weight broadcasts (default 0.005; 0: every --weights-period)",
+                  [&](const std::string& v) {
+                    auto x = airdrop::cli::ParseDouble(v);
+                    if (!x.ok()) return x.status();
+                    if (!(*x >= 0 && *x <= 60)) return Status::Error("must be in [0, 60]");
+                    o.weights_min_interval_s = *x;
+                    return Status::Ok();
+                  });
   parser.AddValue("minibatches-per-request", "N",
                   "minibatches asked of the replay per sample request (default 8; the replay sends as many as its "
                   "rate limiter allows, at least one)",

@@ -1,10 +1,12 @@
 #include "replay/service.h"
 
+#include <deque>
 #include <spdlog/spdlog.h>
 
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <deque>
 #include <map>
 #include <set>
 #include <mutex>
@@ -255,6 +257,25 @@ int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& o
     std::thread ingest([&] {
       msg::TransitionBatch b;
       ParticipantKey sender;
+      // Batches taken from DDS but not stored yet. The DDS reader's queue is
+      // short (payloads preallocated at the IDL bound); while the rate
+      // limiter holds a batch back, the others wait here instead, so a
+      // full reader never makes Fast DDS refuse and re-send them (with 8
+      // actors, that repair traffic cost more CPU than the training, Step
+      // 6). Unacknowledged, they stay in their actors' windows.
+      std::deque<std::pair<msg::TransitionBatch, ParticipantKey>> pending;
+      size_t pending_transitions = 0;
+      constexpr size_t kMaxPendingTransitions = size_t{1} << 18;
+      auto pull = [&] {
+        while (pending_transitions < kMaxPendingTransitions) {
+          pending.emplace_back();
+          if (!transitions.TakeNext(pending.back().first, &pending.back().second)) {
+            pending.pop_back();
+            break;
+          }
+          pending_transitions += pending.back().first.rewards().size();
+        }
+      };
       auto last_data = Clock::now(), drain_deadline = Clock::now();
       bool drain_started = false;
       while (true) {
@@ -268,16 +289,24 @@ int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& o
           // Quiet means no data from the run's actors (others may go on
           // writing forever); and the drain never outlasts drain_max_s.
           const double idle = std::chrono::duration<double>(Clock::now() - last_data).count();
-          if (idle > options.drain_idle_s || Clock::now() > drain_deadline) break;
+          if (pending.empty() && (idle > options.drain_idle_s || Clock::now() > drain_deadline)) break;
         }
         // Acks: at once when the queue is empty, else at least every 2 ms;
         // and every 100 ms anyway (a lost one is repaired soon).
         if ((ack_dirty || Clock::now() - last_ack > std::chrono::milliseconds(100)) &&
-            (!transitions.Wait(std::chrono::nanoseconds(0)) || Clock::now() - last_ack > std::chrono::milliseconds(2))) {
+            ((pending.empty() && !transitions.Wait(std::chrono::nanoseconds(0))) ||
+             Clock::now() - last_ack > std::chrono::milliseconds(2))) {
           publish_acks();
         }
-        if (!transitions.Wait(std::chrono::milliseconds(20))) continue;
-        if (!transitions.TakeNext(b, &sender)) continue;
+        if (pending.empty()) {
+          if (!transitions.Wait(std::chrono::milliseconds(20))) continue;
+          pull();
+          if (pending.empty()) continue;
+        }
+        b = std::move(pending.front().first);
+        sender = pending.front().second;
+        pending_transitions -= b.rewards().size();
+        pending.pop_front();
         // The publication's identity first: only the run's actors, each
         // writing under its own name and incarnation.
         const RunClaims* claims = transitions_gate.Admit(sender);
@@ -344,7 +373,8 @@ int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& o
                 c, state_dim, 1, view.states + off * state_dim, view.actions + off, view.rewards + off,
                 view.next_states + off * state_dim, view.terminals + off};
             while (!draining && !Shutdown::Requested() &&
-                   !table.WaitUntilCanInsert(c, std::chrono::milliseconds(50))) {
+                   !table.WaitUntilCanInsert(c, std::chrono::milliseconds(2))) {
+              pull();
             }
             stored = table.Insert(part, prio ? prio + off : nullptr);
           }

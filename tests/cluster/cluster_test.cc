@@ -111,11 +111,13 @@ class ClusterTest : public ::testing::Test {
   }
 
   // airdrop-replay alone on `domain` for turn_round, writing into `out`
-  // (created here); the test process plays the actors.
+  // (created here); the test process plays the actors. The rate limiter's
+  // tolerance is the Step 5 default's (2 batches), which the tests count on.
   SpawnOptions TurnRoundReplay(const DomainLease& domain, const std::string& out) const {
     std::filesystem::create_directories(out);
     return Process(Paths::Replay(),
-                   {"--domain", domain.str(), "--qos", Paths::QosFile(), "--out", out, "--task", "turn_round"},
+                   {"--domain", domain.str(), "--qos", Paths::QosFile(), "--out", out, "--task", "turn_round",
+                    "--set", "replay.samples_per_insert_tolerance=64"},
                    "replay");
   }
 
