@@ -284,7 +284,9 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
         spdlog::error("{}: {}", name, peers.give_up_message());
         return 4;
       }
-      return 130;
+      // Stopped before it began (started as the run ended): no steps, but
+      // an exit summary like any incarnation's, and exit 0.
+      if (!stop) return 130;
     }
     spdlog::info("{}: matched replay and learner on domain {} (incarnation {})", name, options.domain,
                  IncarnationHex(incarnation));
@@ -363,10 +365,20 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
     summary.set_transitions_unsent(summary.transitions_unsent() + buffer.size());
     // Let the replay acknowledge what was sent before leaving (bounded: a
     // dead replay never does); it drains after the learner's stop.
+    // Batches the replay did not take (e.g. sent by a restarted actor while
+    // the replay still took it for an impostor of its dead predecessor) are
+    // sent again every 500 ms without progress; the replay ignores those it
+    // holds.
     const auto ack_deadline = Clock::now() + std::chrono::seconds(5);
+    auto last_resend = Clock::now();
     while (!unacked.empty() && Clock::now() < ack_deadline && !peers.gave_up()) {
       acks.Wait(std::chrono::milliseconds(20));
       service();
+      if (!unacked.empty() && Clock::now() - std::max(last_ack_progress, last_resend) > std::chrono::milliseconds(500)) {
+        const std::vector<msg::TransitionBatch> again(unacked.begin(), unacked.end());
+        for (const msg::TransitionBatch& old : again) (void)transitions.Write(old);  // KEEP_LAST: never blocks
+        last_resend = Clock::now();
+      }
     }
     if (!unacked.empty()) {
       spdlog::warn("{}: leaving with {} batches the replay has not acknowledged", name, unacked.size());

@@ -161,6 +161,10 @@ cluster_stop_all() {
 cluster_supervise() {
   local n now code delay all done_at="" start end
   for n in "${names[@]}"; do restarts[$n]=0; done
+  # The learner writes learner.json when its training is over, then
+  # collects the others' exit summaries for a while; a process that crashes
+  # after that is not restarted (a new one would wait for a run that ended).
+  touch "$out/logs/.supervise-start"
   start=$(date +%s.%N)
   for n in "${names[@]}"; do cluster_start "$n"; done
   failure=""
@@ -180,7 +184,7 @@ cluster_supervise() {
           [[ "$n" == learner ]] && learner_done=1
           continue
         fi
-        if (( learner_done )); then
+        if (( learner_done )) || [[ "$out/learner.json" -nt "$out/logs/.supervise-start" ]]; then
           finished[$n]=1  # the run is over; nothing to restart for
           continue
         fi

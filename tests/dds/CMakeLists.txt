@@ -23,6 +23,18 @@ gtest_discover_tests(dds_integration_test
   TEST_PREFIX "dds."
   PROPERTIES LABELS integration TIMEOUT 60)
 
+# Fast DDS statistics (--statistics) and airdrop-spy --statistics.
+add_executable(dds_statistics_test statistics_test.cc)
+target_include_directories(dds_statistics_test PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(dds_statistics_test PRIVATE airdrop_dds_spy GTest::gtest_main airdrop_options
+  Threads::Threads)
+target_compile_definitions(dds_statistics_test PRIVATE
+  AIRDROP_SPY_PATH="$<TARGET_FILE:airdrop-spy>")
+add_dependencies(dds_statistics_test airdrop-spy)
+gtest_discover_tests(dds_statistics_test
+  TEST_PREFIX "dds."
+  PROPERTIES LABELS integration TIMEOUT 60)
+
 add_executable(dds_unit_test
   qos_file_test.cc
   spy_format_test.cc)

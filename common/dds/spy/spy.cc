@@ -8,6 +8,7 @@
 #include <cmath>
 #include <fastdds/dds/core/condition/GuardCondition.hpp>
 #include <fastdds/dds/core/condition/WaitSet.hpp>
+#include <cstdlib>
 #include <limits>
 #include <ostream>
 #include <stdexcept>
@@ -18,6 +19,7 @@
 #include "common/dds/messages.h"
 #include "common/dds/participant.h"
 #include "common/dds/security.h"
+#include "common/dds/spy/statistics.h"
 
 namespace airdrop::dds::spy {
 
@@ -128,10 +130,12 @@ std::string KnownTopics() {
 std::string Usage() {
   return "usage: airdrop-spy --domain D [--run-id ID | --partition P ...] [--secure]\n"
          "                   [--security-dir DIR] [--json] [--count N] [--duration SEC]\n"
+         "                   [--statistics [--stats-period SEC]]\n"
          "                   [--qos FILE] [--transport shm+udp|udp]\n"
          "                   [--discovery-server HOST:PORT] [--peers HOST,...] [topic ...]\n"
          "\n"
-         "Prints every sample received on the airdrop topics of DDS domain D, one line each.\n"
+         "Prints every sample received on the airdrop topics of DDS domain D, one line each;\n"
+         "with --statistics, a summary of Fast DDS's statistics per DDS entity instead.\n"
          "\n"
          "  --domain D          DDS domain id (0.." +
          std::to_string(kMaxDomainId) +
@@ -146,9 +150,20 @@ std::string Usage() {
          "                      " +
          DefaultSecurityDir() +
          ")\n"
-         "  --json              one JSON object per line (with a \"topic\" field) instead of text\n"
+         "  --json              one JSON object per line (with a \"topic\" field; statistics\n"
+         "                      lines have a \"stats\" field) instead of text\n"
          "  --count N           exit after N samples in total\n"
          "  --duration SEC      exit after SEC seconds\n"
+         "  --statistics        read Fast DDS's statistics topics (_fastdds_statistics_*, sent\n"
+         "                      by processes run with --statistics) and print, every\n"
+         "                      --stats-period and at exit, one line per writer (data sent,\n"
+         "                      resent = loss on a link, heartbeats, gaps, throughput), reader\n"
+         "                      (acknacks, nackfrags, throughput), participant (host, pid),\n"
+         "                      writer->reader latency and lossy network path, named by GUID,\n"
+         "                      process and topic. Samples are printed only for the topics\n"
+         "                      named; --count needs one. With --run-id: that run only\n"
+         "  --stats-period SEC  seconds between two statistics summaries (default 5);\n"
+         "                      implies --statistics\n"
          "  --qos FILE          Fast DDS XML profiles (default: FASTRTPS_DEFAULT_PROFILES_FILE,\n"
          "                      else the installed or source-tree deploy/qos/airdrop_qos.xml)\n"
          "  --transport KIND    shm+udp (default) or udp\n"
@@ -173,6 +188,7 @@ StatusOr<SpyOptions> ParseArgs(int argc, const char* const* argv) {
   SpyOptions options;
   bool domain_given = false;
   bool partition_given = false;
+  bool topics_given = false;
   std::vector<std::string> partitions;  // --partition values, in order, once each
   for (int i = 1; i < argc; ++i) {
     std::string_view arg = argv[i];
@@ -180,6 +196,7 @@ StatusOr<SpyOptions> ParseArgs(int argc, const char* const* argv) {
       if (!arg.empty() && arg[0] == '-') {
         return Status::Error("unknown flag '" + std::string(arg) + "' (see --help)");
       }
+      topics_given = true;
       const TopicSpec* topic = FindTopic(arg);
       if (topic == nullptr) {
         return Status::Error("unknown topic '" + std::string(arg) + "' (known: " + KnownTopics() +
@@ -249,6 +266,23 @@ StatusOr<SpyOptions> ParseArgs(int argc, const char* const* argv) {
                              "': want a number of seconds > 0");
       }
       options.duration_s = seconds;
+    } else if (flag == "--statistics") {
+      if (Status s = no_value(); !s.ok()) {
+        return s;
+      }
+      options.statistics = true;
+    } else if (flag == "--stats-period") {
+      if (Status s = takes_value(value); !s.ok()) {
+        return s;
+      }
+      double seconds = 0;
+      if (!ParseNumber(value, seconds) || !std::isfinite(seconds) || seconds <= 0 ||
+          seconds > 86400) {
+        return Status::Error("bad --stats-period '" + std::string(value) +
+                             "': want a number of seconds in (0, 86400]");
+      }
+      options.stats_period_s = seconds;
+      options.statistics = true;
     } else if (flag == "--qos") {
       if (Status s = takes_value(value); !s.ok()) {
         return s;
@@ -341,7 +375,12 @@ StatusOr<SpyOptions> ParseArgs(int argc, const char* const* argv) {
   if (options.secure && options.security_dir.empty()) {
     options.security_dir = DefaultSecurityDir();
   }
-  if (options.topics.empty()) {
+  if (options.statistics && !topics_given && options.count) {
+    return Status::Error(
+        "flag '--count' counts samples, and with '--statistics' none are printed unless topics "
+        "are named (use --duration, or name the topics)");
+  }
+  if (options.topics.empty() && !options.statistics) {
     for (const TopicSpec& topic : kAllTopics) {
       options.topics.push_back(&topic);
     }
@@ -382,7 +421,17 @@ Spy::Spy(const SpyOptions& options, std::ostream& out)
         options_.security_dir.empty() ? DefaultSecurityDir() : options_.security_dir;
   }
   participant_options.network = options_.network;
+  if (options_.statistics) {
+    // The spy's own participant must not publish statistics: Fast DDS would
+    // register its own C++ types under the names the spy's readers use.
+    participant_options.network.statistics = false;
+    ::unsetenv("FASTDDS_STATISTICS");
+  }
   participant_ = std::make_unique<Participant>(options_.domain_id, "airdrop-spy", participant_options);
+  if (options_.statistics) {
+    // With --run-id, only the run's participants are reported.
+    statistics_ = std::make_unique<StatisticsMonitor>(*participant_, options_.run_id);
+  }
   // Status last: once a status writer matches the spy, all its readers
   // exist (tests wait for that).
   std::vector<const TopicSpec*> topics = options_.topics;
@@ -398,11 +447,27 @@ Spy::~Spy() = default;
 
 std::uint64_t Spy::Run() {
   using Clock = std::chrono::steady_clock;
+  const Clock::time_point start = Clock::now();
   const Clock::time_point deadline =
-      options_.duration_s ? Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                               std::chrono::duration<double>(*options_.duration_s))
+      options_.duration_s ? start + std::chrono::duration_cast<Clock::duration>(
+                                        std::chrono::duration<double>(*options_.duration_s))
                           : Clock::time_point::max();
   const std::uint64_t limit = options_.count.value_or(std::numeric_limits<std::uint64_t>::max());
+  // Statistics are taken every kStatisticsPoll (their readers keep the
+  // newest samples of each entity meanwhile) and summarised every period.
+  constexpr std::chrono::milliseconds kStatisticsPoll(200);
+  const Clock::duration period = std::chrono::duration_cast<Clock::duration>(
+      std::chrono::duration<double>(options_.stats_period_s));
+  Clock::time_point next_poll = start + kStatisticsPoll;
+  Clock::time_point next_report = start + period;
+  const auto report = [&](bool final) {
+    statistics_->Poll();
+    const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
+    for (const std::string& line : statistics_->Report(options_.format, elapsed, final)) {
+      out_ << line << '\n';
+    }
+    out_.flush();
+  };
 
   // Local to Run(): destroyed, detaching every condition, before the readers are.
   fdds::WaitSet wait_set;
@@ -417,11 +482,12 @@ std::uint64_t Spy::Run() {
     if (now >= deadline) {
       break;
     }
+    const Clock::time_point wake = statistics_ ? std::min(deadline, next_poll) : deadline;
     fdds::ConditionSeq active;
     // A far-away deadline saturates in ToDuration.
-    wait_set.wait(active, deadline == Clock::time_point::max()
+    wait_set.wait(active, wake == Clock::time_point::max()
                               ? internal::ToDuration(std::chrono::hours(24))
-                              : internal::ToDuration(deadline - now));
+                              : internal::ToDuration(wake - now));
     for (const auto& tap : taps_) {
       if (printed >= limit) {
         break;
@@ -429,6 +495,19 @@ std::uint64_t Spy::Run() {
       printed += tap->Drain(limit - printed, options_.format, out_);
     }
     out_.flush();
+    if (statistics_ && Clock::now() >= next_poll) {
+      statistics_->Poll();
+      next_poll = Clock::now() + kStatisticsPoll;
+      if (Clock::now() >= next_report && Clock::now() < deadline) {
+        report(false);
+        while (next_report <= Clock::now()) {
+          next_report += period;
+        }
+      }
+    }
+  }
+  if (statistics_) {
+    report(true);
   }
   return printed;
 }

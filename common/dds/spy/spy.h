@@ -26,6 +26,16 @@
 // (the newest sample arrives even if published before the spy started);
 // status uses "status".
 //
+// --statistics: instead of the samples (or as well, when topics are named),
+// reads Fast DDS's statistics topics (_fastdds_statistics_*, published by
+// every process run with --statistics) and prints a summary per DDS entity
+// every --stats-period seconds and when it stops (common/dds/spy/statistics.h):
+// data sent, re-sent (loss), heartbeats, gaps, acknacks, throughput,
+// latencies and lost datagrams, named by GUID, process and topic. The
+// statistics readers are best-effort in the default partition (where Fast
+// DDS's statistics writers are), whatever --run-id or --partition say; with
+// --run-id only that run's participants are listed.
+//
 // Thread-safety: Spy::Stop() may be called from any thread while Run() runs
 // on another; nothing else is concurrent.
 #pragma once
@@ -54,12 +64,15 @@ class Participant;
 
 namespace airdrop::dds::spy {
 
+class StatisticsMonitor;
+
 struct SpyOptions {
   int domain_id = -1;
   Format format = Format::kText;
   std::optional<std::uint64_t> count;    // stop after this many samples in total
   std::optional<double> duration_s;      // stop after this many seconds
-  std::vector<const TopicSpec*> topics;  // default: all of kAllTopics
+  // Default: all of kAllTopics; with --statistics, none unless named.
+  std::vector<const TopicSpec*> topics;
   std::string qos_file;                  // empty: ResolveQosFile's default
   std::string run_id;                    // --run-id: announced, and its partition joined
   // The partitions joined, always explicit after ParseArgs: RunPartition(run_id)
@@ -73,6 +86,8 @@ struct SpyOptions {
     n.monitor = true;
     return n;
   }();
+  bool statistics = false;               // --statistics: summarise Fast DDS's statistics topics
+  double stats_period_s = 5.0;           // --stats-period: seconds between two summaries
   bool help = false;                     // --help given: print Usage(), run nothing
 };
 
@@ -112,6 +127,8 @@ class Spy {
 
   // Prints samples until Stop(), options.count samples or options.duration_s
   // seconds, whichever comes first. Returns the number of samples printed.
+  // With options.statistics, also prints a statistics summary every
+  // options.stats_period_s and a final one before returning.
   std::uint64_t Run();
 
   // Makes Run() return soon (at once if it is waiting). Idempotent.
@@ -126,6 +143,7 @@ class Spy {
   std::unique_ptr<eprosima::fastdds::dds::GuardCondition> stop_condition_;
   std::unique_ptr<Participant> participant_;
   std::vector<std::unique_ptr<Tap>> taps_;  // destroyed before participant_
+  std::unique_ptr<StatisticsMonitor> statistics_;  // with options.statistics; likewise
 };
 
 }  // namespace airdrop::dds::spy
