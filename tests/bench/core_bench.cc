@@ -58,6 +58,31 @@ void BM_ActorForwardGuidance(benchmark::State& state) {
 }
 BENCHMARK(BM_ActorForwardGuidance)->Arg(1)->Arg(64);
 
+// A batch of random transitions for the update benchmarks.
+struct RandomBatch {
+  RandomBatch(int batch, int state_dim) : batch(batch), state_dim(state_dim) {
+    Rng rng(2);
+    const size_t n = static_cast<size_t>(batch), sd = n * static_cast<size_t>(state_dim);
+    s.resize(sd);
+    s2.resize(sd);
+    a.resize(n);
+    r.resize(n);
+    w.resize(n);
+    t.assign(n, 0);
+    for (auto& v : s) v = static_cast<float>(rng.Normal());
+    for (auto& v : s2) v = static_cast<float>(rng.Normal());
+    for (auto& v : a) v = static_cast<float>(rng.Uniform(-1, 1));
+    for (auto& v : r) v = static_cast<float>(rng.Normal());
+    for (auto& v : w) v = static_cast<float>(rng.Uniform());
+  }
+  TrainingBatch view() const {
+    return {batch, state_dim, s.data(), a.data(), r.data(), s2.data(), t.data(), w.data()};
+  }
+  int batch, state_dim;
+  std::vector<float> s, s2, a, r, w;
+  std::vector<uint8_t> t;
+};
+
 void BM_DdpgUpdate(benchmark::State& state) {
   const bool guidance = state.range(0) == 1;
   const int batch = static_cast<int>(state.range(1));
@@ -67,17 +92,9 @@ void BM_DdpgUpdate(benchmark::State& state) {
   o.critic_hidden = guidance ? std::vector<int>{32, 64, 64, 64} : std::vector<int>{32, 64};
   o.max_batch = batch;
   Ddpg ddpg(o);
-  Rng rng(2);
-  const size_t n = static_cast<size_t>(batch), sd = n * static_cast<size_t>(o.state_dim);
-  std::vector<float> s(sd), s2(sd), a(n), r(n), w(n);
-  std::vector<uint8_t> t(n, 0);
-  for (auto& v : s) v = static_cast<float>(rng.Normal());
-  for (auto& v : s2) v = static_cast<float>(rng.Normal());
-  for (auto& v : a) v = static_cast<float>(rng.Uniform(-1, 1));
-  for (auto& v : r) v = static_cast<float>(rng.Normal());
-  for (auto& v : w) v = static_cast<float>(rng.Uniform());
-  TrainingBatch b{batch, o.state_dim, s.data(), a.data(), r.data(), s2.data(), t.data(), w.data()};
-  std::vector<float> td(n);
+  RandomBatch data(batch, o.state_dim);
+  const TrainingBatch b = data.view();
+  std::vector<float> td(static_cast<size_t>(batch));
   UpdateStats stats;
   for (auto _ : state) {
     if (!ddpg.Update(b, &td, &stats).ok()) state.SkipWithError("update failed");
@@ -112,17 +129,9 @@ void BM_DdpgUpdateDefaultConfig(benchmark::State& state) {
   const int batch = cfg->replay().batch_size();
   o.max_batch = std::max(o.max_batch, batch);
   Ddpg ddpg(o);
-  Rng rng(2);
-  const size_t n = static_cast<size_t>(batch), sd = n * static_cast<size_t>(o.state_dim);
-  std::vector<float> s(sd), s2(sd), a(n), r(n), w(n);
-  std::vector<uint8_t> t(n, 0);
-  for (auto& v : s) v = static_cast<float>(rng.Normal());
-  for (auto& v : s2) v = static_cast<float>(rng.Normal());
-  for (auto& v : a) v = static_cast<float>(rng.Uniform(-1, 1));
-  for (auto& v : r) v = static_cast<float>(rng.Normal());
-  for (auto& v : w) v = static_cast<float>(rng.Uniform());
-  TrainingBatch b{batch, o.state_dim, s.data(), a.data(), r.data(), s2.data(), t.data(), w.data()};
-  std::vector<float> td(n);
+  RandomBatch data(batch, o.state_dim);
+  const TrainingBatch b = data.view();
+  std::vector<float> td(static_cast<size_t>(batch));
   UpdateStats stats;
   for (auto _ : state) {
     if (!ddpg.Update(b, &td, &stats).ok()) state.SkipWithError("update failed");

@@ -347,6 +347,16 @@ bool ShmMappedByAnyProcess(const std::string& name) {
   return mapped;
 }
 
+void SkipFigures(SpawnOptions* o, const std::string& shim_dir) {
+  if (!FileExists(shim_dir + "/gnuplot")) {
+    std::filesystem::create_directories(shim_dir);
+    std::ofstream(shim_dir + "/gnuplot") << "#!/bin/sh\nexit 0\n";
+    std::filesystem::permissions(shim_dir + "/gnuplot", std::filesystem::perms::owner_all);
+  }
+  const char* path = std::getenv("PATH");
+  o->env["PATH"] = shim_dir + ":" + (path != nullptr ? path : "/usr/bin:/bin");
+}
+
 void CleanSharedMemory() {
   [[maybe_unused]] const int rc =
       std::system("command -v fastdds >/dev/null 2>&1 && fastdds shm clean >/dev/null 2>&1");

@@ -150,6 +150,11 @@ std::set<std::string> ShmEntries();
 // Whether any live process maps /dev/shm/<name> (scans /proc/*/maps).
 bool ShmMappedByAnyProcess(const std::string& name);
 
+// Puts a `gnuplot` that does nothing first in o->env's PATH (made in
+// `shim_dir` once): run_local.sh's and run_node.sh's figures take seconds on
+// a loaded machine and are not what the tests check.
+void SkipFigures(SpawnOptions* o, const std::string& shim_dir);
+
 // `fastdds shm clean`, quiet; a missing tool is fine.
 void CleanSharedMemory();
 

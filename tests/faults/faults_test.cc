@@ -532,14 +532,7 @@ class FaultsTest : public ::testing::Test {
     o.argv = {"/bin/bash", Paths::RunLocal(), "--no-build"};
     o.argv.insert(o.argv.end(), args.begin(), args.end());
     o.env["AIRDROP_BIN"] = Paths::BinaryDir();
-    const std::string shim = Path("no-figures");
-    if (!FileExists(shim + "/gnuplot")) {
-      std::filesystem::create_directories(shim);
-      std::ofstream(shim + "/gnuplot") << "#!/bin/sh\nexit 0\n";
-      std::filesystem::permissions(shim + "/gnuplot", std::filesystem::perms::owner_all);
-    }
-    const char* path = std::getenv("PATH");
-    o.env["PATH"] = shim + ":" + (path != nullptr ? path : "/usr/bin:/bin");
+    SkipFigures(&o, Path("no-figures"));
     o.stdout_path = Path(tag + ".out");
     o.stderr_path = Path(tag + ".err");
     return o;

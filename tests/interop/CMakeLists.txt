@@ -55,23 +55,10 @@ set_source_files_properties(${CMAKE_CURRENT_LIST_DIR}/cyclone_status_reader.c PR
 set_source_files_properties(${_cyclone_gen}/airdrop.c PROPERTIES COMPILE_OPTIONS "-w")
 
 if(AIRDROP_BUILD_TESTS)
-  add_executable(cyclone_interop_test
-    ${CMAKE_CURRENT_LIST_DIR}/cyclone_interop_test.cc
-    ${CMAKE_CURRENT_LIST_DIR}/../cluster/cluster_util.cc)
-  target_include_directories(cyclone_interop_test PRIVATE ${PROJECT_SOURCE_DIR})
-  target_link_libraries(cyclone_interop_test PRIVATE
-    airdrop_common protobuf::libprotobuf GTest::gtest_main Threads::Threads airdrop_options)
+  airdrop_cluster_program(cyclone_interop_test ${CMAKE_CURRENT_LIST_DIR}/cyclone_interop_test.cc)
   target_compile_definitions(cyclone_interop_test PRIVATE
-    AIRDROP_ACTOR_PATH="$<TARGET_FILE:airdrop-actor>"
-    AIRDROP_REPLAY_PATH="$<TARGET_FILE:airdrop-replay>"
-    AIRDROP_LEARNER_PATH="$<TARGET_FILE:airdrop-learner>"
-    AIRDROP_EVAL_PATH="$<TARGET_FILE:airdrop-eval>"
-    AIRDROP_SPY_PATH="$<TARGET_FILE:airdrop-spy>"
-    AIRDROP_CYCLONE_STATUS_PATH="$<TARGET_FILE:airdrop-cyclone-status>"
-    AIRDROP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    AIRDROP_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  add_dependencies(cyclone_interop_test
-    airdrop-actor airdrop-replay airdrop-learner airdrop-eval airdrop-spy airdrop-cyclone-status)
+    AIRDROP_CYCLONE_STATUS_PATH="$<TARGET_FILE:airdrop-cyclone-status>")
+  add_dependencies(cyclone_interop_test airdrop-cyclone-status)
   # One cluster (run_local.sh, turn round, 1 actor): a few seconds; RUN_SERIAL
   # like the other cluster tests (tests/cluster/CMakeLists.txt).
   add_test(NAME interop.CycloneReadsClusterStatus COMMAND cyclone_interop_test)

@@ -87,12 +87,7 @@ class CycloneInterop : public ::testing::Test {
               "--domain", domain_.str(), "--run-id", run_id_, "--out", Path("run"),
               "--set", "eval.episodes=100"};
     o.env["AIRDROP_BIN"] = Paths::BinaryDir();
-    const std::string shim = Path("no-figures");
-    std::filesystem::create_directories(shim);
-    std::ofstream(shim + "/gnuplot") << "#!/bin/sh\nexit 0\n";
-    std::filesystem::permissions(shim + "/gnuplot", std::filesystem::perms::owner_all);
-    const char* path = std::getenv("PATH");
-    o.env["PATH"] = shim + ":" + (path != nullptr ? path : "/usr/bin:/bin");
+    SkipFigures(&o, Path("no-figures"));
     o.stdout_path = Path("run_local.out");
     o.stderr_path = Path("run_local.err");
     return o;

@@ -24,22 +24,9 @@ target_include_directories(airdrop-hostile SYSTEM PRIVATE ${PROJECT_BINARY_DIR}/
 target_link_libraries(airdrop-hostile PRIVATE fastrtps fastcdr Threads::Threads)
 target_compile_options(airdrop-hostile PRIVATE -w)
 
-add_executable(isolation_test
-  ${CMAKE_CURRENT_LIST_DIR}/isolation_test.cc
-  ${CMAKE_CURRENT_LIST_DIR}/../cluster/cluster_util.cc)
-target_include_directories(isolation_test PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(isolation_test PRIVATE
-  airdrop_common protobuf::libprotobuf GTest::gtest_main Threads::Threads airdrop_options)
-target_compile_definitions(isolation_test PRIVATE
-  AIRDROP_ACTOR_PATH="$<TARGET_FILE:airdrop-actor>"
-  AIRDROP_REPLAY_PATH="$<TARGET_FILE:airdrop-replay>"
-  AIRDROP_LEARNER_PATH="$<TARGET_FILE:airdrop-learner>"
-  AIRDROP_EVAL_PATH="$<TARGET_FILE:airdrop-eval>"
-  AIRDROP_SPY_PATH="$<TARGET_FILE:airdrop-spy>"
-  AIRDROP_HOSTILE_PATH="$<TARGET_FILE:airdrop-hostile>"
-  AIRDROP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  AIRDROP_BINARY_DIR="${PROJECT_BINARY_DIR}")
-add_dependencies(isolation_test airdrop-actor airdrop-replay airdrop-learner airdrop-eval airdrop-spy airdrop-hostile)
+airdrop_cluster_program(isolation_test ${CMAKE_CURRENT_LIST_DIR}/isolation_test.cc)
+target_compile_definitions(isolation_test PRIVATE AIRDROP_HOSTILE_PATH="$<TARGET_FILE:airdrop-hostile>")
+add_dependencies(isolation_test airdrop-hostile)
 gtest_discover_tests(isolation_test
   TEST_PREFIX "security."
   PROPERTIES LABELS security TIMEOUT 600 RUN_SERIAL TRUE)

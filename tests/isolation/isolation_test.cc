@@ -84,12 +84,7 @@ class IsolationTest : public ::testing::Test {
               "--set", "schedule.keep_best_policy=false"};
     o.argv.insert(o.argv.end(), extra.begin(), extra.end());
     o.env["AIRDROP_BIN"] = Paths::BinaryDir();
-    const std::string shim = Path("no-figures");
-    std::filesystem::create_directories(shim);
-    std::ofstream(shim + "/gnuplot") << "#!/bin/sh\nexit 0\n";
-    std::filesystem::permissions(shim + "/gnuplot", std::filesystem::perms::owner_all);
-    const char* path = std::getenv("PATH");
-    o.env["PATH"] = shim + ":" + (path != nullptr ? path : "/usr/bin:/bin");
+    SkipFigures(&o, Path("no-figures"));
     o.stdout_path = Path("run_local.out");
     o.stderr_path = Path("run_local.err");
     return o;

@@ -154,6 +154,7 @@ class MultiHostTest : public ::testing::Test {
               "--transport", "udp", "--out", dir_ / name};
     o.argv.insert(o.argv.end(), flags.begin(), flags.end());
     o.env["AIRDROP_BIN"] = Paths::BinaryDir();
+    SkipFigures(&o, dir_ / "no-figures");
     o.stdout_path = dir_ / (name + ".out");
     children_.push_back(std::make_unique<Child>(o));
     return *children_.back();

@@ -32,15 +32,10 @@ void AppendNumber(std::string& out, Number value, Format format) {
 }
 
 // Builds one line, field by field, in either format.
-class LineBuilder {
+class LineBuilder : public FieldLine {
  public:
-  LineBuilder(std::string_view topic, Format format) : format_(format) {
-    if (format_ == Format::kJson) {
-      line_ = "{\"topic\":" + JsonQuote(topic);
-    } else {
-      line_ = std::string(topic);
-    }
-  }
+  LineBuilder(std::string_view topic, Format format)
+      : FieldLine(format, format == Format::kJson ? "{\"topic\":" + JsonQuote(topic) : std::string(topic)) {}
 
   template <typename Number>
   LineBuilder& Scalar(std::string_view key, Number value) {
@@ -108,31 +103,21 @@ class LineBuilder {
     return *this;
   }
 
-  std::string Finish() {
-    if (format_ == Format::kJson) {
-      line_ += '}';
-    }
-    return std::move(line_);
-  }
-
- private:
-  void Key(std::string_view key) {
-    if (format_ == Format::kJson) {
-      line_ += ',';
-      line_ += JsonQuote(key);
-      line_ += ':';
-    } else {
-      line_ += ' ';
-      line_ += key;
-      line_ += '=';
-    }
-  }
-
-  Format format_;
-  std::string line_;
 };
 
 }  // namespace
+
+void FieldLine::Key(std::string_view key) {
+  if (format_ == Format::kJson) {
+    line_ += ',';
+    line_ += JsonQuote(key);
+    line_ += ':';
+  } else {
+    line_ += ' ';
+    line_ += key;
+    line_ += '=';
+  }
+}
 
 std::string JsonQuote(std::string_view text) {
   std::string out;

@@ -10,6 +10,7 @@
 #include <cstddef>
 #include <string>
 #include <string_view>
+#include <utility>
 
 #include "idl/airdrop.h"
 
@@ -32,5 +33,22 @@ std::string FormatSample(std::string_view topic, const msg::StreamAck& sample, F
 
 // `text` as a JSON string literal, quotes included.
 std::string JsonQuote(std::string_view text);
+
+// What every spy line shares (samples here, statistics in statistics.h):
+// ` key=value` in text, `,"key":value` in JSON, and the closing brace.
+class FieldLine {
+ public:
+  FieldLine(Format format, std::string start) : format_(format), line_(std::move(start)) {}
+  std::string Finish() {
+    if (format_ == Format::kJson) line_ += '}';
+    return std::move(line_);
+  }
+
+ protected:
+  void Key(std::string_view key);
+
+  Format format_;
+  std::string line_;
+};
 
 }  // namespace airdrop::dds::spy

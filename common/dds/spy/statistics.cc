@@ -66,11 +66,10 @@ std::string Fixed(double value, int decimals) {
 }
 
 // One summary line, field by field, in either format.
-class Fields {
+class Fields : public FieldLine {
  public:
-  Fields(std::string_view what, Format format) : format_(format) {
-    line_ = format_ == Format::kJson ? "{\"stats\":" + JsonQuote(what) : "stats " + std::string(what);
-  }
+  Fields(std::string_view what, Format format)
+      : FieldLine(format, format == Format::kJson ? "{\"stats\":" + JsonQuote(what) : "stats " + std::string(what)) {}
   // Text: the value alone ("stats writer <guid> ..."); JSON: "key":"value".
   Fields& Positional(std::string_view key, std::string_view value) {
     if (format_ == Format::kJson) return Str(key, value);
@@ -110,26 +109,6 @@ class Fields {
     line_ += value ? "true" : "false";
     return *this;
   }
-  std::string Finish() {
-    if (format_ == Format::kJson) line_ += '}';
-    return std::move(line_);
-  }
-
- private:
-  void Key(std::string_view key) {
-    if (format_ == Format::kJson) {
-      line_ += ',';
-      line_ += JsonQuote(key);
-      line_ += ':';
-    } else {
-      line_ += ' ';
-      line_ += key;
-      line_ += '=';
-    }
-  }
-
-  Format format_;
-  std::string line_;
 };
 
 // The short name of a participant in pair lines: its process name, else its
