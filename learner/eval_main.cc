@@ -62,7 +62,8 @@ StatusOr<std::string> RestartsJson(const std::string& spec) {
     if (eq == std::string::npos || eq == 0) return Status::Error("--restarts: '" + item + "' is not NAME=COUNT");
     auto n = airdrop::cli::ParseInt(item.substr(eq + 1), 0, 1000000);
     if (!n.ok()) return Status::Error("--restarts: " + item + ": " + n.status().message());
-    json += (json.empty() ? "" : ", ") + ("\"" + item.substr(0, eq) + "\": " + std::to_string(*n));
+    if (!json.empty()) json.append(", ");
+    json.append("\"").append(item, 0, eq).append("\": ").append(std::to_string(*n));
   }
   return "{" + json + "}";
 }
@@ -176,9 +177,12 @@ Status WriteRunReport(const Options& o, const airdrop::config::RunConfig& cfg, c
     return std::string(text);
   };
   if (o.wall_seconds >= 0) summary.wall_seconds = o.wall_seconds;
-  std::string cpu_json;
-  for (const auto& [role, seconds] : cpu_seconds) cpu_json += (cpu_json.empty() ? "" : ", ") + ("\"" + role + "\": " + Num(seconds));
-  cpu_json = "{" + cpu_json + "}";
+  std::string cpu_json = "{";
+  for (const auto& [role, seconds] : cpu_seconds) {
+    if (cpu_json.size() > 1) cpu_json.append(", ");
+    cpu_json.append("\"").append(role).append("\": ").append(Num(seconds));
+  }
+  cpu_json.append("}");
   const uint64_t accounted = summary.transitions.received + summary.transitions.dropped;
   auto restarts = RestartsJson(o.restarts);
   if (!restarts.ok()) return restarts.status();

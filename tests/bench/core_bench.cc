@@ -60,7 +60,7 @@ BENCHMARK(BM_ActorForwardGuidance)->Arg(1)->Arg(64);
 
 // A batch of random transitions for the update benchmarks.
 struct RandomBatch {
-  RandomBatch(int batch, int state_dim) : batch(batch), state_dim(state_dim) {
+  RandomBatch(int batch_size, int dim) : batch(batch_size), state_dim(dim) {
     Rng rng(2);
     const size_t n = static_cast<size_t>(batch), sd = n * static_cast<size_t>(state_dim);
     s.resize(sd);
