@@ -38,6 +38,8 @@ add_library(airdrop_common STATIC
   peer_tracker.cc
 )
 target_include_directories(airdrop_common PUBLIC ${PROJECT_SOURCE_DIR})
+# --version of every program (common/cli.h Version()).
+set_source_files_properties(cli.cc PROPERTIES COMPILE_DEFINITIONS AIRDROP_VERSION="${PROJECT_VERSION}")
 target_link_libraries(airdrop_common
   PUBLIC airdrop_proto airdrop_arch Eigen3::Eigen spdlog::spdlog
   PRIVATE airdrop_options)

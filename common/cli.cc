@@ -5,12 +5,36 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include <spdlog/spdlog.h>
+
 #include "common/config.h"
+
+#ifndef AIRDROP_VERSION
+#error "AIRDROP_VERSION must be defined by the build (common/CMakeLists.txt)"
+#endif
 
 namespace airdrop::cli {
 
+const char* Version() { return AIRDROP_VERSION; }
+
+StatusOr<int> ParseLogLevel(const std::string& text) {
+  for (const auto& [name, level] : std::initializer_list<std::pair<const char*, spdlog::level::level_enum>>{
+           {"trace", spdlog::level::trace}, {"debug", spdlog::level::debug}, {"info", spdlog::level::info},
+           {"warn", spdlog::level::warn},   {"error", spdlog::level::err},   {"off", spdlog::level::off}}) {
+    if (text == name) return static_cast<int>(level);
+  }
+  return Status::Error("unknown log level '" + text + "': expected trace, debug, info, warn, error or off");
+}
+
 FlagParser::FlagParser(std::string program, std::string summary)
-    : program_(std::move(program)), summary_(std::move(summary)) {}
+    : program_(std::move(program)), summary_(std::move(summary)) {
+  AddValue("log-level", "LEVEL", "trace, debug, info (default), warn, error or off", [](const std::string& v) {
+    auto level = ParseLogLevel(v);
+    if (!level.ok()) return level.status();
+    spdlog::set_level(static_cast<spdlog::level::level_enum>(*level));
+    return Status::Ok();
+  });
+}
 
 void FlagParser::AddValue(const std::string& name, const std::string& value_name,
                           const std::string& help, std::function<Status(const std::string&)> on_value) {
@@ -38,6 +62,7 @@ std::string FlagParser::Usage() const {
     if (left.size() < 28) left.resize(28, ' ');
     u += left + " " + f.help + "\n";
   }
+  u += "  --version                  print the version and exit\n";
   u += "  --help                     print this help and exit\n";
   if (allow_positional_) u += "\n" + positional_name_ + ": " + positional_help_ + "\n";
   return u;
@@ -48,6 +73,11 @@ bool FlagParser::Parse(int argc, char** argv, int* exit_code) {
     std::string arg = argv[i];
     if (arg == "--help" || arg == "-h") {
       std::fputs(Usage().c_str(), stdout);
+      *exit_code = 0;
+      return false;
+    }
+    if (arg == "--version") {
+      std::printf("%s %s\n", program_.c_str(), Version());
       *exit_code = 0;
       return false;
     }

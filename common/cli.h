@@ -17,6 +17,12 @@
 
 namespace airdrop::cli {
 
+// The project's version (CMake's project(VERSION)), e.g. "0.1.0".
+const char* Version();
+// "trace" | "debug" | "info" | "warn" | "error" | "off" -> spdlog's level.
+StatusOr<int> ParseLogLevel(const std::string& text);
+
+// Every parser has --help, --version and --log-level LEVEL built in.
 class FlagParser {
  public:
   FlagParser(std::string program, std::string summary);

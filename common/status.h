@@ -3,7 +3,6 @@
 // thread-safe to mutate concurrently (like any value).
 #pragma once
 
-#include <cassert>
 #include <cstdio>
 #include <cstdlib>
 #include <optional>
@@ -34,20 +33,37 @@ class [[nodiscard]] StatusOr {
  public:
   StatusOr(T value) : value_(std::move(value)) {}  // NOLINT: implicit by design
   StatusOr(Status status) : status_(std::move(status)) {  // NOLINT
-    assert(!status_.ok() && "StatusOr constructed from an ok Status");
+    // A bug, in every build (not only with assertions on): an ok status
+    // would make a StatusOr that is neither a value nor an error.
+    if (status_.ok()) Die("StatusOr constructed from an ok Status");
   }
 
   bool ok() const { return value_.has_value(); }
   const Status& status() const { return status_; }
-  T& value() & { return *value_; }
-  const T& value() const& { return *value_; }
-  T&& value() && { return std::move(*value_); }
-  T* operator->() { return &*value_; }
-  const T* operator->() const { return &*value_; }
-  T& operator*() { return *value_; }
-  const T& operator*() const { return *value_; }
+  // The value; aborts, naming the error, when there is none (checked in
+  // release builds too: reading an empty optional is undefined behaviour).
+  T& value() & { return Checked(); }
+  const T& value() const& { return Checked(); }
+  T&& value() && { return std::move(Checked()); }
+  T* operator->() { return &Checked(); }
+  const T* operator->() const { return &Checked(); }
+  T& operator*() { return Checked(); }
+  const T& operator*() const { return Checked(); }
 
  private:
+  [[noreturn]] static void Die(const std::string& why) {
+    std::fprintf(stderr, "airdrop: %s\n", why.c_str());
+    std::abort();
+  }
+  T& Checked() {
+    if (!value_) Die("StatusOr has no value: " + status_.message());
+    return *value_;
+  }
+  const T& Checked() const {
+    if (!value_) Die("StatusOr has no value: " + status_.message());
+    return *value_;
+  }
+
   Status status_;
   std::optional<T> value_;
 };

@@ -14,6 +14,6 @@ cd "$root/build/release"
 # to correctness but waste /dev/shm; clean them before and after.
 "$root/deploy/shm_clean.sh" || true
 status=0
-ctest -L 'unit|integration|faults|security|multihost' --output-on-failure --timeout 900 "$@" || status=$?
+ctest -L 'unit|slow|integration|faults|security|multihost' --output-on-failure --timeout 900 "$@" || status=$?
 "$root/deploy/shm_clean.sh" || true
 exit $status

@@ -4,7 +4,11 @@ gtest_discover_tests(ddpg_test PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
 add_executable(learning_test learning_test.cc)
 target_link_libraries(learning_test PRIVATE airdrop_learner GTest::gtest_main airdrop_options)
-gtest_discover_tests(learning_test PROPERTIES LABELS "unit;slow" DISCOVERY_TIMEOUT 60 TIMEOUT 600)
+# Label "slow" only: gtest_discover_tests (CMake 3.25) splits a list of
+# labels into separate properties, so "unit;slow" only ever gave "unit",
+# and `ctest --preset unit` could not leave these out. deploy/test.sh runs
+# the "slow" label too.
+gtest_discover_tests(learning_test PROPERTIES LABELS slow DISCOVERY_TIMEOUT 60 TIMEOUT 600)
 
 add_executable(best_policy_test best_policy_test.cc)
 target_link_libraries(best_policy_test PRIVATE airdrop_learner GTest::gtest_main airdrop_options)

@@ -18,6 +18,9 @@
 #include <memory>
 #include <thread>
 
+#include <spdlog/spdlog.h>
+
+#include "common/cli.h"
 #include "common/dds/spy/spy.h"
 
 int main(int argc, char** argv) {
@@ -30,6 +33,11 @@ int main(int argc, char** argv) {
     std::fputs(airdrop::dds::spy::Usage().c_str(), stdout);
     return 0;
   }
+  if (parsed->version) {
+    std::printf("airdrop-spy %s\n", airdrop::cli::Version());
+    return 0;
+  }
+  if (parsed->log_level >= 0) spdlog::set_level(static_cast<spdlog::level::level_enum>(parsed->log_level));
   // Before any DDS entity: a missing identity file is a usage error, not a crash.
   if (const airdrop::Status security = airdrop::dds::spy::CheckSecurityFiles(*parsed);
       !security.ok()) {

@@ -1,5 +1,7 @@
 #include "common/dds/spy/spy.h"
 
+#include "common/cli.h"
+
 #include <unistd.h>
 
 #include <algorithm>
@@ -171,6 +173,8 @@ std::string Usage() {
          "                      discover through this Fast DDS discovery server (as a\n"
          "                      SUPER_CLIENT: every participant) instead of multicast\n"
          "  --peers HOST,...    unicast discovery to these hosts (HOST or HOST:PORT)\n"
+         "  --log-level LEVEL   trace, debug, info (default), warn, error or off\n"
+         "  --version           print the version and exit\n"
          "  --help              this text\n"
          "\n"
          "topics (default: all): " +
@@ -232,6 +236,17 @@ StatusOr<SpyOptions> ParseArgs(int argc, const char* const* argv) {
     std::string_view value;
     if (flag == "--help") {
       options.help = true;
+    } else if (flag == "--version") {
+      options.version = true;
+    } else if (flag == "--log-level") {
+      if (Status s = takes_value(value); !s.ok()) {
+        return s;
+      }
+      auto level = cli::ParseLogLevel(std::string(value));
+      if (!level.ok()) {
+        return Status::Error("bad --log-level: " + level.status().message());
+      }
+      options.log_level = *level;
     } else if (flag == "--json") {
       if (Status s = no_value(); !s.ok()) {
         return s;
@@ -354,7 +369,7 @@ StatusOr<SpyOptions> ParseArgs(int argc, const char* const* argv) {
       return Status::Error("unknown flag '" + std::string(flag) + "' (see --help)");
     }
   }
-  if (options.help) {
+  if (options.help || options.version) {
     return options;
   }
   if (!domain_given) {

@@ -89,6 +89,8 @@ struct SpyOptions {
   bool statistics = false;               // --statistics: summarise Fast DDS's statistics topics
   double stats_period_s = 5.0;           // --stats-period: seconds between two summaries
   bool help = false;                     // --help given: print Usage(), run nothing
+  bool version = false;                  // --version given: print it, run nothing
+  int log_level = -1;                    // --log-level as spdlog's level; -1: the default
 };
 
 // The partitions joined without --run-id or --partition: every run ("*")
