@@ -33,8 +33,8 @@ struct LearnerOptions {
   double weights_min_interval_s = 0.005;  // and at least this long between two broadcasts
   // Minibatches asked for per sample request (the replay answers with as
   // many as its rate limiter allows, at least one): fewer, larger messages.
-  int minibatches_per_request = 8;
-  int requests_in_flight = 4;  // sample requests outstanding: the round trips overlap the updates
+  int minibatches_per_request = 4;
+  int requests_in_flight = 2;  // sample requests outstanding: the round trips overlap the updates
   double progress_period_s = 2;  // progress line period
   int actors = 0;                // expected actors (for the progress line only)
   double peer_timeout_s = 300;   // exit 4 when the replay or every actor is missing this long

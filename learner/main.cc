@@ -31,7 +31,7 @@ int main(int argc, char** argv) {
                     return Status::Ok();
                   });
   parser.AddValue("minibatches-per-request", "N",
-                  "minibatches asked of the replay per sample request (default 8; the replay sends as many as its "
+                  "minibatches asked of the replay per sample request (default 4; the replay sends as many as its "
                   "rate limiter allows, at least one)",
                   [&](const std::string& v) {
                     auto n = airdrop::cli::ParseInt(v, 1, 4096);

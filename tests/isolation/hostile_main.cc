@@ -277,13 +277,12 @@ int Hostile::Run() {
     e.total_reward(1.0f);
     uint64_t written = 0;
     while (Alive()) {
-      if (written < 1000) {
-        e.actor_episode(written);
-        written += writer->write(&e) ? 1 : 0;
-        std::this_thread::sleep_for(std::chrono::milliseconds(1));
-      } else {
-        std::this_thread::sleep_for(std::chrono::milliseconds(50));
-      }
+      // 1000 at once, then one every 50 ms for as long as it runs: a
+      // learner that starts after the burst (volatile: it never sees it)
+      // still gets forged episodes to ignore.
+      e.actor_episode(written);
+      written += writer->write(&e) ? 1 : 0;
+      std::this_thread::sleep_for(std::chrono::milliseconds(written < 1000 ? 1 : 50));
     }
     Say("wrote " + std::to_string(written) + " winning episodes");
     return 0;
