@@ -83,6 +83,18 @@ struct RandomBatch {
   std::vector<uint8_t> t;
 };
 
+// The benchmark loop: updates of `ddpg` on one random batch.
+void TimeUpdates(benchmark::State& state, Ddpg& ddpg, int batch, int state_dim) {
+  const RandomBatch data(batch, state_dim);
+  const TrainingBatch b = data.view();
+  std::vector<float> td(static_cast<size_t>(batch));
+  UpdateStats stats;
+  for (auto _ : state) {
+    if (!ddpg.Update(b, &td, &stats).ok()) state.SkipWithError("update failed");
+    benchmark::DoNotOptimize(td.data());
+  }
+}
+
 void BM_DdpgUpdate(benchmark::State& state) {
   const bool guidance = state.range(0) == 1;
   const int batch = static_cast<int>(state.range(1));
@@ -92,14 +104,7 @@ void BM_DdpgUpdate(benchmark::State& state) {
   o.critic_hidden = guidance ? std::vector<int>{32, 64, 64, 64} : std::vector<int>{32, 64};
   o.max_batch = batch;
   Ddpg ddpg(o);
-  RandomBatch data(batch, o.state_dim);
-  const TrainingBatch b = data.view();
-  std::vector<float> td(static_cast<size_t>(batch));
-  UpdateStats stats;
-  for (auto _ : state) {
-    if (!ddpg.Update(b, &td, &stats).ok()) state.SkipWithError("update failed");
-    benchmark::DoNotOptimize(td.data());
-  }
+  TimeUpdates(state, ddpg, batch, o.state_dim);
   // FLOPs of one update: forward 2 flops per weight per sample; backward 4
   // (weights and inputs) or 2 (inputs only); Adam and soft update ignored.
   const double actor_w = static_cast<double>(ddpg.actor().num_params());
@@ -129,14 +134,7 @@ void BM_DdpgUpdateDefaultConfig(benchmark::State& state) {
   const int batch = cfg->replay().batch_size();
   o.max_batch = std::max(o.max_batch, batch);
   Ddpg ddpg(o);
-  RandomBatch data(batch, o.state_dim);
-  const TrainingBatch b = data.view();
-  std::vector<float> td(static_cast<size_t>(batch));
-  UpdateStats stats;
-  for (auto _ : state) {
-    if (!ddpg.Update(b, &td, &stats).ok()) state.SkipWithError("update failed");
-    benchmark::DoNotOptimize(td.data());
-  }
+  TimeUpdates(state, ddpg, batch, o.state_dim);
   state.counters["us_per_update"] = benchmark::Counter(
       1e-6, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
   state.SetLabel(std::string(guidance ? "guidance" : "turn_round") + (o.twin_critics ? ", twin critics" : "") +
