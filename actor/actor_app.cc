@@ -35,9 +35,10 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
   const auto start = Clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
   try {
-    dds::Participant participant(options.domain, name,
-                                 dds::MemberOptions(options.qos_file, options.run_id, "actor", name, incarnation,
-                                                    options.secure, options.security_dir, options.network));
+    dds::Participant participant(
+        options.domain, name,
+        dds::MemberOptions(options.qos_file, options.run_id, "actor", name, incarnation,
+                           options.secure, options.security_dir, options.network));
     dds::TransitionWriter transitions(participant, dds::kTransitions);
     dds::EpisodeWriter episodes(participant, dds::kEpisodes);
     dds::StatusWriter status(participant, dds::kStatus);
@@ -64,18 +65,20 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
     // A restarted actor explores new episodes, not those its earlier life
     // already flew.
     const uint64_t stream_seed =
-        options.restart == 0 ? cfg.seed() : DeriveSeed(cfg.seed(), static_cast<uint64_t>(options.restart));
+        options.restart == 0 ? cfg.seed()
+                             : DeriveSeed(cfg.seed(), static_cast<uint64_t>(options.restart));
     RolloutWorker worker(params, cfg.schedule().envs_per_actor(),
                          OuOptions{n.kappa(), n.mu(), n.sigma() * options.noise_scale, n.dt()},
-                         stream_seed,
-                         static_cast<uint64_t>(options.index), std::move(policy));
+                         stream_seed, static_cast<uint64_t>(options.index), std::move(policy));
     const size_t publish_batch = static_cast<size_t>(
-        options.publish_batch > 0
-            ? options.publish_batch
-            : std::min(kDefaultPublishBatches * cfg.replay().batch_size(), cfg.replay().max_batch_transitions()));
+        options.publish_batch > 0 ? options.publish_batch
+                                  : std::min(kDefaultPublishBatches * cfg.replay().batch_size(),
+                                             cfg.replay().max_batch_transitions()));
     if (publish_batch > static_cast<size_t>(cfg.replay().max_batch_transitions())) {
-      spdlog::error("{}: --publish-batch {} is larger than replay.max_batch_transitions {}: the replay would "
-                    "reject every batch", name, publish_batch, cfg.replay().max_batch_transitions());
+      spdlog::error(
+          "{}: --publish-batch {} is larger than replay.max_batch_transitions {}: the replay would "
+          "reject every batch",
+          name, publish_batch, cfg.replay().max_batch_transitions());
       return 2;
     }
 
@@ -167,13 +170,15 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
           acked = std::max(acked, ack_msg.next()[i]);
         }
       }
-      while (!unacked.empty() && unacked.front().first_transition() + unacked.front().count() <= acked) {
+      while (!unacked.empty() &&
+             unacked.front().first_transition() + unacked.front().count() <= acked) {
         unacked.pop_front();
       }
       for (const PeerTracker::Event& e : peers.Poll()) {
         const bool self_paused = e.kind == PeerTracker::Event::Kind::kSelfPaused;
-        if (self_paused || (e.role == "replay" && (e.kind == PeerTracker::Event::Kind::kBack ||
-                                                   e.kind == PeerTracker::Event::Kind::kRestarted))) {
+        if (self_paused ||
+            (e.role == "replay" && (e.kind == PeerTracker::Event::Kind::kBack ||
+                                    e.kind == PeerTracker::Event::Kind::kRestarted))) {
           resend = self_paused || !e.never_seen;
           // A replay back from a pause drops, once its own lease timers
           // fire, what it received from us just before: hold off a moment.
@@ -195,12 +200,14 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
       if (!got || !(new_learner || weights_msg.version() > weight_version)) return;
       // Task first: weights of the other task must not touch the policy.
       Status s = weights_msg.task() == static_cast<uint8_t>(cfg.task())
-                     ? worker.policy().SetFlatParams(weights_msg.layer_sizes(), weights_msg.activations(),
-                                                     weights_msg.params().data(),
-                                                     weights_msg.params().size())
-                     : Status::Error("task " + std::to_string(weights_msg.task()) + " is not this actor's");
+                     ? worker.policy().SetFlatParams(
+                           weights_msg.layer_sizes(), weights_msg.activations(),
+                           weights_msg.params().data(), weights_msg.params().size())
+                     : Status::Error("task " + std::to_string(weights_msg.task()) +
+                                     " is not this actor's");
       if (s.ok()) {
-        if (summary.weight_updates_applied() == 0) summary.set_weight_version_first(weights_msg.version());
+        if (summary.weight_updates_applied() == 0)
+          summary.set_weight_version_first(weights_msg.version());
         weight_version = weights_msg.version();
         learner_incarnation = weights_msg.learner_incarnation();
         summary.set_weight_version_last(weight_version);
@@ -239,7 +246,8 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
       resend = false;
       last_ack_progress = Clock::now();
       if (unacked.empty()) return true;
-      spdlog::info("{}: {}; re-sending the {} batches it has not acknowledged", name, why, unacked.size());
+      spdlog::info("{}: {}; re-sending the {} batches it has not acknowledged", name, why,
+                   unacked.size());
       // A copy: acks taken while re-sending pop the window.
       const std::vector<msg::TransitionBatch> again(unacked.begin(), unacked.end());
       for (const msg::TransitionBatch& old : again) {
@@ -275,7 +283,8 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
       batch_msg.states().assign(buffer.states.begin(), buffer.states.begin() + count * dim);
       batch_msg.actions().assign(buffer.actions.begin(), buffer.actions.begin() + count);
       batch_msg.rewards().assign(buffer.rewards.begin(), buffer.rewards.begin() + count);
-      batch_msg.next_states().assign(buffer.next_states.begin(), buffer.next_states.begin() + count * dim);
+      batch_msg.next_states().assign(buffer.next_states.begin(),
+                                     buffer.next_states.begin() + count * dim);
       batch_msg.terminals().assign(buffer.terminals.begin(), buffer.terminals.begin() + count);
     };
     service();
@@ -288,8 +297,8 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
       // an exit summary like any incarnation's, and exit 0.
       if (!stop) return 130;
     }
-    spdlog::info("{}: matched replay and learner on domain {} (incarnation {})", name, options.domain,
-                 IncarnationHex(incarnation));
+    spdlog::info("{}: matched replay and learner on domain {} (incarnation {})", name,
+                 options.domain, IncarnationHex(incarnation));
 
     // The DDS readers (control, acks, status, weights) are polled every
     // kServiceSteps steps of the environments, not every step: each poll
@@ -343,7 +352,6 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
           unacked.push_back(batch_msg);
         }
       }
-
     }
     // At the learner's stop the replay drains (it stores without the rate
     // limiter): send what the environments produced since the last batch,
@@ -354,7 +362,8 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
         fill_batch(n_left);
         Backoff backoff;
         bool written = false;
-        for (int attempt = 0; attempt < 20 && !(written = transitions.Write(batch_msg)); ++attempt) backoff.Wait();
+        for (int attempt = 0; attempt < 20 && !(written = transitions.Write(batch_msg)); ++attempt)
+          backoff.Wait();
         if (!written) break;
         sent += n_left;
         ++sequence;
@@ -374,14 +383,17 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
     while (!unacked.empty() && Clock::now() < ack_deadline && !peers.gave_up()) {
       acks.Wait(std::chrono::milliseconds(20));
       service();
-      if (!unacked.empty() && Clock::now() - std::max(last_ack_progress, last_resend) > std::chrono::milliseconds(500)) {
+      if (!unacked.empty() && Clock::now() - std::max(last_ack_progress, last_resend) >
+                                  std::chrono::milliseconds(500)) {
         const std::vector<msg::TransitionBatch> again(unacked.begin(), unacked.end());
-        for (const msg::TransitionBatch& old : again) (void)transitions.Write(old);  // KEEP_LAST: never blocks
+        for (const msg::TransitionBatch& old : again)
+          (void)transitions.Write(old);  // KEEP_LAST: never blocks
         last_resend = Clock::now();
       }
     }
     if (!unacked.empty()) {
-      spdlog::warn("{}: leaving with {} batches the replay has not acknowledged", name, unacked.size());
+      spdlog::warn("{}: leaving with {} batches the replay has not acknowledged", name,
+                   unacked.size());
     }
     episodes.WaitForAcknowledgments(std::chrono::seconds(2));
     summary.set_wall_seconds(elapsed());
@@ -389,7 +401,8 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
     summary.set_episodes(episodes_done);
     summary.set_wins(wins);
     summary.set_transitions_sent(sent);
-    for (const dds::SampleGate* gate : std::initializer_list<const dds::SampleGate*>{&weights_gate, &control_gate, &acks_gate, &peers.gate()}) {
+    for (const dds::SampleGate* gate : std::initializer_list<const dds::SampleGate*>{
+             &weights_gate, &control_gate, &acks_gate, &peers.gate()}) {
       dds::AddIgnored(*gate, summary.mutable_ignored_by_reason());
     }
     if (peers.rejoin_needed() && !stop) summary.set_exit_reason("rejoin");
@@ -407,8 +420,8 @@ int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
     }
     // For the learner's host, which writes report.json (common/dds/summaries.h).
     (void)summary_publisher.Publish(summary, std::chrono::seconds(2));
-    spdlog::info("{}: stopped after {} env steps, {} episodes, {} transitions sent, weights v{}", name,
-                 worker.env_steps(), episodes_done, sent, weight_version);
+    spdlog::info("{}: stopped after {} env steps, {} episodes, {} transitions sent, weights v{}",
+                 name, worker.env_steps(), episodes_done, sent, weight_version);
     if (peers.gave_up()) {
       spdlog::error("{}: {}", name, peers.give_up_message());
       return 4;

@@ -7,9 +7,9 @@
 
 int main(int argc, char** argv) {
   using airdrop::Status;
-  airdrop::cli::FlagParser parser(
-      "airdrop-actor",
-      "Simulates UAV episodes with the current policy plus OU noise and publishes transitions over DDS.");
+  airdrop::cli::FlagParser parser("airdrop-actor",
+                                  "Simulates UAV episodes with the current policy plus OU noise "
+                                  "and publishes transitions over DDS.");
   airdrop::cli::RunFlags run;
   run.Register(&parser);
   airdrop::cli::ProcessFlags process;
@@ -30,14 +30,17 @@ int main(int argc, char** argv) {
                     o.noise_scale = *x;
                     return Status::Ok();
                   });
-  parser.AddValue("publish-batch", "N", "transitions per published message (default 4 * replay.batch_size, at most replay.max_batch_transitions)",
+  parser.AddValue("publish-batch", "N",
+                  "transitions per published message (default 4 * replay.batch_size, at most "
+                  "replay.max_batch_transitions)",
                   [&](const std::string& v) {
                     auto n = airdrop::cli::ParseInt(v, 1, 65536);
                     if (!n.ok()) return n.status();
                     o.publish_batch = static_cast<int>(*n);
                     return Status::Ok();
                   });
-  parser.AddValue("restart", "N", "times this actor index was restarted before (it then explores new episodes)",
+  parser.AddValue("restart", "N",
+                  "times this actor index was restarted before (it then explores new episodes)",
                   [&](const std::string& v) {
                     auto n = airdrop::cli::ParseInt(v, 0, 1000000);
                     if (!n.ok()) return n.status();

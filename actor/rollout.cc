@@ -53,7 +53,8 @@ void RolloutWorker::Step(TransitionBuffer* out, std::vector<EpisodeRecord>* fini
     const size_t si = static_cast<size_t>(i);
     slot_reward_[si] += step_.reward[si];
     if (step_.done[si]) {
-      finished->push_back({slot_episode_[si], env_.state(i).steps, step_.outcome[si], slot_reward_[si]});
+      finished->push_back(
+          {slot_episode_[si], env_.state(i).steps, step_.outcome[si], slot_reward_[si]});
       StartEpisode(i);
     }
   }

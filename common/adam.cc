@@ -10,8 +10,8 @@ Adam::Adam(const Mlp& net, const AdamOptions& options) : options_(options) {
   for (int i = 0; i < net.num_layers(); ++i) {
     const auto& l = net.layer(i);
     moments_.push_back({Matrix::Zero(l.weight.rows(), l.weight.cols()),
-                        Matrix::Zero(l.weight.rows(), l.weight.cols()),
-                        Vector::Zero(l.bias.size()), Vector::Zero(l.bias.size())});
+                        Matrix::Zero(l.weight.rows(), l.weight.cols()), Vector::Zero(l.bias.size()),
+                        Vector::Zero(l.bias.size())});
   }
 }
 
@@ -95,8 +95,7 @@ Status Adam::LoadProto(const model::AdamProto& proto, const Mlp& net) {
     if (p.rows() != l.weight.rows() || p.cols() != l.weight.cols()) {
       return Status::Error(name + " is " + std::to_string(p.rows()) + "x" +
                            std::to_string(p.cols()) + ", the network's " +
-                           std::to_string(l.weight.rows()) + "x" +
-                           std::to_string(l.weight.cols()));
+                           std::to_string(l.weight.rows()) + "x" + std::to_string(l.weight.cols()));
     }
     Moments m{Matrix(l.weight.rows(), l.weight.cols()), Matrix(l.weight.rows(), l.weight.cols()),
               Vector(l.bias.size()), Vector(l.bias.size())};

@@ -1,11 +1,11 @@
 #include "common/cli.h"
 
+#include <spdlog/spdlog.h>
+
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-
-#include <spdlog/spdlog.h>
 
 #include "common/config.h"
 
@@ -18,31 +18,40 @@ namespace airdrop::cli {
 const char* Version() { return AIRDROP_VERSION; }
 
 StatusOr<int> ParseLogLevel(const std::string& text) {
-  for (const auto& [name, level] : std::initializer_list<std::pair<const char*, spdlog::level::level_enum>>{
-           {"trace", spdlog::level::trace}, {"debug", spdlog::level::debug}, {"info", spdlog::level::info},
-           {"warn", spdlog::level::warn},   {"error", spdlog::level::err},   {"off", spdlog::level::off}}) {
+  for (const auto& [name, level] :
+       std::initializer_list<std::pair<const char*, spdlog::level::level_enum>>{
+           {"trace", spdlog::level::trace},
+           {"debug", spdlog::level::debug},
+           {"info", spdlog::level::info},
+           {"warn", spdlog::level::warn},
+           {"error", spdlog::level::err},
+           {"off", spdlog::level::off}}) {
     if (text == name) return static_cast<int>(level);
   }
-  return Status::Error("unknown log level '" + text + "': expected trace, debug, info, warn, error or off");
+  return Status::Error("unknown log level '" + text +
+                       "': expected trace, debug, info, warn, error or off");
 }
 
 FlagParser::FlagParser(std::string program, std::string summary)
     : program_(std::move(program)), summary_(std::move(summary)) {
-  AddValue("log-level", "LEVEL", "trace, debug, info (default), warn, error or off", [](const std::string& v) {
-    auto level = ParseLogLevel(v);
-    if (!level.ok()) return level.status();
-    spdlog::set_level(static_cast<spdlog::level::level_enum>(*level));
-    return Status::Ok();
-  });
+  AddValue("log-level", "LEVEL", "trace, debug, info (default), warn, error or off",
+           [](const std::string& v) {
+             auto level = ParseLogLevel(v);
+             if (!level.ok()) return level.status();
+             spdlog::set_level(static_cast<spdlog::level::level_enum>(*level));
+             return Status::Ok();
+           });
 }
 
 void FlagParser::AddValue(const std::string& name, const std::string& value_name,
-                          const std::string& help, std::function<Status(const std::string&)> on_value) {
+                          const std::string& help,
+                          std::function<Status(const std::string&)> on_value) {
   flags_[name] = {value_name, help, std::move(on_value), nullptr};
   order_.push_back(name);
 }
 
-void FlagParser::AddSwitch(const std::string& name, const std::string& help, std::function<void()> on_set) {
+void FlagParser::AddSwitch(const std::string& name, const std::string& help,
+                           std::function<void()> on_set) {
   flags_[name] = {"", help, nullptr, std::move(on_set)};
   order_.push_back(name);
 }
@@ -55,7 +64,8 @@ void FlagParser::AllowPositional(const std::string& name, const std::string& hel
 
 std::string FlagParser::Usage() const {
   std::string u = "usage: " + program_ + " [flags]" +
-                  (allow_positional_ ? " [" + positional_name_ + " ...]" : "") + "\n" + summary_ + "\n\nflags:\n";
+                  (allow_positional_ ? " [" + positional_name_ + " ...]" : "") + "\n" + summary_ +
+                  "\n\nflags:\n";
   for (const std::string& name : order_) {
     const Flag& f = flags_.at(name);
     std::string left = "  --" + name + (f.value_name.empty() ? "" : " " + f.value_name);
@@ -83,7 +93,8 @@ bool FlagParser::Parse(int argc, char** argv, int* exit_code) {
     }
     if (arg.rfind("--", 0) != 0) {
       if (!allow_positional_) {
-        std::fprintf(stderr, "%s: unexpected argument \"%s\" (see --help)\n", program_.c_str(), arg.c_str());
+        std::fprintf(stderr, "%s: unexpected argument \"%s\" (see --help)\n", program_.c_str(),
+                     arg.c_str());
         *exit_code = 2;
         return false;
       }
@@ -115,14 +126,16 @@ bool FlagParser::Parse(int argc, char** argv, int* exit_code) {
     }
     if (!has_value) {
       if (i + 1 >= argc) {
-        std::fprintf(stderr, "%s: flag --%s needs a value (%s)\n", program_.c_str(), name.c_str(), f.value_name.c_str());
+        std::fprintf(stderr, "%s: flag --%s needs a value (%s)\n", program_.c_str(), name.c_str(),
+                     f.value_name.c_str());
         *exit_code = 2;
         return false;
       }
       value = argv[++i];
     }
     if (Status s = f.on_value(value); !s.ok()) {
-      std::fprintf(stderr, "%s: --%s %s: %s\n", program_.c_str(), name.c_str(), value.c_str(), s.message().c_str());
+      std::fprintf(stderr, "%s: --%s %s: %s\n", program_.c_str(), name.c_str(), value.c_str(),
+                   s.message().c_str());
       *exit_code = 2;
       return false;
     }
@@ -154,23 +167,27 @@ StatusOr<double> ParseDouble(const std::string& text) {
 }
 
 void RunFlags::Register(FlagParser* parser) {
-  parser->AddValue("config", "FILE", "run configuration (protobuf text format, common/proto/config.proto)",
+  parser->AddValue("config", "FILE",
+                   "run configuration (protobuf text format, common/proto/config.proto)",
                    [this](const std::string& v) {
                      config_file_ = v;
                      return Status::Ok();
                    });
-  parser->AddValue("set", "FIELD=VALUE", "override one configuration field, e.g. agent.actor_lr=3e-4 (repeatable)",
+  parser->AddValue("set", "FIELD=VALUE",
+                   "override one configuration field, e.g. agent.actor_lr=3e-4 (repeatable)",
                    [this](const std::string& v) {
-                     if (v.find('=') == std::string::npos) return Status::Error("expected FIELD=VALUE");
+                     if (v.find('=') == std::string::npos)
+                       return Status::Error("expected FIELD=VALUE");
                      overrides_.push_back(v);
                      return Status::Ok();
                    });
-  parser->AddValue("task", "turn_round|guidance", "the task (default turn_round)", [this](const std::string& v) {
-    auto t = config::ParseTask(v);
-    if (!t.ok()) return t.status();
-    task_ = *t;
-    return Status::Ok();
-  });
+  parser->AddValue("task", "turn_round|guidance", "the task (default turn_round)",
+                   [this](const std::string& v) {
+                     auto t = config::ParseTask(v);
+                     if (!t.ok()) return t.status();
+                     task_ = *t;
+                     return Status::Ok();
+                   });
   parser->AddValue("seed", "S", "training seed (config: seed)", [this](const std::string& v) {
     auto n = ParseInt(v, 0, std::numeric_limits<long long>::max());
     if (!n.ok()) return n.status();
@@ -184,25 +201,27 @@ void RunFlags::Register(FlagParser* parser) {
                      overrides_.push_back("schedule.episodes=" + v);
                      return Status::Ok();
                    });
-  parser->AddValue("replay", "per|uniform", "prioritised (PER) or uniform (UER) replay", [this](const std::string& v) {
-    if (v == "per") {
-      overrides_.push_back("replay.prioritized=true");
-    } else if (v == "uniform" || v == "uer") {
-      overrides_.push_back("replay.prioritized=false");
-    } else {
-      return Status::Error("expected per or uniform");
-    }
-    return Status::Ok();
-  });
+  parser->AddValue("replay", "per|uniform", "prioritised (PER) or uniform (UER) replay",
+                   [this](const std::string& v) {
+                     if (v == "per") {
+                       overrides_.push_back("replay.prioritized=true");
+                     } else if (v == "uniform" || v == "uer") {
+                       overrides_.push_back("replay.prioritized=false");
+                     } else {
+                       return Status::Error("expected per or uniform");
+                     }
+                     return Status::Ok();
+                   });
 }
 
 void ProcessFlags::Register(FlagParser* parser, const std::string& out_help) {
-  parser->AddValue("domain", "D", "DDS domain id (0..232, default 0)", [this](const std::string& v) {
-    auto n = ParseInt(v, 0, 232);
-    if (!n.ok()) return n.status();
-    domain = static_cast<int>(*n);
-    return Status::Ok();
-  });
+  parser->AddValue("domain", "D", "DDS domain id (0..232, default 0)",
+                   [this](const std::string& v) {
+                     auto n = ParseInt(v, 0, 232);
+                     if (!n.ok()) return n.status();
+                     domain = static_cast<int>(*n);
+                     return Status::Ok();
+                   });
   parser->AddValue("qos", "FILE", "Fast DDS XML QoS profiles (default deploy/qos/airdrop_qos.xml)",
                    [this](const std::string& v) {
                      qos_file = v;
@@ -223,65 +242,73 @@ void ProcessFlags::Register(FlagParser* parser, const std::string& out_help) {
                    });
   parser->AddSwitch("resume", "continue the run in --out from its last checkpoint",
                     [this] { resume = true; });
-  parser->AddValue("run-id", "ID",
-                   "the run this process belongs to (default 'default'): its DDS partition is airdrop.ID, "
-                   "and samples from outside the run are ignored",
-                   [this](const std::string& v) {
-                     if (v.empty() || v.size() > 64 ||
-                         v.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_.-") !=
-                             std::string::npos) {
-                       return Status::Error("expected 1..64 characters of letters, digits, '_', '-', '.'");
-                     }
-                     run_id = v;
-                     return Status::Ok();
-                   });
-  parser->AddSwitch("secure",
-                    "DDS Security: authenticate (PKI-DH), check permissions, encrypt (AES-GCM); identities "
-                    "from --security-dir",
-                    [this] { secure = true; });
-  parser->AddValue("security-dir", "DIR",
-                   "identities, governance and permissions made by deploy/security/make_security.sh "
-                   "(default $AIRDROP_SECURITY_DIR, else deploy/security/pki); implies --secure",
-                   [this](const std::string& v) {
-                     security_dir = v;
-                     secure = true;
-                     return Status::Ok();
-                   });
+  parser->AddValue(
+      "run-id", "ID",
+      "the run this process belongs to (default 'default'): its DDS partition is airdrop.ID, "
+      "and samples from outside the run are ignored",
+      [this](const std::string& v) {
+        if (v.empty() || v.size() > 64 ||
+            v.find_first_not_of(
+                "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_.-") !=
+                std::string::npos) {
+          return Status::Error("expected 1..64 characters of letters, digits, '_', '-', '.'");
+        }
+        run_id = v;
+        return Status::Ok();
+      });
+  parser->AddSwitch(
+      "secure",
+      "DDS Security: authenticate (PKI-DH), check permissions, encrypt (AES-GCM); identities "
+      "from --security-dir",
+      [this] { secure = true; });
+  parser->AddValue(
+      "security-dir", "DIR",
+      "identities, governance and permissions made by deploy/security/make_security.sh "
+      "(default $AIRDROP_SECURITY_DIR, else deploy/security/pki); implies --secure",
+      [this](const std::string& v) {
+        security_dir = v;
+        secure = true;
+        return Status::Ok();
+      });
   RegisterNetworkFlags(parser, &network);
 }
 
 void RegisterNetworkFlags(FlagParser* parser, NetworkOptions* network) {
-  parser->AddValue("transport", "KIND",
-                   "shm+udp (default: shared memory to processes on this host, UDPv4 to other hosts) or udp "
-                   "(UDPv4 only)",
-                   [network](const std::string& v) {
-                     auto t = ParseTransport(v);
-                     if (!t.ok()) return t.status();
-                     network->transport = *t;
-                     return Status::Ok();
-                   });
-  parser->AddValue("discovery-server", "HOST:PORT",
-                   "discover peers through the Fast DDS discovery server at HOST:PORT (`fastdds discovery -i 0 "
-                   "-l HOST -p PORT`, or deploy/run_node.sh --role discovery) instead of multicast",
-                   [network](const std::string& v) {
-                     auto e = ParseHostPort(v);
-                     if (!e.ok()) return e.status();
-                     network->discovery_server = v;
-                     return Status::Ok();
-                   });
-  parser->AddValue("peers", "HOST[,HOST...]",
-                   "unicast discovery: announce to these hosts (every host of the run, this one included; "
-                   "HOST or HOST:PORT), for networks without multicast",
-                   [network](const std::string& v) {
-                     auto p = ParsePeers(v);
-                     if (!p.ok()) return p.status();
-                     network->peers.push_back(v);
-                     return Status::Ok();
-                   });
-  parser->AddSwitch("statistics",
-                    "publish Fast DDS's statistics topics (_fastdds_statistics_*: latency, throughput, resent "
-                    "data, lost packets), as eProsima's Fast DDS Monitor and airdrop-spy --statistics read them",
-                    [network] { network->statistics = true; });
+  parser->AddValue(
+      "transport", "KIND",
+      "shm+udp (default: shared memory to processes on this host, UDPv4 to other hosts) or udp "
+      "(UDPv4 only)",
+      [network](const std::string& v) {
+        auto t = ParseTransport(v);
+        if (!t.ok()) return t.status();
+        network->transport = *t;
+        return Status::Ok();
+      });
+  parser->AddValue(
+      "discovery-server", "HOST:PORT",
+      "discover peers through the Fast DDS discovery server at HOST:PORT (`fastdds discovery -i 0 "
+      "-l HOST -p PORT`, or deploy/run_node.sh --role discovery) instead of multicast",
+      [network](const std::string& v) {
+        auto e = ParseHostPort(v);
+        if (!e.ok()) return e.status();
+        network->discovery_server = v;
+        return Status::Ok();
+      });
+  parser->AddValue(
+      "peers", "HOST[,HOST...]",
+      "unicast discovery: announce to these hosts (every host of the run, this one included; "
+      "HOST or HOST:PORT), for networks without multicast",
+      [network](const std::string& v) {
+        auto p = ParsePeers(v);
+        if (!p.ok()) return p.status();
+        network->peers.push_back(v);
+        return Status::Ok();
+      });
+  parser->AddSwitch(
+      "statistics",
+      "publish Fast DDS's statistics topics (_fastdds_statistics_*: latency, throughput, resent "
+      "data, lost packets), as eProsima's Fast DDS Monitor and airdrop-spy --statistics read them",
+      [network] { network->statistics = true; });
 }
 
 StatusOr<config::RunConfig> RunFlags::Build() const {

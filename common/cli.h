@@ -85,7 +85,7 @@ struct ProcessFlags {
   bool resume = false;          // continue from the checkpoint in out_dir
   std::string run_id = "default";
   bool secure = false;
-  std::string security_dir;     // empty with secure: the default folder
+  std::string security_dir;  // empty with secure: the default folder
   NetworkOptions network;
   // `out_help` says what the process writes into --out.
   void Register(FlagParser* parser, const std::string& out_help);
@@ -101,8 +101,8 @@ void RegisterNetworkFlags(FlagParser* parser, NetworkOptions* network);
 // configuration and calls run(config, options). Returns the exit code:
 // 0 after --help, 2 on a usage or configuration error, else run's.
 template <typename Options, typename Run>
-int ParseAndRun(FlagParser& parser, const RunFlags& run_flags, const ProcessFlags& process, Options& options,
-                int argc, char** argv, const char* program, Run run) {
+int ParseAndRun(FlagParser& parser, const RunFlags& run_flags, const ProcessFlags& process,
+                Options& options, int argc, char** argv, const char* program, Run run) {
   int code = 0;
   if (!parser.Parse(argc, argv, &code)) return code;
   options.domain = process.domain;

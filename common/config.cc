@@ -968,8 +968,9 @@ Status Validate(const RunConfig& cfg) {
   p.AtLeast("schedule.log_every_episodes", schedule.log_every_episodes(), 1);
   p.AtLeast("schedule.validate_every_episodes", schedule.validate_every_episodes(), 0);
   if (schedule.keep_best_policy() && schedule.validate_every_episodes() == 0) {
-    p.Add("schedule.keep_best_policy needs schedule.validate_every_episodes > 0 (set one, or "
-          "schedule.keep_best_policy=false for the final policy)");
+    p.Add(
+        "schedule.keep_best_policy needs schedule.validate_every_episodes > 0 (set one, or "
+        "schedule.keep_best_policy=false for the final policy)");
   }
   p.AtLeast("schedule.validate_episodes", schedule.validate_episodes(), 1);
   p.AtLeast("schedule.checkpoint_period_s", schedule.checkpoint_period_s(), 0.0);

@@ -29,7 +29,8 @@ std::string EvalResult::ToJson() const {
   return buf;
 }
 
-EvalResult Evaluate(const EnvParams& params, const EvalOptions& options, const BatchPolicy& policy) {
+EvalResult Evaluate(const EnvParams& params, const EvalOptions& options,
+                    const BatchPolicy& policy) {
   const int width = std::max(1, std::min(options.vector_width, options.episodes));
   VecEnv env(params, width);
   const int dim = env.obs_dim();
@@ -39,7 +40,8 @@ EvalResult Evaluate(const EnvParams& params, const EvalOptions& options, const B
   std::vector<double> slot_reward(static_cast<size_t>(width), 0.0);
   std::vector<int> slot_trace(static_cast<size_t>(width), -1);
   EvalResult result;
-  result.traces.resize(static_cast<size_t>(std::max(0, std::min(options.trace_episodes, options.episodes))));
+  result.traces.resize(
+      static_cast<size_t>(std::max(0, std::min(options.trace_episodes, options.episodes))));
 
   int64_t next_episode = 0;
   auto start = [&](int slot) {
@@ -48,7 +50,8 @@ EvalResult Evaluate(const EnvParams& params, const EvalOptions& options, const B
     env.Reset(slot, options.seed, static_cast<uint64_t>(e));
     slot_episode[static_cast<size_t>(slot)] = e;
     slot_reward[static_cast<size_t>(slot)] = 0.0;
-    slot_trace[static_cast<size_t>(slot)] = e < static_cast<int64_t>(result.traces.size()) ? static_cast<int>(e) : -1;
+    slot_trace[static_cast<size_t>(slot)] =
+        e < static_cast<int64_t>(result.traces.size()) ? static_cast<int>(e) : -1;
     if (slot_trace[static_cast<size_t>(slot)] >= 0) {
       EpisodeTrace& t = result.traces[static_cast<size_t>(e)];
       t.episode = static_cast<uint64_t>(e);
@@ -95,8 +98,12 @@ EvalResult Evaluate(const EnvParams& params, const EvalOptions& options, const B
             ++result.wins;
             steps_to_win += env.state(i).steps;
             break;
-          case Outcome::kOutOfBounds: ++result.out_of_bounds; break;
-          default: ++result.timeouts; break;
+          case Outcome::kOutOfBounds:
+            ++result.out_of_bounds;
+            break;
+          default:
+            ++result.timeouts;
+            break;
         }
         slot_episode[si] = -1;
         start(i);
@@ -104,11 +111,14 @@ EvalResult Evaluate(const EnvParams& params, const EvalOptions& options, const B
       if (slot_episode[si] >= 0) ++active;
     }
   }
-  result.win_rate = result.episodes ? static_cast<double>(result.wins) / static_cast<double>(result.episodes) : 0.0;
+  result.win_rate = result.episodes
+                        ? static_cast<double>(result.wins) / static_cast<double>(result.episodes)
+                        : 0.0;
   result.ci95 = Wilson95(result.wins, result.episodes);
   result.mean_steps_to_win = result.wins ? steps_to_win / static_cast<double>(result.wins) : 0.0;
   result.mean_reward = result.episodes ? total_reward / static_cast<double>(result.episodes) : 0.0;
-  result.mean_abs_action_change = action_steps ? action_change / static_cast<double>(action_steps) : 0.0;
+  result.mean_abs_action_change =
+      action_steps ? action_change / static_cast<double>(action_steps) : 0.0;
   return result;
 }
 

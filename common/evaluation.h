@@ -50,8 +50,8 @@ struct EvalResult {
 struct EvalOptions {
   int episodes = 1000;
   uint64_t seed = 990000;
-  int vector_width = 256;   // environments stepped together
-  int trace_episodes = 0;   // keep full traces of this many episodes
+  int vector_width = 256;  // environments stepped together
+  int trace_episodes = 0;  // keep full traces of this many episodes
 };
 
 EvalResult Evaluate(const EnvParams& params, const EvalOptions& options, const BatchPolicy& policy);

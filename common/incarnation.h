@@ -21,8 +21,8 @@ namespace airdrop {
 inline uint64_t NewIncarnation() {
   std::random_device device;
   const uint64_t entropy = (static_cast<uint64_t>(device()) << 32) ^ device();
-  const uint64_t clock = static_cast<uint64_t>(
-      std::chrono::steady_clock::now().time_since_epoch().count());
+  const uint64_t clock =
+      static_cast<uint64_t>(std::chrono::steady_clock::now().time_since_epoch().count());
   const uint64_t id = Mix64(entropy ^ Mix64(clock ^ (static_cast<uint64_t>(getpid()) << 40)));
   return id == 0 ? 1 : id;
 }

@@ -6,9 +6,12 @@ namespace airdrop {
 
 const char* ActivationName(Activation a) {
   switch (a) {
-    case Activation::kIdentity: return "identity";
-    case Activation::kRelu: return "relu";
-    case Activation::kTanh: return "tanh";
+    case Activation::kIdentity:
+      return "identity";
+    case Activation::kRelu:
+      return "relu";
+    case Activation::kTanh:
+      return "tanh";
   }
   return "?";
 }
@@ -67,9 +70,14 @@ ColumnBlock Mlp::Forward(const Eigen::Ref<const Matrix>& input) noexcept {
     out.noalias() = l.weight * previous->leftCols(batch);
     out.colwise() += l.bias;
     switch (l.activation) {
-      case Activation::kIdentity: break;
-      case Activation::kRelu: out = out.cwiseMax(0.0f); break;
-      case Activation::kTanh: out = out.array().tanh(); break;
+      case Activation::kIdentity:
+        break;
+      case Activation::kRelu:
+        out = out.cwiseMax(0.0f);
+        break;
+      case Activation::kTanh:
+        out = out.array().tanh();
+        break;
     }
     previous = &l.output;
   }
@@ -77,7 +85,7 @@ ColumnBlock Mlp::Forward(const Eigen::Ref<const Matrix>& input) noexcept {
 }
 
 ColumnBlock Mlp::Backward(const Eigen::Ref<const Matrix>& output_grad, bool param_grads,
-                                   bool input_grad) noexcept {
+                          bool input_grad) noexcept {
   const Eigen::Index batch = batch_;
   AIRDROP_CHECK(batch >= 1 && output_grad.cols() == batch && output_grad.rows() == output_dim());
   const Eigen::Index top = static_cast<Eigen::Index>(layers_.size()) - 1;
@@ -94,9 +102,14 @@ ColumnBlock Mlp::Backward(const Eigen::Ref<const Matrix>& output_grad, bool para
       delta.noalias() = above.weight.transpose() * above.delta.leftCols(batch);
     }
     switch (l.activation) {
-      case Activation::kIdentity: break;
-      case Activation::kRelu: delta = (out.array() > 0.0f).select(delta, 0.0f); break;
-      case Activation::kTanh: delta.array() *= 1.0f - out.array().square(); break;
+      case Activation::kIdentity:
+        break;
+      case Activation::kRelu:
+        delta = (out.array() > 0.0f).select(delta, 0.0f);
+        break;
+      case Activation::kTanh:
+        delta.array() *= 1.0f - out.array().square();
+        break;
     }
     if (param_grads) {
       const Matrix& below = li == 0 ? input_ : layers_[static_cast<size_t>(li - 1)].output;
@@ -141,7 +154,8 @@ bool Mlp::SameShape(const Mlp& other) const {
 double Mlp::GradSquaredNorm() const {
   double s = 0.0;
   for (const Layer& l : layers_) {
-    s += static_cast<double>(l.weight_grad.squaredNorm()) + static_cast<double>(l.bias_grad.squaredNorm());
+    s += static_cast<double>(l.weight_grad.squaredNorm()) +
+         static_cast<double>(l.bias_grad.squaredNorm());
   }
   return s;
 }
@@ -245,14 +259,15 @@ StatusOr<Mlp> Mlp::FromProto(const model::MlpProto& proto, int max_batch) {
     const auto& lp = proto.layers(i);
     const std::string where = "layer " + std::to_string(i) + ": ";
     if (lp.input_dim() != fan_in) {
-      return Status::Error(where + "input_dim " + std::to_string(lp.input_dim()) + " != " +
-                           std::to_string(fan_in));
+      return Status::Error(where + "input_dim " + std::to_string(lp.input_dim()) +
+                           " != " + std::to_string(fan_in));
     }
     if (lp.output_dim() < 1) return Status::Error(where + "output_dim must be >= 1");
     if (lp.activation() < 0 || lp.activation() > 2) {
       return Status::Error(where + "unknown activation " + std::to_string(lp.activation()));
     }
-    if (lp.weights_size() != lp.input_dim() * lp.output_dim() || lp.bias_size() != lp.output_dim()) {
+    if (lp.weights_size() != lp.input_dim() * lp.output_dim() ||
+        lp.bias_size() != lp.output_dim()) {
       return Status::Error(where + "weight or bias count does not match its shape");
     }
     specs.push_back({lp.output_dim(), static_cast<Activation>(lp.activation())});

@@ -44,8 +44,8 @@ class Mlp {
     Matrix weight_grad;  // same shape as weight
     Vector bias_grad;
     Activation activation = Activation::kIdentity;
-    Matrix output;       // output_dim x max_batch: post-activation values of the last Forward
-    Matrix delta;        // output_dim x max_batch: dL/d(pre-activation) in Backward
+    Matrix output;  // output_dim x max_batch: post-activation values of the last Forward
+    Matrix delta;   // output_dim x max_batch: dL/d(pre-activation) in Backward
   };
 
   Mlp() = default;
@@ -58,7 +58,9 @@ class Mlp {
                   int output_dim, Activation output_activation, int max_batch, Rng& rng);
 
   int input_dim() const { return input_dim_; }
-  int output_dim() const { return layers_.empty() ? input_dim_ : static_cast<int>(layers_.back().weight.rows()); }
+  int output_dim() const {
+    return layers_.empty() ? input_dim_ : static_cast<int>(layers_.back().weight.rows());
+  }
   int max_batch() const { return max_batch_; }
   int num_layers() const { return static_cast<int>(layers_.size()); }
   const Layer& layer(int i) const { return layers_[static_cast<size_t>(i)]; }
@@ -75,7 +77,7 @@ class Mlp {
   // bias_grad. With `input_grad`, also computes dL/d(input), returned as a
   // view (input_dim x batch); otherwise the returned view is empty.
   ColumnBlock Backward(const Eigen::Ref<const Matrix>& output_grad, bool param_grads,
-                                bool input_grad) noexcept;
+                       bool input_grad) noexcept;
 
   // theta <- tau * other + (1 - tau) * theta (Eq. 32). Shapes must match.
   void SoftUpdateFrom(const Mlp& other, float tau);
@@ -91,7 +93,7 @@ class Mlp {
   // Flat parameter vector: per layer W row-major, then b (the wire format of
   // idl/airdrop.idl ActorWeights).
   std::vector<float> FlatParams() const;
-  std::vector<uint32_t> LayerSizes() const;           // [in, h1, ..., out]
+  std::vector<uint32_t> LayerSizes() const;  // [in, h1, ..., out]
   std::vector<uint8_t> Activations() const;
   // Loads flat parameters; fails, leaving the network unchanged, if the
   // shapes differ from this network's or a value is not finite.
@@ -105,9 +107,9 @@ class Mlp {
  private:
   int input_dim_ = 0;
   int max_batch_ = 0;
-  int batch_ = 0;          // columns of the last Forward
-  Matrix input_;           // input_dim x max_batch copy of the last input
-  Matrix input_grad_;      // input_dim x max_batch
+  int batch_ = 0;      // columns of the last Forward
+  Matrix input_;       // input_dim x max_batch copy of the last input
+  Matrix input_grad_;  // input_dim x max_batch
   std::vector<Layer> layers_;
 };
 

@@ -20,16 +20,19 @@ StatusOr<std::string> ResolveIpv4(const std::string& host) {
   addrinfo* found = nullptr;
   const int rc = ::getaddrinfo(host.c_str(), nullptr, &hints, &found);
   if (rc != 0 || found == nullptr) {
-    return Status::Error("host '" + host + "' does not resolve to an IPv4 address (" + ::gai_strerror(rc) + ")");
+    return Status::Error("host '" + host + "' does not resolve to an IPv4 address (" +
+                         ::gai_strerror(rc) + ")");
   }
   char text[INET_ADDRSTRLEN] = {};
-  ::inet_ntop(AF_INET, &reinterpret_cast<sockaddr_in*>(found->ai_addr)->sin_addr, text, sizeof(text));
+  ::inet_ntop(AF_INET, &reinterpret_cast<sockaddr_in*>(found->ai_addr)->sin_addr, text,
+              sizeof(text));
   ::freeaddrinfo(found);
   return std::string(text);
 }
 
 StatusOr<uint16_t> ParsePort(const std::string& text, const std::string& whole) {
-  if (text.empty() || text.size() > 5 || text.find_first_not_of("0123456789") != std::string::npos) {
+  if (text.empty() || text.size() > 5 ||
+      text.find_first_not_of("0123456789") != std::string::npos) {
     return Status::Error("port '" + text + "' in '" + whole + "' is not a number in 1..65535");
   }
   const long port = std::stol(text);
@@ -66,16 +69,21 @@ StatusOr<Transport> ParseTransport(const std::string& text) {
   return Status::Error("unknown transport '" + text + "': expected shm+udp or udp");
 }
 
-const char* TransportName(Transport transport) { return transport == Transport::kUdp ? "udp" : "shm+udp"; }
+const char* TransportName(Transport transport) {
+  return transport == Transport::kUdp ? "udp" : "shm+udp";
+}
 
-StatusOr<Endpoint> ParseHostPort(const std::string& text) { return ParseOne(text, /*port_required=*/true); }
+StatusOr<Endpoint> ParseHostPort(const std::string& text) {
+  return ParseOne(text, /*port_required=*/true);
+}
 
 StatusOr<std::vector<Endpoint>> ParsePeers(const std::string& text) {
   std::vector<Endpoint> peers;
   size_t begin = 0;
   while (begin <= text.size()) {
     const size_t comma = text.find(',', begin);
-    const std::string item = text.substr(begin, comma == std::string::npos ? std::string::npos : comma - begin);
+    const std::string item =
+        text.substr(begin, comma == std::string::npos ? std::string::npos : comma - begin);
     if (item.empty()) return Status::Error("empty host in peer list '" + text + "'");
     auto peer = ParseOne(item, /*port_required=*/false);
     if (!peer.ok()) return peer.status();
@@ -101,8 +109,10 @@ Status CheckNetwork(const NetworkOptions& options) {
 const char* StatisticsTopicList() {
   return "HISTORY_LATENCY_TOPIC;NETWORK_LATENCY_TOPIC;PUBLICATION_THROUGHPUT_TOPIC;"
          "SUBSCRIPTION_THROUGHPUT_TOPIC;RTPS_SENT_TOPIC;RTPS_LOST_TOPIC;RESENT_DATAS_TOPIC;"
-         "HEARTBEAT_COUNT_TOPIC;ACKNACK_COUNT_TOPIC;NACKFRAG_COUNT_TOPIC;GAP_COUNT_TOPIC;DATA_COUNT_TOPIC;"
-         "SAMPLE_DATAS_TOPIC;PDP_PACKETS_TOPIC;EDP_PACKETS_TOPIC;DISCOVERY_TOPIC;PHYSICAL_DATA_TOPIC";
+         "HEARTBEAT_COUNT_TOPIC;ACKNACK_COUNT_TOPIC;NACKFRAG_COUNT_TOPIC;GAP_COUNT_TOPIC;DATA_"
+         "COUNT_TOPIC;"
+         "SAMPLE_DATAS_TOPIC;PDP_PACKETS_TOPIC;EDP_PACKETS_TOPIC;DISCOVERY_TOPIC;PHYSICAL_DATA_"
+         "TOPIC";
 }
 
 }  // namespace airdrop

@@ -14,8 +14,8 @@ PeerTracker::PeerTracker(std::vector<std::string> required_roles, PeerTrackerOpt
   }
 }
 
-void PeerTracker::Observe(const std::string& role, const std::string& process,
-                          uint64_t incarnation, double now) {
+void PeerTracker::Observe(const std::string& role, const std::string& process, uint64_t incarnation,
+                          double now) {
   Process& p = processes_[process];
   Role& r = roles_[role];
   if (p.incarnation != 0 && p.incarnation != incarnation && p.role == role) {
@@ -57,7 +57,8 @@ std::vector<PeerTracker::Event> PeerTracker::Update(double now) {
       char detail[160];
       std::snprintf(detail, sizeof(detail), "%s after %.1f s", heard_process.c_str(),
                     now - role.missing_since);
-      if (role.reported_missing) events.push_back({Event::Kind::kBack, name, detail, !role.ever_alive});
+      if (role.reported_missing)
+        events.push_back({Event::Kind::kBack, name, detail, !role.ever_alive});
       role.reported_missing = false;
       role.ever_alive = true;
     } else if (!alive && role.alive) {
@@ -66,7 +67,8 @@ std::vector<PeerTracker::Event> PeerTracker::Update(double now) {
     if (!alive && !role.reported_missing) {
       role.reported_missing = true;
       const bool never_seen = role.newest_heard < 0;
-      events.push_back({Event::Kind::kLost, name, never_seen ? "not seen yet" : "no heartbeat", never_seen});
+      events.push_back(
+          {Event::Kind::kLost, name, never_seen ? "not seen yet" : "no heartbeat", never_seen});
     }
     role.alive = alive;
     if (!alive && !gave_up_ && now - role.missing_since >= options_.give_up_after_s) {

@@ -31,16 +31,16 @@ class PeerTracker {
  public:
   struct Event {
     enum class Kind {
-      kLost,       // a role that was alive is missing
-      kBack,       // a missing role is alive again (or seen the first time)
-      kRestarted,  // a process of a role came back with a new incarnation
-      kGaveUp,     // missing for give_up_after_s
-      kSelfPaused, // this process itself was not updating for lost_after_s
-                   // (SIGSTOP, a frozen VM): its peers took it as lost
+      kLost,        // a role that was alive is missing
+      kBack,        // a missing role is alive again (or seen the first time)
+      kRestarted,   // a process of a role came back with a new incarnation
+      kGaveUp,      // missing for give_up_after_s
+      kSelfPaused,  // this process itself was not updating for lost_after_s
+                    // (SIGSTOP, a frozen VM): its peers took it as lost
     };
     Kind kind;
     std::string role;
-    std::string detail;  // the process name, and how long it was missing
+    std::string detail;       // the process name, and how long it was missing
     bool never_seen = false;  // kLost: not heard yet; kBack: heard the first time
     double seconds = 0;       // kSelfPaused: how long this process was not updating
   };

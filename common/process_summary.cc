@@ -1,15 +1,13 @@
 #include "common/process_summary.h"
 
-#include "common/incarnation.h"
-
 #include <google/protobuf/util/json_util.h>
-
 #include <sys/resource.h>
 
 #include <fstream>
 #include <sstream>
 
 #include "common/file_io.h"
+#include "common/incarnation.h"
 
 namespace airdrop {
 
@@ -33,7 +31,8 @@ StatusOr<model::ProcessSummary> SummaryFromJson(const std::string& json) {
 }
 
 std::string SummaryFileName(const model::ProcessSummary& summary) {
-  if (summary.role() == "actor") return summary.process() + "." + IncarnationHex(summary.incarnation()) + ".json";
+  if (summary.role() == "actor")
+    return summary.process() + "." + IncarnationHex(summary.incarnation()) + ".json";
   return summary.role() + ".json";
 }
 
@@ -56,7 +55,9 @@ StatusOr<model::ProcessSummary> ReadSummaryJson(const std::string& path) {
 void FillCpuTimes(model::ProcessSummary* summary) {
   rusage usage{};
   if (::getrusage(RUSAGE_SELF, &usage) != 0) return;
-  auto seconds = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
+  auto seconds = [](const timeval& t) {
+    return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec);
+  };
   summary->set_cpu_user_seconds(seconds(usage.ru_utime));
   summary->set_cpu_system_seconds(seconds(usage.ru_stime));
 }

@@ -59,8 +59,7 @@ class Rng {
   // state is xoshiro's one fixed point; set_state returns false and leaves
   // the Rng unchanged for it.
   bool set_state(const RngState& state) {
-    if (state.words[0] == 0 && state.words[1] == 0 && state.words[2] == 0 &&
-        state.words[3] == 0) {
+    if (state.words[0] == 0 && state.words[1] == 0 && state.words[2] == 0 && state.words[3] == 0) {
       return false;
     }
     for (int i = 0; i < 4; ++i) {

@@ -31,11 +31,15 @@ std::string RunRoster::Add(const ParticipantKey& key, const RunClaims& claims) {
     it = entries_.end();
   }
   if (it == entries_.end()) {
-    it = entries_.emplace(key, Entry{claims, next_order_++, false, false, std::chrono::steady_clock::now()}).first;
+    it = entries_
+             .emplace(key,
+                      Entry{claims, next_order_++, false, false, std::chrono::steady_clock::now()})
+             .first;
   } else {
     // A changed announcement: give up a name it held under other claims.
     const std::string& old = it->second.claims.process;
-    if (auto h = holders_.find(old); h != holders_.end() && h->second == key && old != claims.process) {
+    if (auto h = holders_.find(old);
+        h != holders_.end() && h->second == key && old != claims.process) {
       holders_.erase(h);
     }
     it->second.claims = claims;
@@ -44,8 +48,8 @@ std::string RunRoster::Add(const ParticipantKey& key, const RunClaims& claims) {
     auto [h, inserted] = holders_.emplace(claims.process, key);
     if (!inserted && h->second != key) {
       const RunClaims& holder = entries_.at(h->second).claims;
-      line = "participant '" + claims.name + "' claims to be " + claims.process + " of run " + run_id_ +
-             ", which participant '" + holder.name +
+      line = "participant '" + claims.name + "' claims to be " + claims.process + " of run " +
+             run_id_ + ", which participant '" + holder.name +
              "' already is: its samples are ignored until that one leaves the domain";
     }
   }
@@ -68,7 +72,8 @@ std::string RunRoster::Remove(const ParticipantKey& key) {
   if (++departed_ > kMaxDeparted) {
     auto oldest = entries_.end();
     for (auto e = entries_.begin(); e != entries_.end(); ++e) {
-      if (e->second.departed && e != it && (oldest == entries_.end() || e->second.order < oldest->second.order)) {
+      if (e->second.departed && e != it &&
+          (oldest == entries_.end() || e->second.order < oldest->second.order)) {
         oldest = e;
       }
     }
@@ -82,7 +87,8 @@ std::string RunRoster::Remove(const ParticipantKey& key) {
   // The earliest remaining claimant of the name takes it over.
   const std::pair<const ParticipantKey, Entry>* next = nullptr;
   for (const auto& e : entries_) {
-    if (!e.second.departed && e.second.claims.run_id == run_id_ && e.second.claims.process == process &&
+    if (!e.second.departed && e.second.claims.run_id == run_id_ &&
+        e.second.claims.process == process &&
         (next == nullptr || e.second.order < next->second.order)) {
       next = &e;
     }
@@ -98,7 +104,8 @@ RunRoster::Identity RunRoster::LookupLocked(const ParticipantKey& key) const {
   if (it == entries_.end()) return {};
   const RunClaims& c = it->second.claims;
   if (c.run_id != run_id_ || c.process.empty()) return {Verdict::kForeign, c};
-  if (it->second.departed) return {it->second.held_at_departure ? Verdict::kMember : Verdict::kImpostor, c};
+  if (it->second.departed)
+    return {it->second.held_at_departure ? Verdict::kMember : Verdict::kImpostor, c};
   const auto h = holders_.find(c.process);
   return {h != holders_.end() && h->second == key ? Verdict::kMember : Verdict::kImpostor, c};
 }
@@ -108,7 +115,8 @@ RunRoster::Identity RunRoster::Lookup(const ParticipantKey& key) const {
   return LookupLocked(key);
 }
 
-RunRoster::Identity RunRoster::LookupOrWait(const ParticipantKey& key, std::chrono::milliseconds wait) const {
+RunRoster::Identity RunRoster::LookupOrWait(const ParticipantKey& key,
+                                            std::chrono::milliseconds wait) const {
   std::unique_lock<std::mutex> lock(mutex_);
   const auto deadline = std::chrono::steady_clock::now() + wait;
   while (true) {
@@ -129,9 +137,11 @@ RunRoster::Identity RunRoster::Admit(const ParticipantKey& key, std::string* not
       const Entry& holder = entries_.at(h->second);
       if (now - holder.heard > takeover_) {
         if (note) {
-          *note = "participant '" + id.claims.name + "' is now " + id.claims.process + " of run " + run_id_ +
-                  " (nothing heard from '" + holder.claims.name + "' for " +
-                  std::to_string(std::chrono::duration_cast<std::chrono::milliseconds>(now - holder.heard).count()) +
+          *note = "participant '" + id.claims.name + "' is now " + id.claims.process + " of run " +
+                  run_id_ + " (nothing heard from '" + holder.claims.name + "' for " +
+                  std::to_string(
+                      std::chrono::duration_cast<std::chrono::milliseconds>(now - holder.heard)
+                          .count()) +
                   " ms: restarted)";
         }
         h->second = key;

@@ -26,8 +26,8 @@
 #pragma once
 
 #include <array>
-#include <condition_variable>
 #include <chrono>
+#include <condition_variable>
 #include <cstdint>
 #include <map>
 #include <mutex>
@@ -46,7 +46,7 @@ struct RunClaims {
   std::string role;     // replay | learner | actor | monitor
   std::string process;  // "replay", "learner", "actor-3", "airdrop-spy"
   uint64_t incarnation = 0;
-  std::string name;     // the DDS participant name (for log lines)
+  std::string name;  // the DDS participant name (for log lines)
 };
 
 class RunRoster {
@@ -105,10 +105,10 @@ class RunRoster {
   const std::chrono::milliseconds takeover_;
   mutable std::mutex mutex_;
   mutable std::condition_variable changed_;
-  std::map<ParticipantKey, Entry> entries_;            // GUARDED_BY(mutex_)
-  std::map<std::string, ParticipantKey> holders_;      // process name -> holder; GUARDED_BY(mutex_)
-  uint64_t next_order_ = 0;                            // GUARDED_BY(mutex_)
-  size_t departed_ = 0;                                // GUARDED_BY(mutex_)
+  std::map<ParticipantKey, Entry> entries_;        // GUARDED_BY(mutex_)
+  std::map<std::string, ParticipantKey> holders_;  // process name -> holder; GUARDED_BY(mutex_)
+  uint64_t next_order_ = 0;                        // GUARDED_BY(mutex_)
+  size_t departed_ = 0;                            // GUARDED_BY(mutex_)
 };
 
 }  // namespace airdrop

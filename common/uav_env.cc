@@ -148,7 +148,8 @@ ValueBounds ValueBoundsOf(const EnvParams& p) {
   term(-p.w_smoothness, 0, 1, &lo, &hi);
   const double terminal_lo = std::min({0.0, p.win_reward, -p.out_of_bounds_penalty});
   const double terminal_hi = std::max({0.0, p.win_reward, -p.out_of_bounds_penalty});
-  const double margin = 1e-4 * (1.0 + std::max(std::abs(lo), std::abs(hi)) + std::abs(terminal_hi - terminal_lo));
+  const double margin =
+      1e-4 * (1.0 + std::max(std::abs(lo), std::abs(hi)) + std::abs(terminal_hi - terminal_lo));
   b.reward_lo = lo + terminal_lo - margin;
   b.reward_hi = hi + terminal_hi + margin;
   return b;
@@ -289,8 +290,7 @@ void VecEnv::Step(const float* actions, StepOutput* out) {
     double shaping;
     if (params_.reward_mode == config::PBRS) {
       // Phi of the absorbing terminal state is 0 (Ng et al. 1999).
-      const double phi_after =
-          terminal ? 0.0 : Potential(delta_psi_after, range_after, next.ns);
+      const double phi_after = terminal ? 0.0 : Potential(delta_psi_after, range_after, next.ns);
       shaping = params_.gamma * phi_after - phi_before;
     } else {
       shaping = params_.w_heading * HeadingFactor(delta_psi_after) +
@@ -300,11 +300,11 @@ void VecEnv::Step(const float* actions, StepOutput* out) {
       }
     }
     // Optional control-effort term (not in the paper): |change of a| / 2.
-    const double smoothness_cost =
-        params_.w_smoothness * std::abs(a - s.ns / params_.ny_max) * 0.5;
-    const double terminal_reward = outcome == Outcome::kWin           ? params_.win_reward
-                                   : outcome == Outcome::kOutOfBounds ? -params_.out_of_bounds_penalty
-                                                                      : 0.0;
+    const double smoothness_cost = params_.w_smoothness * std::abs(a - s.ns / params_.ny_max) * 0.5;
+    const double terminal_reward = outcome == Outcome::kWin ? params_.win_reward
+                                   : outcome == Outcome::kOutOfBounds
+                                       ? -params_.out_of_bounds_penalty
+                                       : 0.0;
     const double reward = shaping - smoothness_cost + terminal_reward;
 
     s = next;

@@ -62,9 +62,9 @@ struct EnvParams {
 
 // The physical state of one UAV and its target.
 struct UavState {
-  double x = 0, z = 0;      // m, x North, z East
-  double psi = 0;           // azimuth, [0, 2pi)
-  double ns = 0;            // overload applied in the last step, g
+  double x = 0, z = 0;  // m, x North, z East
+  double psi = 0;       // azimuth, [0, 2pi)
+  double ns = 0;        // overload applied in the last step, g
   double target_x = 0, target_z = 0;
   int steps = 0;
 };
@@ -85,9 +85,9 @@ double HeadingError(const UavState& s);
 double RangeToTarget(const UavState& s);
 
 // Reward factors of SPEC 3, each in [0, 1].
-double HeadingFactor(double delta_psi);                               // h
+double HeadingFactor(double delta_psi);                                              // h
 double DistanceFactor(double range_before, double range_after, double step_length);  // q
-double ManoeuvreFactor(double ns_over_max, double delta_psi);          // m
+double ManoeuvreFactor(double ns_over_max, double delta_psi);                        // m
 
 // Everything the model can produce, with a small margin for float rounding:
 // per observation component [lo, hi], and the reward range implied by the
@@ -102,10 +102,10 @@ ValueBounds ValueBoundsOf(const EnvParams& p);
 
 // Per-step results written by VecEnv::Step for every environment.
 struct StepOutput {
-  std::vector<float> next_obs;     // num_envs x obs_dim, row-major (terminal obs on the last step)
-  std::vector<float> reward;       // shaped reward of this step
-  std::vector<uint8_t> terminal;   // 1 on win or leaving the airspace: no bootstrap
-  std::vector<uint8_t> done;       // terminal or time-out: the episode is over
+  std::vector<float> next_obs;    // num_envs x obs_dim, row-major (terminal obs on the last step)
+  std::vector<float> reward;      // shaped reward of this step
+  std::vector<uint8_t> terminal;  // 1 on win or leaving the airspace: no bootstrap
+  std::vector<uint8_t> done;      // terminal or time-out: the episode is over
   std::vector<Outcome> outcome;
 };
 

@@ -1,11 +1,11 @@
 #include "learner/ddpg.h"
 
-#include "common/uav_env.h"
-
 #include <algorithm>
 #include <cmath>
 #include <optional>
 #include <string>
+
+#include "common/uav_env.h"
 
 namespace airdrop {
 
@@ -51,8 +51,10 @@ Ddpg::Ddpg(const DdpgOptions& options) : options_(options), rng_(options.init_se
   critic_ = MakeCritic(options_, init);
   target_actor_ = actor_;
   target_critic_ = critic_;
-  actor_opt_ = Adam(actor_, {options_.actor_lr, options_.adam_beta1, options_.adam_beta2, options_.adam_eps});
-  critic_opt_ = Adam(critic_, {options_.critic_lr, options_.adam_beta1, options_.adam_beta2, options_.adam_eps});
+  actor_opt_ = Adam(
+      actor_, {options_.actor_lr, options_.adam_beta1, options_.adam_beta2, options_.adam_eps});
+  critic_opt_ = Adam(
+      critic_, {options_.critic_lr, options_.adam_beta1, options_.adam_beta2, options_.adam_eps});
   if (options_.twin_critics) {
     critic2_ = MakeCritic(options_, init);
     target_critic2_ = critic2_;
@@ -98,7 +100,8 @@ Status Ddpg::ValidateBatch(const TrainingBatch& b) const {
 void Ddpg::ClipAndStep(Mlp* net, Adam* optimiser) const {
   if (options_.grad_clip_norm > 0.0f) {
     const double norm = std::sqrt(net->GradSquaredNorm());
-    if (norm > options_.grad_clip_norm) net->ScaleGrads(static_cast<float>(options_.grad_clip_norm / norm));
+    if (norm > options_.grad_clip_norm)
+      net->ScaleGrads(static_cast<float>(options_.grad_clip_norm / norm));
   }
   optimiser->Step(net);
 }
@@ -175,7 +178,8 @@ Status Ddpg::Update(const TrainingBatch& b, std::vector<float>* abs_td, UpdateSt
     auto q_pi = critic_.Forward(critic_input_.leftCols(n));
     local.actor_objective = static_cast<double>(q_pi.sum()) / static_cast<double>(n);
     grad_q_.leftCols(n).setConstant(-1.0f / static_cast<float>(n));
-    auto input_grad = critic_.Backward(grad_q_.leftCols(n), /*param_grads=*/false, /*input_grad=*/true);
+    auto input_grad =
+        critic_.Backward(grad_q_.leftCols(n), /*param_grads=*/false, /*input_grad=*/true);
     // Copy dQ/da into contiguous scratch: a row of a column-major block would
     // make Eigen::Ref materialise (allocate) a temporary.
     grad_q_.leftCols(n) = input_grad.row(dim);
@@ -321,8 +325,8 @@ Status Ddpg::LoadCheckpoint(const model::CheckpointProto& c) {
       return r->status();
     }
   }
-  auto actor_opt = LoadOptimizer(c.has_actor_optimizer(), c.actor_optimizer(), actor_opt_,
-                                 actor_, "actor optimiser");
+  auto actor_opt = LoadOptimizer(c.has_actor_optimizer(), c.actor_optimizer(), actor_opt_, actor_,
+                                 "actor optimiser");
   auto critic_opt = LoadOptimizer(c.has_critic_optimizer(), c.critic_optimizer(), critic_opt_,
                                   critic_, "critic optimiser");
   if (!actor_opt.ok()) {

@@ -57,8 +57,8 @@ struct DdpgOptions {
 };
 
 struct UpdateStats {
-  double critic_loss = 0;   // mean w * td^2 (Eq. 21 with IS weights)
-  double mean_q = 0;        // mean Q(s, a) over the batch
+  double critic_loss = 0;      // mean w * td^2 (Eq. 21 with IS weights)
+  double mean_q = 0;           // mean Q(s, a) over the batch
   double actor_objective = 0;  // mean Q(s, mu(s)) when the actor stepped
   bool actor_updated = false;
 };
@@ -119,10 +119,10 @@ class Ddpg {
   Adam actor_opt_, critic_opt_, critic2_opt_;
   int64_t updates_ = 0;
   // Scratch, sized once for max_batch.
-  Matrix critic_input_;      // (state_dim + 1) x max_batch
-  Matrix target_input_;      // (state_dim + 1) x max_batch
-  Matrix grad_q_;            // 1 x max_batch
-  Vector targets_;           // max_batch
+  Matrix critic_input_;        // (state_dim + 1) x max_batch
+  Matrix target_input_;        // (state_dim + 1) x max_batch
+  Matrix grad_q_;              // 1 x max_batch
+  Vector targets_;             // max_batch
   Vector next_policy_action_;  // max_batch: mu(s') for the smoothness term
 };
 

@@ -42,10 +42,10 @@ Status WriteTraces(const std::string& path, const airdrop::EvalResult& r) {
     for (size_t i = 0; i < t.states.size(); ++i) {
       const auto& s = t.states[i];
       const double rad_to_deg = 180.0 / airdrop::kPi;
-      f << t.episode << ',' << i << ',' << s.x << ',' << s.z << ',' << s.psi * rad_to_deg << ',' << s.ns
-        << ',' << s.target_x << ',' << s.target_z << ',' << (i > 0 ? t.actions[i - 1] : 0.0f) << ','
-        << (i > 0 ? t.rewards[i - 1] : 0.0f) << ',' << static_cast<int>(t.outcome) << ','
-        << (i + 1 == t.states.size() ? 1 : 0) << ','
+      f << t.episode << ',' << i << ',' << s.x << ',' << s.z << ',' << s.psi * rad_to_deg << ','
+        << s.ns << ',' << s.target_x << ',' << s.target_z << ','
+        << (i > 0 ? t.actions[i - 1] : 0.0f) << ',' << (i > 0 ? t.rewards[i - 1] : 0.0f) << ','
+        << static_cast<int>(t.outcome) << ',' << (i + 1 == t.states.size() ? 1 : 0) << ','
         << airdrop::Azimuth(s.target_x - s.x, s.target_z - s.z) * rad_to_deg << '\n';
     }
   }
@@ -59,7 +59,8 @@ StatusOr<std::string> RestartsJson(const std::string& spec) {
   std::string item;
   while (std::getline(in, item, ',')) {
     const size_t eq = item.find('=');
-    if (eq == std::string::npos || eq == 0) return Status::Error("--restarts: '" + item + "' is not NAME=COUNT");
+    if (eq == std::string::npos || eq == 0)
+      return Status::Error("--restarts: '" + item + "' is not NAME=COUNT");
     auto n = airdrop::cli::ParseInt(item.substr(eq + 1), 0, 1000000);
     if (!n.ok()) return Status::Error("--restarts: " + item + ": " + n.status().message());
     if (!json.empty()) json.append(", ");
@@ -79,8 +80,8 @@ StatusOr<std::string> RestartsJson(const std::string& spec) {
 // to rejoin after a pause longer than the DDS lease (DDS drops a writer's
 // unacknowledged samples then); otherwise they stay unaccounted and
 // transitions_accounted is false.
-Status WriteRunReport(const Options& o, const airdrop::config::RunConfig& cfg, const airdrop::EvalResult& r,
-                      const std::string& source) {
+Status WriteRunReport(const Options& o, const airdrop::config::RunConfig& cfg,
+                      const airdrop::EvalResult& r, const std::string& source) {
   airdrop::RunSummary summary;
   summary.replay = cfg.replay().prioritized() ? "per" : "uniform";
   summary.eval = r;
@@ -104,7 +105,8 @@ Status WriteRunReport(const Options& o, const airdrop::config::RunConfig& cfg, c
     auto s = airdrop::ReadSummaryJson(entry.path().string());
     if (!s.ok()) return s.status();
     for (const auto& [reason, n] : s->ignored_by_reason()) ignored[s->role() + ": " + reason] += n;
-    for (const auto& [reason, n] : s->rejected_by_reason()) rejected[s->role() + ": " + reason] += n;
+    for (const auto& [reason, n] : s->rejected_by_reason())
+      rejected[s->role() + ": " + reason] += n;
     cpu_seconds[s->role()] += s->cpu_user_seconds() + s->cpu_system_seconds();
     if (s->role() == "learner") update_seconds = s->update_seconds();
     if (s->role() == "actor") {
@@ -170,7 +172,8 @@ Status WriteRunReport(const Options& o, const airdrop::config::RunConfig& cfg, c
   uint64_t ignored_total = 0, rejected_total = 0;
   const std::string ignored_json = json_map(ignored, &ignored_total);
   const std::string rejected_json = json_map(rejected, &rejected_total);
-  const double learner_wall = summary.wall_seconds;  // the learner's own, before the cluster's wall replaces it
+  const double learner_wall =
+      summary.wall_seconds;  // the learner's own, before the cluster's wall replaces it
   auto Num = [](double v) {
     char text[32];
     std::snprintf(text, sizeof(text), "%.6g", v);
@@ -186,65 +189,73 @@ Status WriteRunReport(const Options& o, const airdrop::config::RunConfig& cfg, c
   const uint64_t accounted = summary.transitions.received + summary.transitions.dropped;
   auto restarts = RestartsJson(o.restarts);
   if (!restarts.ok()) return restarts.status();
-  summary.extra_json = "\"dropped_by_reason\": " + reasons_json + ", \"transitions_accounted\": " +
-                       std::string(accounted == summary.transitions.sent ? "true" : "false") +
-                       ",\n  \"actor_incarnations\": " + std::to_string(actor_incarnations + killed) +
-                       ", \"killed_actor_incarnations\": " + std::to_string(killed) +
-                       ", \"transitions_unaccounted\": " + std::to_string(unaccounted) +
-                       ",\n  \"resumes\": " + std::to_string(resumes) +
-                       ", \"replay_resumes\": " + std::to_string(replay ? replay->resumes() : 0) +
-                       ", \"restarts\": " + *restarts +
-                       ",\n  \"ignored_samples\": " + std::to_string(ignored_total) +
-                       ", \"ignored_by_reason\": " + ignored_json +
-                       ",\n  \"rejected_samples\": " + std::to_string(rejected_total) +
-                       ", \"rejected_by_reason\": " + rejected_json + ",\n  \"cpu_seconds\": " + cpu_json +
-                       ",\n  \"learner_update_seconds\": " + Num(update_seconds) +
-                       ", \"learner_utilisation\": " +
-                       Num(learner_wall > 0 ? update_seconds / learner_wall : 0);
+  summary.extra_json =
+      "\"dropped_by_reason\": " + reasons_json + ", \"transitions_accounted\": " +
+      std::string(accounted == summary.transitions.sent ? "true" : "false") +
+      ",\n  \"actor_incarnations\": " + std::to_string(actor_incarnations + killed) +
+      ", \"killed_actor_incarnations\": " + std::to_string(killed) +
+      ", \"transitions_unaccounted\": " + std::to_string(unaccounted) +
+      ",\n  \"resumes\": " + std::to_string(resumes) +
+      ", \"replay_resumes\": " + std::to_string(replay ? replay->resumes() : 0) +
+      ", \"restarts\": " + *restarts +
+      ",\n  \"ignored_samples\": " + std::to_string(ignored_total) +
+      ", \"ignored_by_reason\": " + ignored_json +
+      ",\n  \"rejected_samples\": " + std::to_string(rejected_total) +
+      ", \"rejected_by_reason\": " + rejected_json + ",\n  \"cpu_seconds\": " + cpu_json +
+      ",\n  \"learner_update_seconds\": " + Num(update_seconds) +
+      ", \"learner_utilisation\": " + Num(learner_wall > 0 ? update_seconds / learner_wall : 0);
   return airdrop::WriteTextFile(o.run_dir + "/report.json", airdrop::ReportJson(cfg, summary));
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  airdrop::cli::FlagParser parser("airdrop-eval",
-                                  "Monte-Carlo test (SPEC 5) of a saved policy or of the proportional "
-                                  "heading controller, on evaluation seeds that training never uses.");
+  airdrop::cli::FlagParser parser(
+      "airdrop-eval",
+      "Monte-Carlo test (SPEC 5) of a saved policy or of the proportional "
+      "heading controller, on evaluation seeds that training never uses.");
   airdrop::cli::RunFlags run;
   run.Register(&parser);
   Options o;
-  parser.AddValue("policy", "FILE", "policy.pb written by a training run", [&](const std::string& v) {
-    o.policy = v;
-    return Status::Ok();
-  });
-  parser.AddValue("baseline", "proportional", "evaluate the reference controller instead (needs --task)",
+  parser.AddValue("policy", "FILE", "policy.pb written by a training run",
                   [&](const std::string& v) {
-                    if (v != "proportional") return Status::Error("the only baseline is proportional");
+                    o.policy = v;
+                    return Status::Ok();
+                  });
+  parser.AddValue("baseline", "proportional",
+                  "evaluate the reference controller instead (needs --task)",
+                  [&](const std::string& v) {
+                    if (v != "proportional")
+                      return Status::Error("the only baseline is proportional");
                     o.baseline = v;
                     return Status::Ok();
                   });
-  parser.AddValue("eval-episodes", "N", "test episodes (default eval.episodes = 1000)", [&](const std::string& v) {
-    auto n = airdrop::cli::ParseInt(v, 1, 100000000);
-    if (!n.ok()) return n.status();
-    o.episodes = static_cast<int>(*n);
-    return Status::Ok();
-  });
-  parser.AddValue("eval-seed", "S", "evaluation seed (default eval.seed)", [&](const std::string& v) {
-    auto n = airdrop::cli::ParseInt(v, 0, std::numeric_limits<long long>::max());
-    if (!n.ok()) return n.status();
-    o.seed = *n;
-    return Status::Ok();
-  });
-  parser.AddValue("traces", "N", "keep full trajectories of the first N episodes", [&](const std::string& v) {
-    auto n = airdrop::cli::ParseInt(v, 0, 10000);
-    if (!n.ok()) return n.status();
-    o.traces = static_cast<int>(*n);
-    return Status::Ok();
-  });
-  parser.AddValue("trace-csv", "FILE", "write the kept trajectories as CSV", [&](const std::string& v) {
-    o.trace_csv = v;
-    return Status::Ok();
-  });
+  parser.AddValue("eval-episodes", "N", "test episodes (default eval.episodes = 1000)",
+                  [&](const std::string& v) {
+                    auto n = airdrop::cli::ParseInt(v, 1, 100000000);
+                    if (!n.ok()) return n.status();
+                    o.episodes = static_cast<int>(*n);
+                    return Status::Ok();
+                  });
+  parser.AddValue("eval-seed", "S", "evaluation seed (default eval.seed)",
+                  [&](const std::string& v) {
+                    auto n = airdrop::cli::ParseInt(v, 0, std::numeric_limits<long long>::max());
+                    if (!n.ok()) return n.status();
+                    o.seed = *n;
+                    return Status::Ok();
+                  });
+  parser.AddValue("traces", "N", "keep full trajectories of the first N episodes",
+                  [&](const std::string& v) {
+                    auto n = airdrop::cli::ParseInt(v, 0, 10000);
+                    if (!n.ok()) return n.status();
+                    o.traces = static_cast<int>(*n);
+                    return Status::Ok();
+                  });
+  parser.AddValue("trace-csv", "FILE", "write the kept trajectories as CSV",
+                  [&](const std::string& v) {
+                    o.trace_csv = v;
+                    return Status::Ok();
+                  });
   parser.AddValue("run-dir", "DIR", "cluster run folder: write DIR/report.json from its summaries",
                   [&](const std::string& v) {
                     o.run_dir = v;
@@ -266,7 +277,8 @@ int main(int argc, char** argv) {
   int code = 0;
   if (!parser.Parse(argc, argv, &code)) return code;
   if (o.policy.empty() == o.baseline.empty()) {
-    std::fprintf(stderr, "airdrop-eval: give exactly one of --policy FILE or --baseline proportional\n");
+    std::fprintf(stderr,
+                 "airdrop-eval: give exactly one of --policy FILE or --baseline proportional\n");
     return 2;
   }
 
@@ -285,13 +297,15 @@ int main(int argc, char** argv) {
     }
     auto net = airdrop::Mlp::FromProto(policy.actor(), 256);
     if (!net.ok()) {
-      std::fprintf(stderr, "airdrop-eval: %s: %s\n", o.policy.c_str(), net.status().message().c_str());
+      std::fprintf(stderr, "airdrop-eval: %s: %s\n", o.policy.c_str(),
+                   net.status().message().c_str());
       return 2;
     }
     actor = std::move(net.value());
-    if (actor.input_dim() != airdrop::EnvParams::FromConfig(cfg).obs_dim() || actor.output_dim() != 1) {
-      std::fprintf(stderr, "airdrop-eval: %s: network shape does not fit task %s\n", o.policy.c_str(),
-                   airdrop::config::TaskName(cfg.task()).c_str());
+    if (actor.input_dim() != airdrop::EnvParams::FromConfig(cfg).obs_dim() ||
+        actor.output_dim() != 1) {
+      std::fprintf(stderr, "airdrop-eval: %s: network shape does not fit task %s\n",
+                   o.policy.c_str(), airdrop::config::TaskName(cfg.task()).c_str());
       return 2;
     }
     source = policy.note();
@@ -308,8 +322,9 @@ int main(int argc, char** argv) {
   eo.episodes = o.episodes > 0 ? o.episodes : cfg.eval().episodes();
   eo.seed = o.seed >= 0 ? static_cast<uint64_t>(o.seed) : cfg.eval().seed();
   eo.trace_episodes = std::max(o.traces, o.trace_csv.empty() ? 0 : 8);
-  const airdrop::EvalResult r =
-      airdrop::Evaluate(params, eo, o.baseline.empty() ? airdrop::MlpPolicy(&actor) : airdrop::ProportionalPolicy(params));
+  const airdrop::EvalResult r = airdrop::Evaluate(
+      params, eo,
+      o.baseline.empty() ? airdrop::MlpPolicy(&actor) : airdrop::ProportionalPolicy(params));
   if (!o.trace_csv.empty()) {
     if (Status s = WriteTraces(o.trace_csv, r); !s.ok()) {
       std::fprintf(stderr, "airdrop-eval: %s\n", s.message().c_str());
@@ -327,11 +342,13 @@ int main(int argc, char** argv) {
                 airdrop::config::TaskName(cfg.task()).c_str(), source.c_str(),
                 static_cast<unsigned long long>(eo.seed), r.ToJson().c_str());
   } else {
-    std::printf("Monte-Carlo test, task %s, %s: %lld/%lld wins = %.1f%% [%.1f, %.1f] (95%% Wilson), "
-                "%lld out of bounds, %lld time-outs, mean %.1f steps to win\n",
-                airdrop::config::TaskName(cfg.task()).c_str(), source.c_str(), static_cast<long long>(r.wins),
-                static_cast<long long>(r.episodes), 100 * r.win_rate, 100 * r.ci95.lo, 100 * r.ci95.hi,
-                static_cast<long long>(r.out_of_bounds), static_cast<long long>(r.timeouts), r.mean_steps_to_win);
+    std::printf(
+        "Monte-Carlo test, task %s, %s: %lld/%lld wins = %.1f%% [%.1f, %.1f] (95%% Wilson), "
+        "%lld out of bounds, %lld time-outs, mean %.1f steps to win\n",
+        airdrop::config::TaskName(cfg.task()).c_str(), source.c_str(),
+        static_cast<long long>(r.wins), static_cast<long long>(r.episodes), 100 * r.win_rate,
+        100 * r.ci95.lo, 100 * r.ci95.hi, static_cast<long long>(r.out_of_bounds),
+        static_cast<long long>(r.timeouts), r.mean_steps_to_win);
   }
   return 0;
 }

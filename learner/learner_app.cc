@@ -3,10 +3,10 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
-#include <cmath>
-#include <map>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <map>
 #include <thread>
 
 #include "common/backoff.h"
@@ -46,11 +46,12 @@ Outcome EpisodeOutcome(const msg::EpisodeResult& e) {
 // Shape of a sample batch from the wire against what this learner asked for.
 // A well-formed answer to a request for up to `max_minibatches` minibatches
 // of `batch_size`: minibatches in [1, max], count = minibatches * batch_size.
-Status CheckSampleBatch(const msg::SampleBatch& batch, int state_dim, uint32_t batch_size, uint32_t max_minibatches) {
+Status CheckSampleBatch(const msg::SampleBatch& batch, int state_dim, uint32_t batch_size,
+                        uint32_t max_minibatches) {
   const size_t n = batch.count();
   const size_t dim = static_cast<size_t>(state_dim);
-  const bool ok = batch.state_dim() == static_cast<uint32_t>(state_dim) && batch.minibatches() >= 1 &&
-                  batch.minibatches() <= max_minibatches &&
+  const bool ok = batch.state_dim() == static_cast<uint32_t>(state_dim) &&
+                  batch.minibatches() >= 1 && batch.minibatches() <= max_minibatches &&
                   n == static_cast<size_t>(batch.minibatches()) * batch_size &&
                   batch.states().size() == n * dim && batch.next_states().size() == n * dim &&
                   batch.actions().size() == n && batch.rewards().size() == n &&
@@ -77,13 +78,15 @@ int RunLearner(const config::RunConfig& run_cfg, const LearnerOptions& options) 
   LearnerLoop& loop = *loop_or.value();
   const config::RunConfig& cfg = loop.config();
   if (options.resume) {
-    spdlog::info("learner: resumed from {} at episode {}/{}, update {} (resume {})", loop.resumed_from(),
-                 loop.episodes(), loop.budget(), loop.updates(), loop.resumes());
+    spdlog::info("learner: resumed from {} at episode {}/{}, update {} (resume {})",
+                 loop.resumed_from(), loop.episodes(), loop.budget(), loop.updates(),
+                 loop.resumes());
   }
   try {
-    dds::Participant participant(options.domain, "learner",
-                                 dds::MemberOptions(options.qos_file, options.run_id, "learner", "learner",
-                                                    incarnation, options.secure, options.security_dir, options.network));
+    dds::Participant participant(
+        options.domain, "learner",
+        dds::MemberOptions(options.qos_file, options.run_id, "learner", "learner", incarnation,
+                           options.secure, options.security_dir, options.network));
     dds::SampleRequestWriter requests(participant, dds::kSampleRequests);
     dds::SampleBatchReader batches(participant, dds::kSampleBatches);
     dds::PriorityUpdateWriter priorities(participant, dds::kPriorityUpdates);
@@ -103,7 +106,8 @@ int RunLearner(const config::RunConfig& run_cfg, const LearnerOptions& options) 
     // Per actor incarnation: the newest actor_episode seen.
     std::map<uint64_t, uint64_t> next_episode;
     uint64_t episodes_rejected = 0;
-    spdlog::info("learner: run {} (DDS partition {}){}", options.run_id, dds::RunPartition(options.run_id),
+    spdlog::info("learner: run {} (DDS partition {}){}", options.run_id,
+                 dds::RunPartition(options.run_id),
                  participant.secure() ? ", DDS Security on" : "");
 
     Ddpg& ddpg = loop.ddpg();
@@ -131,7 +135,8 @@ int RunLearner(const config::RunConfig& run_cfg, const LearnerOptions& options) 
     st.incarnation(incarnation);
     std::vector<float> abs_td, all_td;
     const uint32_t minibatches_per_request = static_cast<uint32_t>(
-        std::clamp<int>(options.minibatches_per_request, 1, static_cast<int>(msg::MAX_BATCH / std::max<uint32_t>(1, batch_size))));
+        std::clamp<int>(options.minibatches_per_request, 1,
+                        static_cast<int>(msg::MAX_BATCH / std::max<uint32_t>(1, batch_size))));
     uint64_t last_weights_update = loop.updates();
     auto last_weights_time = Clock::now();
     const auto weights_min_interval = std::chrono::duration_cast<Clock::duration>(
@@ -155,15 +160,16 @@ int RunLearner(const config::RunConfig& run_cfg, const LearnerOptions& options) 
       const double dt = std::max(1e-9, now - time_at_last_progress);
       const uint64_t updates = loop.updates();
       const double val = loop.validation_win_rate();
-      std::printf("%s episodes %6llu/%llu  win(100) %5.1f%%  updates %7llu (%6.0f/s)  transitions/s %8.0f  "
-                  "loss %.3g  weights v%llu%s  %.1fs\n",
-                  final_line ? "[done]" : "[train]", static_cast<unsigned long long>(loop.episodes()),
-                  static_cast<unsigned long long>(loop.budget()), 100 * loop.recent_win_rate(),
-                  static_cast<unsigned long long>(updates), (updates - updates_at_last_progress) / dt,
-                  (loop.env_steps() - steps_at_last_progress) / dt, loop.critic_loss(),
-                  static_cast<unsigned long long>(weights_msg.version()),
-                  val >= 0 ? ("  val " + std::to_string(val * 100).substr(0, 5) + "%").c_str() : "",
-                  loop.wall_seconds());
+      std::printf(
+          "%s episodes %6llu/%llu  win(100) %5.1f%%  updates %7llu (%6.0f/s)  transitions/s %8.0f  "
+          "loss %.3g  weights v%llu%s  %.1fs\n",
+          final_line ? "[done]" : "[train]", static_cast<unsigned long long>(loop.episodes()),
+          static_cast<unsigned long long>(loop.budget()), 100 * loop.recent_win_rate(),
+          static_cast<unsigned long long>(updates), (updates - updates_at_last_progress) / dt,
+          (loop.env_steps() - steps_at_last_progress) / dt, loop.critic_loss(),
+          static_cast<unsigned long long>(weights_msg.version()),
+          val >= 0 ? ("  val " + std::to_string(val * 100).substr(0, 5) + "%").c_str() : "",
+          loop.wall_seconds());
       std::fflush(stdout);
       updates_at_last_progress = updates;
       steps_at_last_progress = loop.env_steps();
@@ -189,8 +195,8 @@ int RunLearner(const config::RunConfig& run_cfg, const LearnerOptions& options) 
       for (const PeerTracker::Event& e : peers.Poll()) {
         // A replay that came back or restarted lost the requests in flight.
         if (e.kind == PeerTracker::Event::Kind::kSelfPaused ||
-            (e.role == "replay" &&
-             (e.kind == PeerTracker::Event::Kind::kBack || e.kind == PeerTracker::Event::Kind::kRestarted))) {
+            (e.role == "replay" && (e.kind == PeerTracker::Event::Kind::kBack ||
+                                    e.kind == PeerTracker::Event::Kind::kRestarted))) {
           in_flight = 0;
           // A replay back from a pause drops, once its own lease timers
           // fire, what it received just before: ask again after a moment.
@@ -222,14 +228,16 @@ int RunLearner(const config::RunConfig& run_cfg, const LearnerOptions& options) 
       requests.WaitForMatch(1, std::chrono::milliseconds(20));
     }
 
-    while (!loop.done() && !Shutdown::Requested() && !failed && !peers.gave_up() && !peers.rejoin_needed()) {
+    while (!loop.done() && !Shutdown::Requested() && !failed && !peers.gave_up() &&
+           !peers.rejoin_needed()) {
       service();
       while (!loop.done() && episodes.TakeNext(episode, &sender)) {
         const RunClaims* claims = episodes_gate.Admit(sender);
         if (claims == nullptr) continue;  // not one of the run's actors
         if (episode.actor_id() != claims->process || episode.incarnation() != claims->incarnation ||
             episode.actor_id() != "actor-" + std::to_string(episode.actor_index())) {
-          episodes_gate.Ignore(sender, "episode names another actor or incarnation than its sender");
+          episodes_gate.Ignore(sender,
+                               "episode names another actor or incarnation than its sender");
           continue;
         }
         // Bounds: what an episode of this task can be.
@@ -246,13 +254,17 @@ int RunLearner(const config::RunConfig& run_cfg, const LearnerOptions& options) 
         // Episodes of a vectorised actor finish out of order, so only a
         // number far beyond the newest seen is impossible.
         uint64_t& newest = next_episode[episode.incarnation()];
-        if (bad == nullptr && episode.actor_episode() > newest + 4096 + static_cast<uint64_t>(cfg.schedule().envs_per_actor())) {
+        if (bad == nullptr &&
+            episode.actor_episode() >
+                newest + 4096 + static_cast<uint64_t>(cfg.schedule().envs_per_actor())) {
           bad = "episode number far from the newest one";
         }
         if (bad != nullptr) {
           ++episodes_rejected;
-          (*summary.mutable_rejected_by_reason())[std::string(dds::kEpisodes.name) + ": " + bad] += 1;
-          spdlog::warn("learner: rejected episode {} of {}: {}", episode.actor_episode(), episode.actor_id(), bad);
+          (*summary.mutable_rejected_by_reason())[std::string(dds::kEpisodes.name) + ": " + bad] +=
+              1;
+          spdlog::warn("learner: rejected episode {} of {}: {}", episode.actor_episode(),
+                       episode.actor_id(), bad);
           continue;
         }
         newest = std::max(newest, episode.actor_episode());
@@ -296,9 +308,13 @@ int RunLearner(const config::RunConfig& run_cfg, const LearnerOptions& options) 
         UpdateStats stats;
         for (uint32_t m = 0; s.ok() && m < batch.minibatches(); ++m) {
           const size_t first = static_cast<size_t>(m) * batch_size;
-          TrainingBatch tb{static_cast<int>(batch_size), state_dim, batch.states().data() + first * state_dim,
-                           batch.actions().data() + first, batch.rewards().data() + first,
-                           batch.next_states().data() + first * state_dim, batch.terminals().data() + first,
+          TrainingBatch tb{static_cast<int>(batch_size),
+                           state_dim,
+                           batch.states().data() + first * state_dim,
+                           batch.actions().data() + first,
+                           batch.rewards().data() + first,
+                           batch.next_states().data() + first * state_dim,
+                           batch.terminals().data() + first,
                            batch.weights().data() + first};
           const auto t0 = Clock::now();
           s = loop.Train(tb, batch.beta(), &abs_td, &stats);
@@ -376,7 +392,8 @@ int RunLearner(const config::RunConfig& run_cfg, const LearnerOptions& options) 
     loop.FillProcessSummary(&summary);
     summary.set_batches_rejected(rejected_batches);
     summary.set_episodes_rejected(episodes_rejected);
-    for (const dds::SampleGate* gate : std::initializer_list<const dds::SampleGate*>{&batches_gate, &episodes_gate, &peers.gate(), &summaries.gate()}) {
+    for (const dds::SampleGate* gate : std::initializer_list<const dds::SampleGate*>{
+             &batches_gate, &episodes_gate, &peers.gate(), &summaries.gate()}) {
       dds::AddIgnored(*gate, summary.mutable_ignored_by_reason());
     }
     summary.set_policy_source(chosen->source);

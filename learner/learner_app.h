@@ -20,7 +20,6 @@
 #include <string>
 
 #include "common/network_options.h"
-
 #include "common/proto/config.pb.h"
 
 namespace airdrop {
@@ -29,20 +28,20 @@ struct LearnerOptions {
   int domain = 0;
   std::string qos_file;
   std::string out_dir = ".";
-  int weights_period = 1;        // updates between weight broadcasts (at most one per sample batch)
+  int weights_period = 1;  // updates between weight broadcasts (at most one per sample batch)
   double weights_min_interval_s = 0.005;  // and at least this long between two broadcasts
   // Minibatches asked for per sample request (the replay answers with as
   // many as its rate limiter allows, at least one): fewer, larger messages.
   int minibatches_per_request = 4;
-  int requests_in_flight = 2;  // sample requests outstanding: the round trips overlap the updates
+  int requests_in_flight = 2;    // sample requests outstanding: the round trips overlap the updates
   double progress_period_s = 2;  // progress line period
   int actors = 0;                // expected actors (for the progress line only)
   double peer_timeout_s = 300;   // exit 4 when the replay or every actor is missing this long
   bool resume = false;           // continue the run in out_dir from its checkpoint
   std::string run_id = "default";  // DDS partition airdrop.<run_id>; members only
-  bool secure = false;              // DDS Security with this role's identity
-  std::string security_dir;         // empty: dds::DefaultSecurityDir()
-  NetworkOptions network;            // transports, discovery, statistics
+  bool secure = false;             // DDS Security with this role's identity
+  std::string security_dir;        // empty: dds::DefaultSecurityDir()
+  NetworkOptions network;          // transports, discovery, statistics
 };
 
 int RunLearner(const config::RunConfig& cfg, const LearnerOptions& options);

@@ -26,8 +26,8 @@ LearnerLoop::LearnerLoop(const config::RunConfig& cfg, const LearnerLoopOptions&
   }
   const double period = cfg.schedule().checkpoint_period_s();
   if (period > 0) {
-    checkpoint_period_ = std::chrono::duration_cast<Clock::duration>(
-        std::chrono::duration<double>(period));
+    checkpoint_period_ =
+        std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(period));
   }
 }
 
@@ -58,8 +58,8 @@ StatusOr<std::unique_ptr<LearnerLoop>> LearnerLoop::Create(const config::RunConf
 }
 
 Status LearnerLoop::StartFresh() {
-  for (const Status& s : {artifacts_.CreateFolder(), artifacts_.RemoveCheckpoints(),
-                          artifacts_.WriteConfig(cfg_)}) {
+  for (const Status& s :
+       {artifacts_.CreateFolder(), artifacts_.RemoveCheckpoints(), artifacts_.WriteConfig(cfg_)}) {
     if (!s.ok()) {
       return s;
     }
@@ -86,8 +86,7 @@ Status LearnerLoop::Resume() {
   }
   if (checkpoint.policy().task() != cfg_.task()) {
     return Status::Error(
-        *used + " is a " +
-        config::TaskName(static_cast<config::Task>(checkpoint.policy().task())) +
+        *used + " is a " + config::TaskName(static_cast<config::Task>(checkpoint.policy().task())) +
         " checkpoint, the saved configuration is for " + config::TaskName(cfg_.task()));
   }
   if (checkpoint.episodes() > budget_) {
@@ -97,20 +96,19 @@ Status LearnerLoop::Resume() {
   if (Status s = ddpg_->LoadCheckpoint(checkpoint); !s.ok()) {
     return Status::Error(*used + ": " + s.message());
   }
-  auto log = EpisodeLog::Resume(artifacts_.Path(kMetricsFile), checkpoint.episodes(),
-                                options_.window);
+  auto log =
+      EpisodeLog::Resume(artifacts_.Path(kMetricsFile), checkpoint.episodes(), options_.window);
   if (!log.ok()) {
     return log.status();
   }
   if (log->wins() != checkpoint.wins()) {
-    return Status::Error(artifacts_.Path(kMetricsFile) + " counts " +
-                         std::to_string(log->wins()) + " wins in its first " +
-                         std::to_string(checkpoint.episodes()) + " episodes, " + *used + " " +
-                         std::to_string(checkpoint.wins()));
+    return Status::Error(artifacts_.Path(kMetricsFile) + " counts " + std::to_string(log->wins()) +
+                         " wins in its first " + std::to_string(checkpoint.episodes()) +
+                         " episodes, " + *used + " " + std::to_string(checkpoint.wins()));
   }
-  auto keeper = BestPolicyKeeper::Resume(cfg_, artifacts_.Path(kValidationFile),
-                                         checkpoint.keeper(), checkpoint.episodes(),
-                                         ddpg_->actor());
+  auto keeper =
+      BestPolicyKeeper::Resume(cfg_, artifacts_.Path(kValidationFile), checkpoint.keeper(),
+                               checkpoint.episodes(), ddpg_->actor());
   if (!keeper.ok()) {
     return keeper.status();
   }
@@ -171,8 +169,8 @@ double LearnerLoop::wall_seconds() const {
 }
 
 Progress LearnerLoop::progress() const {
-  return {episodes_,    env_steps_,     updates(), recent_win_rate(),
-          critic_loss_, wall_seconds(), validation_win_rate()};
+  return {episodes_,      env_steps_,           updates(), recent_win_rate(), critic_loss_,
+          wall_seconds(), validation_win_rate()};
 }
 
 void LearnerLoop::ScheduleNextCheckpoint() {

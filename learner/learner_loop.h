@@ -163,7 +163,7 @@ class LearnerLoop {
   // Checkpoint schedule.
   uint64_t checkpoint_episode_step_ = 0;  // 0: no episode trigger
   uint64_t next_checkpoint_episode_ = 0;
-  Clock::duration checkpoint_period_{};   // zero: no time trigger
+  Clock::duration checkpoint_period_{};  // zero: no time trigger
   Clock::time_point last_checkpoint_;
 };
 

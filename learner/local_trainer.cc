@@ -103,26 +103,29 @@ StatusOr<RunSummary> LocalTrainer::Run(const std::function<void(const Progress&)
     buffer.clear();
     finished.clear();
     worker_->Step(&buffer, &finished);
-    replay::TransitionBatchView view{buffer.size(), static_cast<size_t>(buffer.state_dim), 1,
-                                     buffer.states.data(), buffer.actions.data(),
-                                     buffer.rewards.data(), buffer.next_states.data(),
+    replay::TransitionBatchView view{buffer.size(),
+                                     static_cast<size_t>(buffer.state_dim),
+                                     1,
+                                     buffer.states.data(),
+                                     buffer.actions.data(),
+                                     buffer.rewards.data(),
+                                     buffer.next_states.data(),
                                      buffer.terminals.data()};
     if (Status s = table_->Insert(view, nullptr); !s.ok()) {
       return Status::Error("replay insert: " + s.message());
     }
     steps_since_update_ += buffer.size();
     // Algorithm 1, line 8: one update per K environment steps.
-    while (steps_since_update_ >= learn_every &&
-           table_->size() >= std::max(min_size, batch_size)) {
+    while (steps_since_update_ >= learn_every && table_->size() >= std::max(min_size, batch_size)) {
       steps_since_update_ -= learn_every;
       const double beta = replay::BetaAt(rc.beta0(), rc.beta_increment(), loop_->updates());
       if (Status s = table_->Sample(batch_size, beta, sample_rng_, &batch); !s.ok()) {
         return Status::Error("replay sample: " + s.message());
       }
       TrainingBatch tb{static_cast<int>(batch.size), static_cast<int>(batch.state_dim),
-                       batch.states.data(), batch.actions.data(), batch.rewards.data(),
-                       batch.next_states.data(), batch.terminals.data(),
-                       batch.importance_weights.data()};
+                       batch.states.data(),          batch.actions.data(),
+                       batch.rewards.data(),         batch.next_states.data(),
+                       batch.terminals.data(),       batch.importance_weights.data()};
       if (Status s = loop_->Train(tb, beta, &abs_td, nullptr); !s.ok()) {
         return Status::Error("DDPG update " + std::to_string(loop_->updates()) + ": " +
                              s.message());

@@ -7,8 +7,9 @@
 
 int main(int argc, char** argv) {
   using airdrop::Status;
-  airdrop::cli::FlagParser parser("airdrop-learner",
-                                  "DDPG learner: trains on batches from airdrop-replay and broadcasts actor weights.");
+  airdrop::cli::FlagParser parser(
+      "airdrop-learner",
+      "DDPG learner: trains on batches from airdrop-replay and broadcasts actor weights.");
   airdrop::cli::RunFlags run;
   run.Register(&parser);
   airdrop::cli::ProcessFlags process;
@@ -21,17 +22,19 @@ int main(int argc, char** argv) {
                     o.weights_period = static_cast<int>(*n);
                     return Status::Ok();
                   });
-  parser.AddValue("weights-min-interval", "SEC",
-                  "at least this long between two weight broadcasts (default 0.005; 0: every --weights-period)",
-                  [&](const std::string& v) {
-                    auto x = airdrop::cli::ParseDouble(v);
-                    if (!x.ok()) return x.status();
-                    if (!(*x >= 0 && *x <= 60)) return Status::Error("must be in [0, 60]");
-                    o.weights_min_interval_s = *x;
-                    return Status::Ok();
-                  });
+  parser.AddValue(
+      "weights-min-interval", "SEC",
+      "at least this long between two weight broadcasts (default 0.005; 0: every --weights-period)",
+      [&](const std::string& v) {
+        auto x = airdrop::cli::ParseDouble(v);
+        if (!x.ok()) return x.status();
+        if (!(*x >= 0 && *x <= 60)) return Status::Error("must be in [0, 60]");
+        o.weights_min_interval_s = *x;
+        return Status::Ok();
+      });
   parser.AddValue("minibatches-per-request", "N",
-                  "minibatches asked of the replay per sample request (default 4; the replay sends as many as its "
+                  "minibatches asked of the replay per sample request (default 4; the replay sends "
+                  "as many as its "
                   "rate limiter allows, at least one)",
                   [&](const std::string& v) {
                     auto n = airdrop::cli::ParseInt(v, 1, 4096);
@@ -39,13 +42,14 @@ int main(int argc, char** argv) {
                     o.minibatches_per_request = static_cast<int>(*n);
                     return Status::Ok();
                   });
-  parser.AddValue("progress-period", "SEC", "seconds between progress lines (default 2)", [&](const std::string& v) {
-    auto x = airdrop::cli::ParseDouble(v);
-    if (!x.ok()) return x.status();
-    if (*x <= 0) return Status::Error("must be > 0");
-    o.progress_period_s = *x;
-    return Status::Ok();
-  });
+  parser.AddValue("progress-period", "SEC", "seconds between progress lines (default 2)",
+                  [&](const std::string& v) {
+                    auto x = airdrop::cli::ParseDouble(v);
+                    if (!x.ok()) return x.status();
+                    if (*x <= 0) return Status::Error("must be > 0");
+                    o.progress_period_s = *x;
+                    return Status::Ok();
+                  });
   return airdrop::cli::ParseAndRun(parser, run, process, o, argc, argv, "airdrop-learner",
                                    [](const airdrop::config::RunConfig& cfg, const auto& options) {
                                      airdrop::Shutdown::InstallSignalHandlers();

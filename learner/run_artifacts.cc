@@ -10,8 +10,8 @@
 
 namespace airdrop {
 
-model::PolicyProto MakePolicyProto(const config::RunConfig& cfg, const Mlp& actor,
-                                   uint64_t version, const std::string& note) {
+model::PolicyProto MakePolicyProto(const config::RunConfig& cfg, const Mlp& actor, uint64_t version,
+                                   const std::string& note) {
   model::PolicyProto p;
   p.set_task(cfg.task());
   p.set_version(version);

@@ -29,8 +29,8 @@ inline constexpr const char* kValidationFile = "validation.csv";
 inline constexpr const char* kReportFile = "report.json";
 
 // The policy file written beside a run and read by airdrop-eval.
-model::PolicyProto MakePolicyProto(const config::RunConfig& cfg, const Mlp& actor,
-                                   uint64_t version, const std::string& note);
+model::PolicyProto MakePolicyProto(const config::RunConfig& cfg, const Mlp& actor, uint64_t version,
+                                   const std::string& note);
 
 class RunArtifacts {
  public:

@@ -15,8 +15,8 @@ void OnSignal(int) { g_stop = true; }
 }  // namespace
 
 int main(int argc, char** argv) {
-  airdrop::cli::FlagParser parser("airdrop-train",
-                                  "Trains a UAV policy with PER-DDPG in one process and evaluates it.");
+  airdrop::cli::FlagParser parser(
+      "airdrop-train", "Trains a UAV policy with PER-DDPG in one process and evaluates it.");
   airdrop::cli::RunFlags run;
   run.Register(&parser);
   std::string out_dir = "runs/train";
@@ -64,13 +64,19 @@ int main(int argc, char** argv) {
   auto summary = trainer.value()->Run(
       [&](const airdrop::Progress& p) {
         if (quiet) return;
-        std::printf("episode %6llu  steps %9llu  updates %7llu  win(100) %5.1f%%  loss %.4g%s  %.1fs\n",
-                    static_cast<unsigned long long>(p.episodes), static_cast<unsigned long long>(p.env_steps),
-                    static_cast<unsigned long long>(p.updates), 100.0 * p.recent_win_rate, p.critic_loss,
-                    p.validation_win_rate >= 0
-                        ? ("  val " + std::to_string(static_cast<int>(1000 * p.validation_win_rate) / 10.0).substr(0, 5) + "%").c_str()
-                        : "",
-                    p.wall_seconds);
+        std::printf(
+            "episode %6llu  steps %9llu  updates %7llu  win(100) %5.1f%%  loss %.4g%s  %.1fs\n",
+            static_cast<unsigned long long>(p.episodes),
+            static_cast<unsigned long long>(p.env_steps),
+            static_cast<unsigned long long>(p.updates), 100.0 * p.recent_win_rate, p.critic_loss,
+            p.validation_win_rate >= 0
+                ? ("  val " +
+                   std::to_string(static_cast<int>(1000 * p.validation_win_rate) / 10.0)
+                       .substr(0, 5) +
+                   "%")
+                      .c_str()
+                : "",
+            p.wall_seconds);
         std::fflush(stdout);
       },
       &g_stop);
@@ -79,11 +85,12 @@ int main(int argc, char** argv) {
     return 1;
   }
   const auto& e = summary->eval;
-  std::printf("Monte-Carlo test (%lld episodes, %s policy): win rate %.1f%% [%.1f, %.1f] (95%% Wilson), "
-              "%lld out of bounds, %lld time-outs; trained %llu episodes, %llu updates in %.1fs\n",
-              static_cast<long long>(e.episodes), summary->policy_source.c_str(), 100 * e.win_rate,
-              100 * e.ci95.lo, 100 * e.ci95.hi, static_cast<long long>(e.out_of_bounds),
-              static_cast<long long>(e.timeouts), static_cast<unsigned long long>(summary->episodes),
-              static_cast<unsigned long long>(summary->learner_updates), summary->wall_seconds);
+  std::printf(
+      "Monte-Carlo test (%lld episodes, %s policy): win rate %.1f%% [%.1f, %.1f] (95%% Wilson), "
+      "%lld out of bounds, %lld time-outs; trained %llu episodes, %llu updates in %.1fs\n",
+      static_cast<long long>(e.episodes), summary->policy_source.c_str(), 100 * e.win_rate,
+      100 * e.ci95.lo, 100 * e.ci95.hi, static_cast<long long>(e.out_of_bounds),
+      static_cast<long long>(e.timeouts), static_cast<unsigned long long>(summary->episodes),
+      static_cast<unsigned long long>(summary->learner_updates), summary->wall_seconds);
   return g_stop ? 130 : 0;
 }

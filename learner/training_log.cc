@@ -124,9 +124,9 @@ StatusOr<EpisodeLog> EpisodeLog::Resume(const std::string& path, uint64_t episod
     return kept.status();
   }
   if (log.episodes_ != episodes) {
-    return Status::Error("cannot resume " + path + ": it holds " +
-                         std::to_string(log.episodes_) + " complete rows, the checkpoint " +
-                         std::to_string(episodes) + " episodes");
+    return Status::Error("cannot resume " + path + ": it holds " + std::to_string(log.episodes_) +
+                         " complete rows, the checkpoint " + std::to_string(episodes) +
+                         " episodes");
   }
   auto file = AppendFile::OpenAfter(path, *kept);
   if (!file.ok()) {
@@ -177,9 +177,8 @@ double EpisodeLog::recent_win_rate() const {
 }
 
 double EpisodeLog::recent_mean_reward() const {
-  return recent_rewards_.empty()
-             ? 0.0
-             : recent_reward_sum_ / static_cast<double>(recent_rewards_.size());
+  return recent_rewards_.empty() ? 0.0
+                                 : recent_reward_sum_ / static_cast<double>(recent_rewards_.size());
 }
 
 Status EpisodeLog::Flush() {
@@ -217,9 +216,8 @@ StatusOr<BestPolicyKeeper> BestPolicyKeeper::Resume(const config::RunConfig& cfg
                                                     const model::KeeperStateProto& state,
                                                     uint64_t episodes_done, const Mlp& actor) {
   BestPolicyKeeper keeper(cfg, "");
-  if (keeper.every_ > 0 &&
-      (state.next_validation_episode() <= episodes_done ||
-       state.next_validation_episode() % keeper.every_ != 0)) {
+  if (keeper.every_ > 0 && (state.next_validation_episode() <= episodes_done ||
+                            state.next_validation_episode() % keeper.every_ != 0)) {
     return Status::Error("keeper state: next validation at episode " +
                          std::to_string(state.next_validation_episode()) +
                          " does not follow episode " + std::to_string(episodes_done) +
@@ -251,8 +249,8 @@ StatusOr<BestPolicyKeeper> BestPolicyKeeper::Resume(const config::RunConfig& cfg
     auto keep = [&](uint64_t, std::string_view row) -> StatusOr<bool> {
       const auto episode = ParseCount(Field(row, 0));
       if (!episode) {
-        return Status::Error("cannot resume " + csv_path + ": malformed row \"" +
-                             std::string(row) + "\"");
+        return Status::Error("cannot resume " + csv_path + ": malformed row \"" + std::string(row) +
+                             "\"");
       }
       return *episode <= episodes_done;
     };
@@ -326,7 +324,8 @@ double BestPolicyKeeper::first_time_at_or_above(double rate) const {
 
 bool BestPolicyKeeper::MaybeValidate(uint64_t episodes_done, Mlp* policy, uint64_t updates,
                                      double wall_seconds) {
-  if (pending_.valid() && pending_.wait_for(std::chrono::seconds(0)) == std::future_status::ready) Settle();
+  if (pending_.valid() && pending_.wait_for(std::chrono::seconds(0)) == std::future_status::ready)
+    Settle();
   if (every_ == 0 || episodes_done < next_) {
     return false;
   }
@@ -334,7 +333,8 @@ bool BestPolicyKeeper::MaybeValidate(uint64_t episodes_done, Mlp* policy, uint64
     next_ += every_;
   }
   if (!async_) {
-    Record(Evaluate(params_, options_, MlpPolicy(policy)), episodes_done, updates, wall_seconds, *policy);
+    Record(Evaluate(params_, options_, MlpPolicy(policy)), episodes_done, updates, wall_seconds,
+           *policy);
     return true;
   }
   // One validation at a time, in order: the previous one is recorded first.
@@ -357,8 +357,8 @@ void BestPolicyKeeper::Settle() {
   pending_policy_.reset();
 }
 
-void BestPolicyKeeper::Record(const EvalResult& r, uint64_t episodes_done, uint64_t updates, double wall_seconds,
-                              const Mlp& policy) {
+void BestPolicyKeeper::Record(const EvalResult& r, uint64_t episodes_done, uint64_t updates,
+                              double wall_seconds, const Mlp& policy) {
   last_win_rate_ = r.win_rate;
   history_.emplace_back(wall_seconds, r.win_rate);
   // Ties go to the later policy: it has trained longer on more data.
@@ -402,8 +402,9 @@ std::string ReportJson(const config::RunConfig& cfg, const RunSummary& s) {
   o << "  \"train_win_rate\": " << f(s.train_win_rate) << ",\n";
   o << "  \"policy\": \"" << s.policy_source << "\",\n";
   o << "  \"eval\": " << s.eval.ToJson() << ",\n";
-  o << "  \"transitions\": {\"sent\": " << s.transitions.sent << ", \"received\": "
-    << s.transitions.received << ", \"dropped\": " << s.transitions.dropped << "},\n";
+  o << "  \"transitions\": {\"sent\": " << s.transitions.sent
+    << ", \"received\": " << s.transitions.received << ", \"dropped\": " << s.transitions.dropped
+    << "},\n";
   if (s.extra_json.find("\"resumes\"") == std::string::npos) {
     o << "  \"resumes\": " << s.resumes << ",\n";
   }

@@ -30,7 +30,7 @@
 namespace airdrop {
 
 struct EpisodeRow {
-  uint64_t episode = 0;      // global index over all actors
+  uint64_t episode = 0;  // global index over all actors
   uint32_t actor = 0;
   int steps = 0;
   Outcome outcome = Outcome::kNone;
@@ -50,8 +50,7 @@ class EpisodeLog {
   // truncating any later rows, with the counters and the moving window
   // rebuilt from the kept rows. Fails, changing nothing, if the file is
   // missing, its header differs or it lacks one of those rows.
-  static StatusOr<EpisodeLog> Resume(const std::string& path, uint64_t episodes,
-                                     int window = 100);
+  static StatusOr<EpisodeLog> Resume(const std::string& path, uint64_t episodes, int window = 100);
 
   // Appends one episode with the learner's state at that time. Buffered: a
   // write error is kept in status() and returned by the next Flush.
@@ -146,7 +145,8 @@ class BestPolicyKeeper {
   std::shared_ptr<const Mlp> pending_policy_;
   uint64_t pending_episode_ = 0, pending_updates_ = 0;
   double pending_wall_ = 0;
-  void Record(const EvalResult& r, uint64_t episodes_done, uint64_t updates, double wall_seconds, const Mlp& policy);
+  void Record(const EvalResult& r, uint64_t episodes_done, uint64_t updates, double wall_seconds,
+              const Mlp& policy);
   AppendFile csv_;
   Status csv_status_;
 };
@@ -166,8 +166,8 @@ struct RunSummary {
   EvalResult eval;
   std::string policy_source;  // "final" or "best validation ..."
   TransitionCounts transitions;
-  uint32_t resumes = 0;       // times the run was resumed from a checkpoint
-  std::string extra_json;     // appended fields, e.g. "\"dropped_by_reason\": {...}"
+  uint32_t resumes = 0;    // times the run was resumed from a checkpoint
+  std::string extra_json;  // appended fields, e.g. "\"dropped_by_reason\": {...}"
 };
 
 // report.json. "resumes" is printed unless extra_json already holds it.

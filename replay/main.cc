@@ -7,9 +7,10 @@
 
 int main(int argc, char** argv) {
   using airdrop::Status;
-  airdrop::cli::FlagParser parser("airdrop-replay",
-                                  "Prioritised (or uniform) replay service: stores actors' transitions over "
-                                  "DDS and serves rate-limited sampled batches to the learner.");
+  airdrop::cli::FlagParser parser(
+      "airdrop-replay",
+      "Prioritised (or uniform) replay service: stores actors' transitions over "
+      "DDS and serves rate-limited sampled batches to the learner.");
   airdrop::cli::RunFlags run;
   run.Register(&parser);
   airdrop::cli::ProcessFlags process;

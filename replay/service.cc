@@ -1,6 +1,5 @@
 #include "replay/service.h"
 
-#include <deque>
 #include <spdlog/spdlog.h>
 
 #include <atomic>
@@ -8,13 +7,13 @@
 #include <cmath>
 #include <deque>
 #include <map>
-#include <set>
 #include <mutex>
+#include <set>
 #include <thread>
 
-#include "common/dds/messages.h"
 #include "common/backoff.h"
 #include "common/checkpoint_file.h"
+#include "common/dds/messages.h"
 #include "common/dds/participant.h"
 #include "common/dds/peer_watch.h"
 #include "common/dds/sample_gate.h"
@@ -39,7 +38,8 @@ constexpr auto kStatusPeriod = std::chrono::milliseconds(250);
 constexpr const char* kCheckpointKind = "replay";
 
 // Checks the shape of a batch from the wire; values are checked by the table.
-Status CheckBatchShape(const msg::TransitionBatch& b, const config::RunConfig& cfg, size_t state_dim) {
+Status CheckBatchShape(const msg::TransitionBatch& b, const config::RunConfig& cfg,
+                       size_t state_dim) {
   if (b.task() != static_cast<uint8_t>(cfg.task())) {
     return Status::Error("unknown or wrong task " + std::to_string(b.task()));
   }
@@ -50,7 +50,8 @@ Status CheckBatchShape(const msg::TransitionBatch& b, const config::RunConfig& c
                          std::to_string(max_batch) + " transitions");
   }
   if (b.state_dim() != state_dim) {
-    return Status::Error("state_dim " + std::to_string(b.state_dim()) + " != " + std::to_string(state_dim));
+    return Status::Error("state_dim " + std::to_string(b.state_dim()) +
+                         " != " + std::to_string(state_dim));
   }
   const size_t n = b.count();
   if (n == 0) return Status::Error("empty batch");
@@ -72,7 +73,8 @@ Status CheckBatchValues(const msg::TransitionBatch& b) {
   auto check = [](const std::vector<float>& v, const char* name) -> Status {
     for (size_t i = 0; i < v.size(); ++i) {
       if (!std::isfinite(v[i])) {
-        return Status::Error(std::string(name) + "[" + std::to_string(i) + "] is " + (std::isnan(v[i]) ? "nan" : "inf"));
+        return Status::Error(std::string(name) + "[" + std::to_string(i) + "] is " +
+                             (std::isnan(v[i]) ? "nan" : "inf"));
       }
     }
     return Status::Ok();
@@ -83,7 +85,8 @@ Status CheckBatchValues(const msg::TransitionBatch& b) {
   }
   for (size_t i = 0; i < b.priorities().size(); ++i) {
     if (!std::isfinite(b.priorities()[i]) || b.priorities()[i] < 0) {
-      return Status::Error("priorities[" + std::to_string(i) + "] is not a finite non-negative value");
+      return Status::Error("priorities[" + std::to_string(i) +
+                           "] is not a finite non-negative value");
     }
   }
   return Status::Ok();
@@ -97,9 +100,10 @@ Status CheckBatchBounds(const msg::TransitionBatch& b, const ValueBounds& bounds
     for (size_t i = 0; i < v.size(); ++i) {
       const size_t c = i % dim;
       if (v[i] < bounds.obs_lo[c] || v[i] > bounds.obs_hi[c]) {
-        return Status::Error("state outside the observation bounds: " + std::string(name) + " component " +
-                             std::to_string(c) + " = " + std::to_string(v[i]) + " not in [" +
-                             std::to_string(bounds.obs_lo[c]) + ", " + std::to_string(bounds.obs_hi[c]) + "]");
+        return Status::Error("state outside the observation bounds: " + std::string(name) +
+                             " component " + std::to_string(c) + " = " + std::to_string(v[i]) +
+                             " not in [" + std::to_string(bounds.obs_lo[c]) + ", " +
+                             std::to_string(bounds.obs_hi[c]) + "]");
       }
     }
     return Status::Ok();
@@ -111,9 +115,9 @@ Status CheckBatchBounds(const msg::TransitionBatch& b, const ValueBounds& bounds
   }
   for (float r : b.rewards()) {
     if (r < bounds.reward_lo || r > bounds.reward_hi) {
-      return Status::Error("reward outside the bound of the reward configuration: " + std::to_string(r) +
-                           " not in [" + std::to_string(bounds.reward_lo) + ", " +
-                           std::to_string(bounds.reward_hi) + "]");
+      return Status::Error("reward outside the bound of the reward configuration: " +
+                           std::to_string(r) + " not in [" + std::to_string(bounds.reward_lo) +
+                           ", " + std::to_string(bounds.reward_hi) + "]");
     }
   }
   return Status::Ok();
@@ -174,8 +178,8 @@ int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& o
     received = summary.transitions_received();
     served = checkpoint.served();
     resumes = checkpoint.resumes() + 1;
-    spdlog::info("replay: resumed from {}: {} items, {} stored, {} batches served", *used, table.size(),
-                 received.load(), served.load());
+    spdlog::info("replay: resumed from {}: {} items, {} stored, {} batches served", *used,
+                 table.size(), received.load(), served.load());
   }
   summary.set_process("replay");
   summary.set_role("replay");
@@ -198,9 +202,10 @@ int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& o
     return WriteCheckpoint(checkpoint_path, kCheckpointKind, checkpoint);
   };
   try {
-    dds::Participant participant(options.domain, "replay",
-                                 dds::MemberOptions(options.qos_file, options.run_id, "replay", "replay",
-                                                    incarnation, options.secure, options.security_dir, options.network));
+    dds::Participant participant(
+        options.domain, "replay",
+        dds::MemberOptions(options.qos_file, options.run_id, "replay", "replay", incarnation,
+                           options.secure, options.security_dir, options.network));
     dds::TransitionReader transitions(participant, dds::kTransitions);
     dds::SampleRequestReader requests(participant, dds::kSampleRequests);
     dds::SampleBatchWriter batches(participant, dds::kSampleBatches);
@@ -212,16 +217,18 @@ int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& o
     // requests, priorities and control from its learner only.
     dds::SampleGate transitions_gate(participant, std::string(dds::kTransitions.name), {"actor"});
     dds::SampleGate requests_gate(participant, std::string(dds::kSampleRequests.name), {"learner"});
-    dds::SampleGate priorities_gate(participant, std::string(dds::kPriorityUpdates.name), {"learner"});
+    dds::SampleGate priorities_gate(participant, std::string(dds::kPriorityUpdates.name),
+                                    {"learner"});
     dds::SampleGate control_gate(participant, std::string(dds::kControl.name), {"learner"});
-    spdlog::info("replay: run {} (DDS partition {}){}", options.run_id, dds::RunPartition(options.run_id),
+    spdlog::info("replay: run {} (DDS partition {}){}", options.run_id,
+                 dds::RunPartition(options.run_id),
                  participant.secure() ? ", DDS Security on" : "");
     dds::SummaryPublisher summary_publisher(participant);
     dds::PeerWatch peers(participant, "replay", incarnation, {"learner", "actor"},
                          PeerTrackerOptions{1.5, options.peer_timeout_s});
 
     std::atomic<bool> stop_serving{false}, draining{false}, ingest_done{false};
-    std::string last_note;                                // GUARDED_BY(summary_mutex)
+    std::string last_note;  // GUARDED_BY(summary_mutex)
 
     // Streams this replay incarnation has taken a batch of: the first batch
     // of a stream after a restart may skip ahead (data lost with the
@@ -289,7 +296,8 @@ int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& o
           // Quiet means no data from the run's actors (others may go on
           // writing forever); and the drain never outlasts drain_max_s.
           const double idle = std::chrono::duration<double>(Clock::now() - last_data).count();
-          if (pending.empty() && (idle > options.drain_idle_s || Clock::now() > drain_deadline)) break;
+          if (pending.empty() && (idle > options.drain_idle_s || Clock::now() > drain_deadline))
+            break;
         }
         // Acks: at once when the queue is empty, else at least every 2 ms;
         // and every 100 ms anyway (a lost one is repaired soon).
@@ -312,7 +320,8 @@ int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& o
         const RunClaims* claims = transitions_gate.Admit(sender);
         if (claims == nullptr) continue;
         if (b.actor_id() != claims->process || b.incarnation() != claims->incarnation) {
-          transitions_gate.Ignore(sender, "batch names another actor or incarnation than its sender");
+          transitions_gate.Ignore(sender,
+                                  "batch names another actor or incarnation than its sender");
           continue;
         }
         last_data = Clock::now();
@@ -340,23 +349,32 @@ int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& o
             const bool first_after_restart = synced.count(stream_key) == 0 && resumes > 0;
             if (!first_after_restart) {
               out_of_sequence = "far from the stream's expected next transition";
-            } else if (static_cast<double>(b.first_transition() - next) > cfg.replay().max_stream_gap()) {
+            } else if (static_cast<double>(b.first_transition() - next) >
+                       cfg.replay().max_stream_gap()) {
               out_of_sequence = "farther than replay.max_stream_gap from the stream's checkpoint";
             }
           }
           if (!out_of_sequence.empty()) {
             // Not data of the stream: rejected, not counted as a drop, and
             // the stream does not move.
-            (*summary.mutable_rejected_by_reason())[std::string(dds::kTransitions.name) + ": " + out_of_sequence] += 1;
+            (*summary.mutable_rejected_by_reason())[std::string(dds::kTransitions.name) + ": " +
+                                                    out_of_sequence] += 1;
             summary.set_batches_rejected(summary.batches_rejected() + 1);
             last_note = b.actor_id() + ": batch " + out_of_sequence;
-            spdlog::warn("replay: rejected batch {} of {}: starts at transition {}, the stream expects {} ({})",
-                         b.sequence_number(), stream_key, b.first_transition(), next, out_of_sequence);
+            spdlog::warn(
+                "replay: rejected batch {} of {}: starts at transition {}, the stream expects {} "
+                "({})",
+                b.sequence_number(), stream_key, b.first_transition(), next, out_of_sequence);
             continue;
           }
         }
-        const replay::TransitionBatchView view{n, state_dim, 1, b.states().data(), b.actions().data(),
-                                               b.rewards().data(), b.next_states().data(),
+        const replay::TransitionBatchView view{n,
+                                               state_dim,
+                                               1,
+                                               b.states().data(),
+                                               b.actions().data(),
+                                               b.rewards().data(),
+                                               b.next_states().data(),
                                                b.terminals().data()};
         Status stored = shape.ok() ? CheckBatchValues(b) : shape;
         if (stored.ok()) stored = CheckBatchBounds(b, bounds);
@@ -369,9 +387,14 @@ int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& o
           const size_t chunk = static_cast<size_t>(cfg.replay().batch_size());
           for (size_t off = 0; stored.ok() && off < n; off += chunk) {
             const size_t c = std::min(chunk, n - off);
-            const replay::TransitionBatchView part{
-                c, state_dim, 1, view.states + off * state_dim, view.actions + off, view.rewards + off,
-                view.next_states + off * state_dim, view.terminals + off};
+            const replay::TransitionBatchView part{c,
+                                                   state_dim,
+                                                   1,
+                                                   view.states + off * state_dim,
+                                                   view.actions + off,
+                                                   view.rewards + off,
+                                                   view.next_states + off * state_dim,
+                                                   view.terminals + off};
             while (!draining && !Shutdown::Requested() &&
                    !table.WaitUntilCanInsert(c, std::chrono::milliseconds(2))) {
               pull();
@@ -385,18 +408,21 @@ int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& o
           // Only the first batch of a stream after a restart gets here: what
           // the actor sent to the earlier replay incarnation after its last
           // checkpoint.
-          spdlog::warn("replay: {} transitions of {} lost with a replay restart (batch {} starts at {}, the "
-                       "checkpoint holds {})",
-                       b.first_transition() - stream.next_transition(), stream_key, b.sequence_number(),
-                       b.first_transition(), stream.next_transition());
-          CountDropped(&summary, "lost with a replay restart", b.first_transition() - stream.next_transition());
+          spdlog::warn(
+              "replay: {} transitions of {} lost with a replay restart (batch {} starts at {}, the "
+              "checkpoint holds {})",
+              b.first_transition() - stream.next_transition(), stream_key, b.sequence_number(),
+              b.first_transition(), stream.next_transition());
+          CountDropped(&summary, "lost with a replay restart",
+                       b.first_transition() - stream.next_transition());
         }
         synced.insert(stream_key);
         ack_dirty = true;
         // A rejected batch of a member arrived, so it advances the stream
         // too (and is acknowledged: re-sending it would not help).
         stream.set_next_sequence(std::max(stream.next_sequence(), b.sequence_number() + 1));
-        stream.set_next_transition(std::max<uint64_t>(stream.next_transition(), b.first_transition() + n));
+        stream.set_next_transition(
+            std::max<uint64_t>(stream.next_transition(), b.first_transition() + n));
         if (stored.ok()) {
           received += n;
           stream.set_received(stream.received() + n);
@@ -406,7 +432,8 @@ int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& o
           (*summary.mutable_rejected_by_reason())[std::string(dds::kTransitions.name) + ": " +
                                                   ReasonKey(stored.message())] += 1;
           last_note = b.actor_id() + ": " + stored.message();
-          spdlog::warn("replay: rejected batch {} from {}: {}", b.sequence_number(), b.actor_id(), stored.message());
+          spdlog::warn("replay: rejected batch {} from {}: {}", b.sequence_number(), b.actor_id(),
+                       stored.message());
         }
         last_receive_ns = static_cast<uint64_t>(elapsed() * 1e9);
       }
@@ -432,19 +459,22 @@ int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& o
             std::lock_guard<std::mutex> lock(summary_mutex);
             summary.set_priority_updates_rejected(summary.priority_updates_rejected() + 1);
             last_note = "priority update: " + s.message();
-            spdlog::warn("replay: rejected priority update {}: {}", update.request_id(), s.message());
+            spdlog::warn("replay: rejected priority update {}: {}", update.request_id(),
+                         s.message());
           }
         }
         if (!have_request) {
-          if (requests.Wait(std::chrono::milliseconds(20))) have_request = requests.TakeNext(request, &sender);
+          if (requests.Wait(std::chrono::milliseconds(20)))
+            have_request = requests.TakeNext(request, &sender);
           if (!have_request) continue;
           if (requests_gate.Admit(sender) == nullptr) {
             have_request = false;
             continue;
           }
-          if (request.batch_size() == 0 || request.batch_size() > static_cast<uint32_t>(table.capacity())) {
-            spdlog::warn("replay: ignoring sample request {} with batch size {}", request.request_id(),
-                         request.batch_size());
+          if (request.batch_size() == 0 ||
+              request.batch_size() > static_cast<uint32_t>(table.capacity())) {
+            spdlog::warn("replay: ignoring sample request {} with batch size {}",
+                         request.request_id(), request.batch_size());
             have_request = false;
             continue;
           }
@@ -455,22 +485,29 @@ int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& o
         // sample call, so the schedule (samples per insert) stays exact.
         const uint32_t wanted = std::clamp<uint32_t>(
             request.minibatches(), 1, std::max<uint32_t>(1, msg::MAX_BATCH / request.batch_size()));
-        const double beta = replay::BetaAt(cfg.replay().beta0(), cfg.replay().beta_increment(), served.load());
+        const double beta =
+            replay::BetaAt(cfg.replay().beta0(), cfg.replay().beta_increment(), served.load());
         uint32_t minibatches = 0;
-        for (auto* v : {&out.states(), &out.actions(), &out.rewards(), &out.next_states(), &out.weights()}) v->clear();
+        for (auto* v :
+             {&out.states(), &out.actions(), &out.rewards(), &out.next_states(), &out.weights()})
+          v->clear();
         out.keys().clear();
         out.terminals().clear();
-        while (minibatches < wanted && (minibatches == 0 || table.WaitUntilCanSample(request.batch_size(),
-                                                                                     std::chrono::nanoseconds(0)))) {
+        while (minibatches < wanted &&
+               (minibatches == 0 ||
+                table.WaitUntilCanSample(request.batch_size(), std::chrono::nanoseconds(0)))) {
           const double minibatch_beta =
               replay::BetaAt(cfg.replay().beta0(), cfg.replay().beta_increment(), served.load());
-          if (Status s = table.Sample(request.batch_size(), minibatch_beta, rng, &sampled); !s.ok()) break;
+          if (Status s = table.Sample(request.batch_size(), minibatch_beta, rng, &sampled); !s.ok())
+            break;
           out.keys().insert(out.keys().end(), sampled.keys.begin(), sampled.keys.end());
           out.states().insert(out.states().end(), sampled.states.begin(), sampled.states.end());
           out.actions().insert(out.actions().end(), sampled.actions.begin(), sampled.actions.end());
           out.rewards().insert(out.rewards().end(), sampled.rewards.begin(), sampled.rewards.end());
-          out.next_states().insert(out.next_states().end(), sampled.next_states.begin(), sampled.next_states.end());
-          out.terminals().insert(out.terminals().end(), sampled.terminals.begin(), sampled.terminals.end());
+          out.next_states().insert(out.next_states().end(), sampled.next_states.begin(),
+                                   sampled.next_states.end());
+          out.terminals().insert(out.terminals().end(), sampled.terminals.begin(),
+                                 sampled.terminals.end());
           out.weights().insert(out.weights().end(), sampled.importance_weights.begin(),
                                sampled.importance_weights.end());
           ++minibatches;
@@ -527,7 +564,8 @@ int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& o
                     std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
       next_checkpoint = Clock::now() + std::chrono::duration<double>(checkpoint_period_s);
     };
-    while (!stop && !failed && !Shutdown::Requested() && !peers.gave_up() && !peers.rejoin_needed()) {
+    while (!stop && !failed && !Shutdown::Requested() && !peers.gave_up() &&
+           !peers.rejoin_needed()) {
       Shutdown::SleepFor(std::chrono::milliseconds(50));
       ParticipantKey control_sender;
       while (control.TakeNext(control_msg, &control_sender)) {
@@ -535,7 +573,8 @@ int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& o
         if (control_msg.command() == kStopCommand) stop = true;
         // The learner checkpoints at its own schedule and asks the replay to
         // do the same, so that both halves of a resumed run are close in time.
-        if (control_msg.command() == kCheckpointCommand && !stop) checkpoint_now("learner's request");
+        if (control_msg.command() == kCheckpointCommand && !stop)
+          checkpoint_now("learner's request");
       }
       peers.Poll();
       if (Clock::now() >= next_status) {
@@ -545,13 +584,17 @@ int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& o
       if (!stop && Clock::now() >= next_checkpoint) checkpoint_now("periodic");
     }
     spdlog::info("replay: stopping ({}); draining transitions in flight",
-                 stop ? "learner stop" : failed ? "checkpoint failed" : peers.gave_up() ? "peer timeout"
-                 : peers.rejoin_needed() ? "paused longer than the lease: rejoining" : "signal");
+                 stop                    ? "learner stop"
+                 : failed                ? "checkpoint failed"
+                 : peers.gave_up()       ? "peer timeout"
+                 : peers.rejoin_needed() ? "paused longer than the lease: rejoining"
+                                         : "signal");
     stop_serving = true;
     draining = true;
     serve.join();
     const auto drain_deadline = Clock::now() + std::chrono::duration<double>(options.drain_max_s);
-    while (!ingest_done && Clock::now() < drain_deadline) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    while (!ingest_done && Clock::now() < drain_deadline)
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
     if (!ingest_done) transitions.Wake();
     ingest.join();
     table.Close();
@@ -570,8 +613,8 @@ int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& o
         (*summary.mutable_received_by_incarnation())[key] = stream.received();
         (*summary.mutable_seen_by_incarnation())[key] = stream.next_transition();
       }
-      for (const dds::SampleGate* gate : std::initializer_list<const dds::SampleGate*>
-           {&transitions_gate, &requests_gate, &priorities_gate, &control_gate, &peers.gate()}) {
+      for (const dds::SampleGate* gate : std::initializer_list<const dds::SampleGate*>{
+               &transitions_gate, &requests_gate, &priorities_gate, &control_gate, &peers.gate()}) {
         dds::AddIgnored(*gate, summary.mutable_ignored_by_reason());
       }
     }
@@ -584,8 +627,9 @@ int RunReplayService(const config::RunConfig& cfg, const ReplayServiceOptions& o
     }
     // For the learner's host, which writes report.json (common/dds/summaries.h).
     (void)summary_publisher.Publish(summary, std::chrono::seconds(2));
-    spdlog::info("replay: stored {} transitions, dropped {}, served {} batches, ignored {} re-sent batches",
-                 received.load(), summary.transitions_dropped(), served.load(), duplicates.load());
+    spdlog::info(
+        "replay: stored {} transitions, dropped {}, served {} batches, ignored {} re-sent batches",
+        received.load(), summary.transitions_dropped(), served.load(), duplicates.load());
     if (failed) return 1;
     if (peers.rejoin_needed() && !stop) return dds::kRejoinExitCode;
     if (peers.gave_up()) {

@@ -4,7 +4,8 @@
 
 namespace airdrop::replay {
 
-StatusOr<std::unique_ptr<ReplayTable>> MakeReplayTable(const config::RunConfig& cfg, int state_dim) {
+StatusOr<std::unique_ptr<ReplayTable>> MakeReplayTable(const config::RunConfig& cfg,
+                                                       int state_dim) {
   const auto& r = cfg.replay();
   ReplayTableOptions options;
   options.capacity = static_cast<size_t>(r.capacity());

@@ -1,10 +1,11 @@
 #include "common/dds/network.h"
 
-#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/rtps/attributes/ServerAttributes.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
+
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <memory>
 #include <stdexcept>
 
@@ -21,7 +22,8 @@ eprosima::fastrtps::rtps::Locator_t UdpLocator(const Endpoint& endpoint) {
 
 }  // namespace
 
-void ApplyNetwork(const NetworkOptions& options, eprosima::fastdds::dds::DomainParticipantQos& qos) {
+void ApplyNetwork(const NetworkOptions& options,
+                  eprosima::fastdds::dds::DomainParticipantQos& qos) {
   namespace rtps = eprosima::fastdds::rtps;
   if (const Status status = CheckNetwork(options); !status.ok()) {
     throw std::runtime_error("airdrop::dds: " + status.message());
@@ -52,11 +54,12 @@ void ApplyNetwork(const NetworkOptions& options, eprosima::fastdds::dds::DomainP
   if (!options.discovery_server.empty()) {
     rtps::RemoteServerAttributes server;
     rtps::get_server_client_default_guidPrefix(0, server.guidPrefix);
-    server.metatrafficUnicastLocatorList.push_back(UdpLocator(*ParseHostPort(options.discovery_server)));
+    server.metatrafficUnicastLocatorList.push_back(
+        UdpLocator(*ParseHostPort(options.discovery_server)));
     auto& discovery = builtin.discovery_config;
-    discovery.discoveryProtocol =
-        options.monitor ? eprosima::fastrtps::rtps::DiscoveryProtocol_t::SUPER_CLIENT
-                        : eprosima::fastrtps::rtps::DiscoveryProtocol_t::CLIENT;
+    discovery.discoveryProtocol = options.monitor
+                                      ? eprosima::fastrtps::rtps::DiscoveryProtocol_t::SUPER_CLIENT
+                                      : eprosima::fastrtps::rtps::DiscoveryProtocol_t::CLIENT;
     discovery.m_DiscoveryServers.push_back(server);
     // Ping a server not yet found every 250 ms (default 450 ms).
     discovery.discoveryServer_client_syncperiod = eprosima::fastrtps::Duration_t(0, 250000000);

@@ -1,7 +1,9 @@
 #include "common/dds/participant.h"
 
+#include <fastdds/rtps/participant/ParticipantDiscoveryInfo.h>
 #include <fcntl.h>
 #include <netinet/in.h>
+#include <spdlog/spdlog.h>
 #include <sys/file.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -13,8 +15,6 @@
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
-#include <fastdds/rtps/participant/ParticipantDiscoveryInfo.h>
-#include <spdlog/spdlog.h>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/qos/TopicQos.hpp>
@@ -139,9 +139,10 @@ ParticipantKey KeyOf(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix) {
 
 }  // namespace
 
-ParticipantOptions MemberOptions(const std::string& qos_file, const std::string& run_id, const std::string& role,
-                                 const std::string& process, uint64_t incarnation, bool secure,
-                                 const std::string& security_dir, const NetworkOptions& network) {
+ParticipantOptions MemberOptions(const std::string& qos_file, const std::string& run_id,
+                                 const std::string& role, const std::string& process,
+                                 uint64_t incarnation, bool secure, const std::string& security_dir,
+                                 const NetworkOptions& network) {
   ParticipantOptions o;
   o.qos_file = qos_file;
   o.run_id = run_id;
@@ -171,8 +172,9 @@ class Participant::Listener : public fdds::DomainParticipantListener {
  public:
   explicit Listener(RunRoster& roster) : roster_(roster) {}
 
-  void on_participant_discovery(fdds::DomainParticipant*,
-                                eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+  void on_participant_discovery(
+      fdds::DomainParticipant*,
+      eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
     using Info = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
     const ParticipantKey key = KeyOf(info.info.m_guid.guidPrefix);
     std::string line;
@@ -183,10 +185,14 @@ class Participant::Listener : public fdds::DomainParticipantListener {
         claims.name = info.info.m_participantName.to_string();
         for (const auto& property : info.info.m_properties) {
           const std::string name = property.first();
-          if (name == kRunIdProperty) claims.run_id = property.second();
-          else if (name == kRoleProperty) claims.role = property.second();
-          else if (name == kProcessProperty) claims.process = property.second();
-          else if (name == kIncarnationProperty) claims.incarnation = std::strtoull(property.second().c_str(), nullptr, 16);
+          if (name == kRunIdProperty)
+            claims.run_id = property.second();
+          else if (name == kRoleProperty)
+            claims.role = property.second();
+          else if (name == kProcessProperty)
+            claims.process = property.second();
+          else if (name == kIncarnationProperty)
+            claims.incarnation = std::strtoull(property.second().c_str(), nullptr, 16);
         }
         line = roster_.Add(key, claims);
         if (!line.empty()) spdlog::warn("dds: {}", line);
@@ -252,7 +258,8 @@ Participant::Participant(int domain_id, std::string_view name, const Participant
     throw std::runtime_error("airdrop::dds: " + error);
   }
   partitions_ = options_.partitions;
-  if (partitions_.empty() && !options_.run_id.empty()) partitions_.push_back(RunPartition(options_.run_id));
+  if (partitions_.empty() && !options_.run_id.empty())
+    partitions_.push_back(RunPartition(options_.run_id));
   roster_ = std::make_unique<RunRoster>(options_.run_id);
   listener_ = std::make_unique<Listener>(*roster_);
   const std::string& qos_file = options_.qos_file;
@@ -290,25 +297,27 @@ Participant::Participant(int domain_id, std::string_view name, const Participant
     }
     // No status callbacks (StatusMask::none()): the listener only hears
     // discovery, which Fast DDS reports whatever the mask.
-    participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain_id), qos, listener_.get(),
-                                               fdds::StatusMask::none());
+    participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain_id), qos,
+                                               listener_.get(), fdds::StatusMask::none());
   }
   if (participant_ == nullptr) {
-    throw std::runtime_error("airdrop::dds: cannot create DomainParticipant '" + name_ +
-                             "' on domain " + std::to_string(domain_id) + " with profile '" +
-                             std::string(kParticipantProfile) + "' from '" + qos_file_ + "'" +
-                             (options_.security_dir.empty()
-                                  ? std::string()
-                                  : " with DDS Security from '" + options_.security_dir +
-                                        "': a certificate, governance or permissions file is invalid, "
-                                        "expired or from another CA (Fast DDS does not say which; "
-                                        "re-run deploy/security/make_security.sh --out " +
-                                        options_.security_dir + " and give every host files of the same CA)"));
+    throw std::runtime_error(
+        "airdrop::dds: cannot create DomainParticipant '" + name_ + "' on domain " +
+        std::to_string(domain_id) + " with profile '" + std::string(kParticipantProfile) +
+        "' from '" + qos_file_ + "'" +
+        (options_.security_dir.empty()
+             ? std::string()
+             : " with DDS Security from '" + options_.security_dir +
+                   "': a certificate, governance or permissions file is invalid, "
+                   "expired or from another CA (Fast DDS does not say which; "
+                   "re-run deploy/security/make_security.sh --out " +
+                   options_.security_dir + " and give every host files of the same CA)"));
   }
 }
 
 double Participant::lease_duration_s() const {
-  const auto& lease = participant_->get_qos().wire_protocol().builtin.discovery_config.leaseDuration;
+  const auto& lease =
+      participant_->get_qos().wire_protocol().builtin.discovery_config.leaseDuration;
   return static_cast<double>(lease.seconds) + 1e-9 * static_cast<double>(lease.nanosec);
 }
 

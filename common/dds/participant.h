@@ -46,8 +46,8 @@ struct ParticipantOptions {
   // airdrop.incarnation), from which peers tell members from everyone else
   // (common/run_roster.h).
   std::string run_id;
-  std::string role;          // replay | learner | actor | monitor
-  std::string process;       // default: the participant name
+  std::string role;     // replay | learner | actor | monitor
+  std::string process;  // default: the participant name
   uint64_t incarnation = 0;
   // Partitions instead of the run's (a monitor: {"*"} sees every run).
   std::vector<std::string> partitions;
@@ -71,9 +71,10 @@ std::string ResolveQosFile(std::string_view explicit_path);
 // The options of a run's process: run id, role, process name, incarnation;
 // with `secure`, DDS Security with `role`'s identity from `security_dir`
 // (empty: DefaultSecurityDir() of common/dds/security.h).
-ParticipantOptions MemberOptions(const std::string& qos_file, const std::string& run_id, const std::string& role,
-                                 const std::string& process, uint64_t incarnation, bool secure,
-                                 const std::string& security_dir, const NetworkOptions& network = {});
+ParticipantOptions MemberOptions(const std::string& qos_file, const std::string& run_id,
+                                 const std::string& role, const std::string& process,
+                                 uint64_t incarnation, bool secure, const std::string& security_dir,
+                                 const NetworkOptions& network = {});
 
 class Participant {
  public:

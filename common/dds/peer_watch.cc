@@ -62,9 +62,10 @@ std::vector<PeerTracker::Event> PeerWatch::Poll() {
       case PeerTracker::Event::Kind::kSelfPaused:
         if (e.seconds > lease_s_) {
           rejoin_needed_ = true;
-          spdlog::warn("{}: this process was paused {}, longer than the DDS lease ({:.0f} s): its peers "
-                       "dropped it; saving state and exiting (code {}) to rejoin as a new incarnation",
-                       self_, e.detail, lease_s_, kRejoinExitCode);
+          spdlog::warn(
+              "{}: this process was paused {}, longer than the DDS lease ({:.0f} s): its peers "
+              "dropped it; saving state and exiting (code {}) to rejoin as a new incarnation",
+              self_, e.detail, lease_s_, kRejoinExitCode);
         } else {
           spdlog::warn("{}: this process was paused {}; peers may have dropped what was in flight",
                        self_, e.detail);

@@ -1,5 +1,6 @@
 #include "common/dds/reader.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <fastdds/dds/core/condition/GuardCondition.hpp>
 #include <fastdds/dds/core/condition/WaitSet.hpp>
@@ -11,7 +12,6 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <fastdds/dds/subscriber/qos/SubscriberQos.hpp>
-#include <algorithm>
 #include <stdexcept>
 #include <utility>
 

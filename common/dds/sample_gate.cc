@@ -7,7 +7,8 @@
 
 namespace airdrop::dds {
 
-SampleGate::SampleGate(const Participant& participant, std::string topic, std::vector<std::string> roles)
+SampleGate::SampleGate(const Participant& participant, std::string topic,
+                       std::vector<std::string> roles)
     : participant_(participant), topic_(std::move(topic)), roles_(std::move(roles)) {}
 
 const RunClaims* SampleGate::Admit(const ParticipantKey& sender) {
@@ -20,7 +21,8 @@ const RunClaims* SampleGate::Admit(const ParticipantKey& sender) {
   if (id.verdict != RunRoster::Verdict::kMember) {
     reason = RunRoster::VerdictName(id.verdict);
   } else if (std::find(roles_.begin(), roles_.end(), id.claims.role) == roles_.end()) {
-    reason = "written by a " + (id.claims.role.empty() ? std::string("process without a role") : id.claims.role);
+    reason = "written by a " +
+             (id.claims.role.empty() ? std::string("process without a role") : id.claims.role);
   }
   claims_ = id.claims;
   if (reason.empty()) return &claims_;
@@ -35,8 +37,8 @@ void SampleGate::Ignore(const ParticipantKey& sender, const std::string& reason)
   last_reason_ = key;
   if (logged_.emplace(sender, reason).second) {
     const RunRoster::Identity id = participant_.roster().Lookup(sender);
-    spdlog::warn("{}: ignoring samples on {} from participant '{}' ({}): {}", participant_.name(), topic_,
-                 id.claims.name.empty() ? "?" : id.claims.name,
+    spdlog::warn("{}: ignoring samples on {} from participant '{}' ({}): {}", participant_.name(),
+                 topic_, id.claims.name.empty() ? "?" : id.claims.name,
                  id.claims.run_id.empty() ? "no run" : "run " + id.claims.run_id, reason);
   }
 }

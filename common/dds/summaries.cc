@@ -8,7 +8,8 @@ namespace airdrop::dds {
 
 SummaryPublisher::SummaryPublisher(Participant& participant) : writer_(participant, kSummaries) {}
 
-bool SummaryPublisher::Publish(const model::ProcessSummary& summary, std::chrono::milliseconds wait) {
+bool SummaryPublisher::Publish(const model::ProcessSummary& summary,
+                               std::chrono::milliseconds wait) {
   auto json = SummaryToJson(summary);
   if (!json.ok() || json->size() > msg::MAX_SUMMARY_BYTES) return false;
   msg::ExitSummary sample;
@@ -21,7 +22,8 @@ bool SummaryPublisher::Publish(const model::ProcessSummary& summary, std::chrono
 }
 
 SummaryCollector::SummaryCollector(Participant& participant)
-    : participant_(participant), reader_(participant, kSummaries),
+    : participant_(participant),
+      reader_(participant, kSummaries),
       gate_(participant, std::string(kSummaries.name), {"replay", "actor"}) {}
 
 void SummaryCollector::Drain(const std::string& dir) {
@@ -57,16 +59,19 @@ int SummaryCollector::Collect(const std::string& dir, std::chrono::milliseconds 
     std::string pending;
     for (const RunClaims& member : participant_.roster().Members()) {
       if (member.role != "replay" && member.role != "actor") continue;
-      if (delivered_.count({member.process, member.incarnation}) == 0) pending += " " + member.process;
+      if (delivered_.count({member.process, member.incarnation}) == 0)
+        pending += " " + member.process;
     }
     if (pending.empty()) break;
     const auto now = std::chrono::steady_clock::now();
     if (now >= deadline) {
-      spdlog::warn("learner: no exit summary from{} within {} ms (report.json counts only what arrived)", pending,
-                   timeout.count());
+      spdlog::warn(
+          "learner: no exit summary from{} within {} ms (report.json counts only what arrived)",
+          pending, timeout.count());
       break;
     }
-    reader_.Wait(std::min<std::chrono::steady_clock::duration>(deadline - now, std::chrono::milliseconds(100)));
+    reader_.Wait(std::min<std::chrono::steady_clock::duration>(deadline - now,
+                                                               std::chrono::milliseconds(100)));
   }
   return written_;
 }

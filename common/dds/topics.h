@@ -66,8 +66,8 @@ inline constexpr std::string_view kAcksProfile = "acks";
 inline constexpr TopicSpec kAcks{"acks", "airdrop/acks", "airdrop::msg::StreamAck", kAcksProfile};
 
 inline constexpr std::array<TopicSpec, 9> kAllTopics{
-    kTransitions, kSampleRequests, kSampleBatches, kPriorityUpdates, kWeights,
-    kEpisodes,    kControl,        kStatus,        kAcks};
+    kTransitions, kSampleRequests, kSampleBatches, kPriorityUpdates, kWeights, kEpisodes,
+    kControl,     kStatus,         kAcks};
 
 // The topic whose short name is `short_name`, or nullptr.
 constexpr const TopicSpec* FindTopic(std::string_view short_name) {

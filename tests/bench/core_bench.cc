@@ -4,9 +4,9 @@
 
 #include <vector>
 
+#include "common/config.h"
 #include "common/mlp.h"
 #include "common/uav_env.h"
-#include "common/config.h"
 #include "learner/ddpg.h"
 
 namespace airdrop {
@@ -25,7 +25,8 @@ void BM_UavStep(benchmark::State& state) {
   VecEnv env(p, n);
   for (int i = 0; i < n; ++i) env.Reset(i, 1, static_cast<uint64_t>(i));
   std::vector<float> actions(static_cast<size_t>(n));
-  for (int i = 0; i < n; ++i) actions[static_cast<size_t>(i)] = 0.01f * static_cast<float>(i % 50) - 0.25f;
+  for (int i = 0; i < n; ++i)
+    actions[static_cast<size_t>(i)] = 0.01f * static_cast<float>(i % 50) - 0.25f;
   StepOutput out;
   int64_t steps = 0;
   for (auto _ : state) {
@@ -41,7 +42,12 @@ void BM_UavStep(benchmark::State& state) {
       static_cast<double>(steps) * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.SetLabel(p.task == config::GUIDANCE ? "guidance" : "turn_round");
 }
-BENCHMARK(BM_UavStep)->ArgNames({"task", "envs"})->Args({0, 256})->Args({1, 256})->Args({0, 1})->Args({1, 1});
+BENCHMARK(BM_UavStep)
+    ->ArgNames({"task", "envs"})
+    ->Args({0, 256})
+    ->Args({1, 256})
+    ->Args({0, 1})
+    ->Args({1, 1});
 
 void BM_ActorForwardGuidance(benchmark::State& state) {
   const int batch = static_cast<int>(state.range(0));
@@ -54,7 +60,8 @@ void BM_ActorForwardGuidance(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations() * batch);
   state.counters["ns_per_state"] = benchmark::Counter(
-      static_cast<double>(batch) * 1e-9, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+      static_cast<double>(batch) * 1e-9,
+      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_ActorForwardGuidance)->Arg(1)->Arg(64);
 
@@ -115,10 +122,15 @@ void BM_DdpgUpdate(benchmark::State& state) {
                         2 * actor_w + 2 * critic_w + 2 * critic_w + 4 * actor_w);  // actor step
   state.counters["us_per_update"] = benchmark::Counter(
       1e-6, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
-  state.counters["GFLOPS"] = benchmark::Counter(flops * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["GFLOPS"] =
+      benchmark::Counter(flops * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
   state.SetLabel(guidance ? "guidance" : "turn_round");
 }
-BENCHMARK(BM_DdpgUpdate)->ArgNames({"guidance", "batch"})->Args({1, 64})->Args({1, 256})->Args({0, 32});
+BENCHMARK(BM_DdpgUpdate)
+    ->ArgNames({"guidance", "batch"})
+    ->Args({1, 64})
+    ->Args({1, 256})
+    ->Args({0, 32});
 
 // The update exactly as airdrop-train and the cluster run it by default
 // (config defaults of the task: for guidance, twin critics with a delayed
@@ -137,8 +149,8 @@ void BM_DdpgUpdateDefaultConfig(benchmark::State& state) {
   TimeUpdates(state, ddpg, batch, o.state_dim);
   state.counters["us_per_update"] = benchmark::Counter(
       1e-6, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
-  state.SetLabel(std::string(guidance ? "guidance" : "turn_round") + (o.twin_critics ? ", twin critics" : "") +
-                 ", batch " + std::to_string(batch));
+  state.SetLabel(std::string(guidance ? "guidance" : "turn_round") +
+                 (o.twin_critics ? ", twin critics" : "") + ", batch " + std::to_string(batch));
 }
 BENCHMARK(BM_DdpgUpdateDefaultConfig)->ArgNames({"guidance"})->Arg(1)->Arg(0);
 

@@ -20,10 +20,10 @@
 // CLOCK_MONOTONIC, one machine); CPU is user+system of each process over the
 // whole run (participant creation included).
 #include <fcntl.h>
+#include <spawn.h>
 #include <sys/file.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
-#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -52,9 +52,9 @@
 #include <filesystem>
 #include <optional>
 #include <stdexcept>
-#include <utility>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "common/dds/security.h"
@@ -80,7 +80,7 @@ struct Options {
   std::uint64_t samples = 20000;
   std::uint32_t transitions = 64;
   std::uint32_t state_dim = 8;  // 64 x 8: about 4.7 KB serialised
-  std::string profile;  // "" = the explicit KEEP_ALL QoS below
+  std::string profile;          // "" = the explicit KEEP_ALL QoS below
   std::string mode = "both";
   int repeat = 3;
   std::string keysize;  // "" = Fast DDS default (256)
@@ -225,8 +225,7 @@ int RunReader(const Options& options, bool secure, int out) {
   const double give_up = Now() + 120;
   airdrop::msg::TransitionBatch batch;
   fdds::SampleInfo info;
-  while (received < options.samples && Now() < give_up &&
-         (received == 0 || Now() - last < 2.0)) {
+  while (received < options.samples && Now() < give_up && (received == 0 || Now() - last < 2.0)) {
     fdds::ConditionSeq active;
     waitset.wait(active, eprosima::fastrtps::Duration_t(0, 200000000));
     while (reader->take_next_sample(&batch, &info) == ReturnCode_t::RETCODE_OK) {
@@ -361,7 +360,8 @@ std::string Collect(pid_t pid, int fd, int& status) {
   std::string line;
   char buffer[256];
   ssize_t n = 0;
-  while ((n = read(fd, buffer, sizeof(buffer))) > 0) line.append(buffer, static_cast<std::size_t>(n));
+  while ((n = read(fd, buffer, sizeof(buffer))) > 0)
+    line.append(buffer, static_cast<std::size_t>(n));
   close(fd);
   waitpid(pid, &status, 0);
   return line;
@@ -415,19 +415,32 @@ Options Parse(int argc, char** argv) {
       if (i + 1 >= argc) throw std::runtime_error(arg + " needs a value");
       return argv[++i];
     };
-    if (arg == "--samples") options.samples = std::stoull(value());
-    else if (arg == "--transitions") options.transitions = static_cast<std::uint32_t>(std::stoul(value()));
-    else if (arg == "--state-dim") options.state_dim = static_cast<std::uint32_t>(std::stoul(value()));
-    else if (arg == "--profile") options.profile = value();
-    else if (arg == "--mode") options.mode = value();
-    else if (arg == "--repeat") options.repeat = std::stoi(value());
-    else if (arg == "--keysize") options.keysize = value();
-    else if (arg == "--security-dir") options.security_dir = value();
-    else if (arg == "--domain") options.domain = std::stoi(value());
-    else if (arg == "--role") options.role = value();
-    else if (arg == "--secure") options.secure = value() == "1";
-    else if (arg == "--result-fd") options.result_fd = std::stoi(value());
-    else throw std::runtime_error("unknown argument " + arg);
+    if (arg == "--samples")
+      options.samples = std::stoull(value());
+    else if (arg == "--transitions")
+      options.transitions = static_cast<std::uint32_t>(std::stoul(value()));
+    else if (arg == "--state-dim")
+      options.state_dim = static_cast<std::uint32_t>(std::stoul(value()));
+    else if (arg == "--profile")
+      options.profile = value();
+    else if (arg == "--mode")
+      options.mode = value();
+    else if (arg == "--repeat")
+      options.repeat = std::stoi(value());
+    else if (arg == "--keysize")
+      options.keysize = value();
+    else if (arg == "--security-dir")
+      options.security_dir = value();
+    else if (arg == "--domain")
+      options.domain = std::stoi(value());
+    else if (arg == "--role")
+      options.role = value();
+    else if (arg == "--secure")
+      options.secure = value() == "1";
+    else if (arg == "--result-fd")
+      options.result_fd = std::stoi(value());
+    else
+      throw std::runtime_error("unknown argument " + arg);
   }
   if (options.mode != "plain" && options.mode != "secure" && options.mode != "both") {
     throw std::runtime_error("--mode must be plain, secure or both");
@@ -451,10 +464,14 @@ int main(int argc, char** argv) {
     }
     // What the writer and reader processes are started with.
     std::vector<std::string> base_args{argv[0],
-                                       "--samples", std::to_string(options.samples),
-                                       "--transitions", std::to_string(options.transitions),
-                                       "--state-dim", std::to_string(options.state_dim),
-                                       "--domain", std::to_string(options.domain)};
+                                       "--samples",
+                                       std::to_string(options.samples),
+                                       "--transitions",
+                                       std::to_string(options.transitions),
+                                       "--state-dim",
+                                       std::to_string(options.state_dim),
+                                       "--domain",
+                                       std::to_string(options.domain)};
     if (!options.profile.empty()) base_args.insert(base_args.end(), {"--profile", options.profile});
     if (!options.keysize.empty()) base_args.insert(base_args.end(), {"--keysize", options.keysize});
     if (!options.security_dir.empty()) {
@@ -469,11 +486,13 @@ int main(int argc, char** argv) {
       for (bool secure : kinds) {
         const RunResult result = RunOnce(options, base_args, secure);
         all_ok = all_ok && result.ok;
-        const double rate = result.wall_s > 0 ? static_cast<double>(result.received) / result.wall_s : 0;
+        const double rate =
+            result.wall_s > 0 ? static_cast<double>(result.received) / result.wall_s : 0;
         std::printf(
             "%-6s profile=%s received=%llu bytes=%zu keysize=%s: match %.2f s, wall %.3f s, "
             "%.0f samples/s (%.1f MB/s, %.0f k transitions/s), cpu writer %.2f s reader %.2f s%s\n",
-            KindName(secure).c_str(), options.profile.empty() ? "keep_all" : options.profile.c_str(),
+            KindName(secure).c_str(),
+            options.profile.empty() ? "keep_all" : options.profile.c_str(),
             static_cast<unsigned long long>(result.received), result.bytes,
             options.keysize.empty() ? "default" : options.keysize.c_str(), result.match_s,
             result.wall_s, rate, rate * static_cast<double>(result.bytes) / 1e6,

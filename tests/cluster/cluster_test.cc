@@ -9,7 +9,6 @@
 // every exit path (Child's destructor: SIGTERM, then SIGKILL, to the whole
 // process group). TearDown runs `fastdds shm clean`.
 #include <gtest/gtest.h>
-
 #include <signal.h>
 
 #include <algorithm>
@@ -20,14 +19,14 @@
 #include <fstream>
 #include <limits>
 #include <map>
-#include <set>
-#include <tuple>
 #include <mutex>
 #include <numeric>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <string>
 #include <thread>
+#include <tuple>
 #include <vector>
 
 #include "common/config.h"
@@ -69,7 +68,9 @@ std::string LogTails(const std::string& dir, int lines = 8) {
   return o.str();
 }
 
-size_t CountLines(const std::string& text) { return static_cast<size_t>(std::count(text.begin(), text.end(), '\n')); }
+size_t CountLines(const std::string& text) {
+  return static_cast<size_t>(std::count(text.begin(), text.end(), '\n'));
+}
 
 class ClusterTest : public ::testing::Test {
  protected:
@@ -116,8 +117,8 @@ class ClusterTest : public ::testing::Test {
   SpawnOptions TurnRoundReplay(const DomainLease& domain, const std::string& out) const {
     std::filesystem::create_directories(out);
     return Process(Paths::Replay(),
-                   {"--domain", domain.str(), "--qos", Paths::QosFile(), "--out", out, "--task", "turn_round",
-                    "--set", "replay.samples_per_insert_tolerance=64"},
+                   {"--domain", domain.str(), "--qos", Paths::QosFile(), "--out", out, "--task",
+                    "turn_round", "--set", "replay.samples_per_insert_tolerance=64"},
                    "replay");
   }
 
@@ -140,9 +141,12 @@ ClusterTest::BurstRun ClusterTest::RunBurstCluster(const std::string& out, int d
                                                    std::chrono::seconds budget) {
   BurstRun result;
   std::filesystem::create_directories(out);
-  std::vector<std::string> common = {"--domain", std::to_string(domain), "--qos", Paths::QosFile(), "--out", out,
-                                     "--task", "turn_round", "--episodes", "400",
-                                     "--set", "schedule.envs_per_actor=64"};
+  std::vector<std::string> common = {"--domain",   std::to_string(domain),
+                                     "--qos",      Paths::QosFile(),
+                                     "--out",      out,
+                                     "--task",     "turn_round",
+                                     "--episodes", "400",
+                                     "--set",      "schedule.envs_per_actor=64"};
   for (const std::string& s : extra_sets) {
     common.push_back("--set");
     common.push_back(s);
@@ -153,13 +157,15 @@ ClusterTest::BurstRun ClusterTest::RunBurstCluster(const std::string& out, int d
   for (int i = 0; i < actors; ++i) {
     std::vector<std::string> args = common;
     args.insert(args.end(), {"--index", std::to_string(i), "--publish-batch", "512"});
-    actor_children.push_back(std::make_unique<Child>(Process(Paths::Actor(), args, "actor-" + std::to_string(i))));
+    actor_children.push_back(
+        std::make_unique<Child>(Process(Paths::Actor(), args, "actor-" + std::to_string(i))));
   }
   const auto learner_code = learner.Wait(budget);
   result.learner_finished = learner_code.has_value() && *learner_code == 0;
   if (!learner_code) {
-    result.diagnostics = "learner did not reach the episode budget in " + std::to_string(budget.count()) +
-                         " s; its last lines:\n" + learner.Output();
+    result.diagnostics = "learner did not reach the episode budget in " +
+                         std::to_string(budget.count()) + " s; its last lines:\n" +
+                         learner.Output();
     // Stop the way an operator would: the learner first (it publishes
     // Control stop and writes its files), then whatever is left.
     learner.Signal(SIGTERM);
@@ -176,9 +182,11 @@ ClusterTest::BurstRun ClusterTest::RunBurstCluster(const std::string& out, int d
     replay.Wait(seconds(25));
   }
   if (FileExists(out + "/policy.pb")) {
-    RunToCompletion(Process(Paths::Eval(), {"--policy", out + "/policy.pb", "--run-dir", out, "--eval-episodes", "50"},
-                            "eval"),
-                    seconds(60));
+    RunToCompletion(
+        Process(Paths::Eval(),
+                {"--policy", out + "/policy.pb", "--run-dir", out, "--eval-episodes", "50"},
+                "eval"),
+        seconds(60));
   }
   return result;
 }
@@ -204,7 +212,8 @@ std::string ActorSummaryPath(const std::string& dir, int index) {
   std::error_code ec;
   for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
     const std::string name = entry.path().filename().string();
-    if (name.rfind(prefix, 0) == 0 && entry.path().extension() == ".json") found = entry.path().string();
+    if (name.rfind(prefix, 0) == 0 && entry.path().extension() == ".json")
+      found = entry.path().string();
   }
   return found;
 }
@@ -224,11 +233,11 @@ uint64_t ActorsSent(const std::string& dir, int actors) {
 TEST_F(ClusterTest, ShortClusterRunEndToEnd) {
   DomainLease domain;
   const std::string out = Path("run");
-  const RunResult r = RunToCompletion(RunLocal({"--task", "turn_round", "--actors", "2", "--episodes", "400",
-                                                "--domain", domain.str(), "--out", out, "--set",
-                                                "eval.episodes=200"},
-                                               "run_local"),
-                                      seconds(120));
+  const RunResult r = RunToCompletion(
+      RunLocal({"--task", "turn_round", "--actors", "2", "--episodes", "400", "--domain",
+                domain.str(), "--out", out, "--set", "eval.episodes=200"},
+               "run_local"),
+      seconds(120));
   ASSERT_TRUE(r.exit_code.has_value()) << "run_local.sh did not finish in 120 s\n" << LogTails(out);
   ASSERT_EQ(*r.exit_code, 0) << r.output << r.errors << LogTails(out);
   ASSERT_TRUE(FileExists(out + "/report.json")) << r.output;
@@ -280,11 +289,11 @@ TEST_P(SeveralActorCounts, TrainsToCompletionAtTheTargetRatio) {
   const int actors = GetParam();
   DomainLease domain(actors);
   const std::string out = Path("run");
-  const RunResult r = RunToCompletion(RunLocal({"--task", "turn_round", "--actors", std::to_string(actors),
-                                                "--domain", domain.str(), "--out", out, "--set",
-                                                "eval.episodes=200"},
-                                               "run_local"),
-                                      seconds(150));
+  const RunResult r = RunToCompletion(
+      RunLocal({"--task", "turn_round", "--actors", std::to_string(actors), "--domain",
+                domain.str(), "--out", out, "--set", "eval.episodes=200"},
+               "run_local"),
+      seconds(150));
   ASSERT_TRUE(r.exit_code.has_value()) << "run_local.sh did not finish\n" << LogTails(out);
   ASSERT_EQ(*r.exit_code, 0) << r.output << r.errors << LogTails(out);
   const google::protobuf::Struct report = ReadJson(out + "/report.json");
@@ -299,8 +308,8 @@ TEST_P(SeveralActorCounts, TrainsToCompletionAtTheTargetRatio) {
   const double ratio = updates / (received / kLearnEvery);
   EXPECT_GE(ratio, 0.9) << "updates " << updates << " received " << received;
   EXPECT_LE(ratio, 1.05) << "updates " << updates << " received " << received;
-  std::printf("[cluster] %d actors: %.1f s, updates %.0f, received %.0f, ratio %.3f\n", actors, r.seconds,
-              updates, received, ratio);
+  std::printf("[cluster] %d actors: %.1f s, updates %.0f, received %.0f, ratio %.3f\n", actors,
+              r.seconds, updates, received, ratio);
 }
 
 INSTANTIATE_TEST_SUITE_P(Actors, SeveralActorCounts, ::testing::Values(1, 3, 4));
@@ -314,11 +323,11 @@ INSTANTIATE_TEST_SUITE_P(Actors, SeveralActorCounts, ::testing::Values(1, 3, 4))
 TEST_F(ClusterTest, WeightsReachEveryActor) {
   DomainLease domain;
   const std::string out = Path("run");
-  const RunResult r = RunToCompletion(RunLocal({"--task", "turn_round", "--actors", "3", "--episodes", "600",
-                                                "--domain", domain.str(), "--out", out, "--set",
-                                                "eval.episodes=100"},
-                                               "run_local"),
-                                      seconds(120));
+  const RunResult r = RunToCompletion(
+      RunLocal({"--task", "turn_round", "--actors", "3", "--episodes", "600", "--domain",
+                domain.str(), "--out", out, "--set", "eval.episodes=100"},
+               "run_local"),
+      seconds(120));
   ASSERT_TRUE(r.exit_code.has_value()) << LogTails(out);
   ASSERT_EQ(*r.exit_code, 0) << r.output << r.errors << LogTails(out);
   const model::ProcessSummary learner = ReadSummary(out + "/learner.json");
@@ -364,8 +373,8 @@ TEST_F(ClusterTest, LosslessUnderBurst) {
 TEST_F(ClusterTest, LosslessUnderBurstWithWideLimiterWindow) {
   DomainLease domain;
   const std::string out = Path("run");
-  const BurstRun run = RunBurstCluster(out, domain.id(), 3, {"replay.samples_per_insert_tolerance=1024"},
-                                       seconds(60));
+  const BurstRun run = RunBurstCluster(out, domain.id(), 3,
+                                       {"replay.samples_per_insert_tolerance=1024"}, seconds(60));
   EXPECT_TRUE(run.learner_finished) << run.diagnostics << LogTails(Path(""));
   ASSERT_TRUE(FileExists(out + "/report.json")) << LogTails(Path(""));
   const google::protobuf::Struct report = ReadJson(out + "/report.json");
@@ -375,7 +384,8 @@ TEST_F(ClusterTest, LosslessUnderBurstWithWideLimiterWindow) {
   // Messages really were bursts: a 64-env actor publishing at >= 512.
   const model::ProcessSummary a0 = ReadSummary(ActorSummaryPath(out, 0));
   EXPECT_GE(a0.transitions_sent(), 512u);
-  EXPECT_EQ(a0.transitions_sent() % 512, 0u) << "every message holds 512 transitions (64 envs x 8 steps)";
+  EXPECT_EQ(a0.transitions_sent() % 512, 0u)
+      << "every message holds 512 transitions (64 envs x 8 steps)";
 }
 
 // ---------------------------------------------------------------------------
@@ -411,8 +421,9 @@ msg::TransitionBatch ValidBatch(const std::string& actor_id, uint64_t sequence, 
 // replay's counters).
 struct RogueActor {
   explicit RogueActor(int domain)
-      : participant(domain, "cluster-test-rogue",
-                    dds::MemberOptions(Paths::QosFile(), "default", "actor", "actor-0", 1, false, "")),
+      : participant(
+            domain, "cluster-test-rogue",
+            dds::MemberOptions(Paths::QosFile(), "default", "actor", "actor-0", 1, false, "")),
         transitions(participant, dds::kTransitions),
         status(participant, dds::kStatus) {}
 
@@ -428,7 +439,8 @@ struct RogueActor {
       while (status.TakeNext(st)) {
         if (st.role() == "replay") last = st;
       }
-      if (last && last->batches_rejected() == rejected && last->transitions_received() == received) break;
+      if (last && last->batches_rejected() == rejected && last->transitions_received() == received)
+        break;
     }
     return last;
   }
@@ -508,7 +520,8 @@ TEST_F(ClusterTest, BadTransitionsRejectedAndCounted) {
   EXPECT_EQ(s.transitions_received(), 24u);
   EXPECT_EQ(s.transitions_dropped(), 5u * 4u) << "every bad batch's 4 transitions count as dropped";
   std::string reasons;
-  for (const auto& [reason, count] : s.dropped_by_reason()) reasons += "[" + reason + "]=" + std::to_string(count) + " ";
+  for (const auto& [reason, count] : s.dropped_by_reason())
+    reasons += "[" + reason + "]=" + std::to_string(count) + " ";
   for (const char* needle : {"state_dim 3", "is nan", "is inf", "task 7", "array lengths"}) {
     bool found = false;
     for (const auto& [reason, count] : s.dropped_by_reason()) {
@@ -532,7 +545,8 @@ TEST_F(ClusterTest, RejectedBatchIsNotCountedAgainAsSequenceGap) {
   ASSERT_TRUE(rogue.transitions.WaitForMatch(1, seconds(15))) << replay.Output();
   msg::TransitionBatch corrupt = ValidBatch("actor-0", 1, 8);
   corrupt.rewards()[3] = std::numeric_limits<float>::quiet_NaN();
-  for (const msg::TransitionBatch& b : {ValidBatch("actor-0", 0, 8), corrupt, ValidBatch("actor-0", 2, 8)}) {
+  for (const msg::TransitionBatch& b :
+       {ValidBatch("actor-0", 0, 8), corrupt, ValidBatch("actor-0", 2, 8)}) {
     ASSERT_TRUE(rogue.transitions.Write(b));
   }
   ASSERT_TRUE(rogue.transitions.WaitForAcknowledgments(seconds(10)));
@@ -571,17 +585,19 @@ TEST_F(ClusterTest, ReplayDrainsEverythingAcceptedAfterLongBackPressure) {
       ASSERT_LT(Clock::now(), deadline) << "batch " << i << " never accepted";
     }
   }
-  ASSERT_TRUE(rogue.transitions.WaitForAcknowledgments(seconds(10))) << "replay did not take delivery";
+  ASSERT_TRUE(rogue.transitions.WaitForAcknowledgments(seconds(10)))
+      << "replay did not take delivery";
   const auto st = rogue.WaitForReplayStatus(0, 96, seconds(10));
   ASSERT_TRUE(st.has_value());
   EXPECT_EQ(st->transitions_received(), 96u) << "the limiter should hold the rest back";
-  std::this_thread::sleep_for(seconds(3));  // back-pressure lasts longer than the drain's 1 s idle time
+  std::this_thread::sleep_for(
+      seconds(3));  // back-pressure lasts longer than the drain's 1 s idle time
   replay.Signal(SIGTERM);
   ASSERT_TRUE(replay.Wait(seconds(30)).has_value()) << replay.Output();
   const model::ProcessSummary s = ReadSummary(out + "/replay.json");
   EXPECT_EQ(s.transitions_received() + s.transitions_dropped(), 32u * kBatches)
-      << "delivered transitions vanished at stop: received " << s.transitions_received() << ", dropped "
-      << s.transitions_dropped();
+      << "delivered transitions vanished at stop: received " << s.transitions_received()
+      << ", dropped " << s.transitions_dropped();
   EXPECT_EQ(s.transitions_received(), 32u * kBatches);
 }
 
@@ -594,10 +610,11 @@ class FakeLearner {
  public:
   explicit FakeLearner(int domain)
       : replay_(domain, "cluster-test-fake-replay",
-                dds::MemberOptions(Paths::QosFile(), "default", "replay", "replay", kReplayIncarnation, false, "")),
+                dds::MemberOptions(Paths::QosFile(), "default", "replay", "replay",
+                                   kReplayIncarnation, false, "")),
         participant_(domain, "cluster-test-fake-learner",
-                     dds::MemberOptions(Paths::QosFile(), "default", "learner", "learner", kLearnerIncarnation,
-                                        false, "")),
+                     dds::MemberOptions(Paths::QosFile(), "default", "learner", "learner",
+                                        kLearnerIncarnation, false, "")),
         transitions_(replay_, dds::kTransitions),
         replay_status_(replay_, dds::kStatus),
         acks_(replay_, dds::kAcks),
@@ -692,7 +709,8 @@ class FakeLearner {
         std::lock_guard<std::mutex> lock(mutex_);
         batches_.push_back({b.sequence_number(), b.weight_version(), sum, b.count()});
         // Acknowledged as stored, as the replay does (the actor's window).
-        acked_[b.incarnation()] = std::max(acked_[b.incarnation()], b.first_transition() + b.count());
+        acked_[b.incarnation()] =
+            std::max(acked_[b.incarnation()], b.first_transition() + b.count());
         got = true;
       }
       if (got) {
@@ -729,10 +747,10 @@ class FakeLearner {
   dds::ControlWriter control_;
   std::atomic<bool> stop_{false};
   std::mutex mutex_;
-  std::vector<Received> batches_;                // GUARDED_BY(mutex_)
-  std::map<uint64_t, uint64_t> acked_;           // GUARDED_BY(mutex_)
+  std::vector<Received> batches_;                  // GUARDED_BY(mutex_)
+  std::map<uint64_t, uint64_t> acked_;             // GUARDED_BY(mutex_)
   std::optional<msg::ProcessStatus> last_status_;  // GUARDED_BY(mutex_)
-  std::thread thread_;                           // last: starts after the rest
+  std::thread thread_;                             // last: starts after the rest
 };
 
 // The learner's initial turn_round actor (what airdrop-actor starts with)
@@ -755,8 +773,8 @@ msg::ActorWeights TurnRoundWeights(uint64_t version, float output_bias, uint8_t 
 }
 
 // Mean action over batches [from, to) of `batches` with weight_version `version`.
-double MeanAction(const std::vector<FakeLearner::Received>& batches, size_t from, size_t to, uint64_t version,
-                  uint64_t* transitions) {
+double MeanAction(const std::vector<FakeLearner::Received>& batches, size_t from, size_t to,
+                  uint64_t version, uint64_t* transitions) {
   double sum = 0;
   uint64_t n = 0;
   for (size_t i = from; i < std::min(to, batches.size()); ++i) {
@@ -774,11 +792,12 @@ TEST_F(ClusterTest, MismatchedWeightsRejectedActorKeepsWeights) {
   std::filesystem::create_directories(out);
   FakeLearner fake(domain.id());
   Child actor(Process(Paths::Actor(),
-                      {"--domain", domain.str(), "--qos", Paths::QosFile(), "--out", out, "--task", "turn_round",
-                       "--index", "0", "--peer-timeout", "20"},
+                      {"--domain", domain.str(), "--qos", Paths::QosFile(), "--out", out, "--task",
+                       "turn_round", "--index", "0", "--peer-timeout", "20"},
                       "actor-0"));
   ASSERT_TRUE(fake.WaitForStatus([](const msg::ProcessStatus&) { return true; }, seconds(20)))
-      << "no status from the actor\n" << actor.Output();
+      << "no status from the actor\n"
+      << actor.Output();
 
   // Wrong layer sizes (2x16x1 for a 2x32x64x1 net), with a parameter count
   // that fits the claimed shape: only the shape is wrong.
@@ -790,15 +809,20 @@ TEST_F(ClusterTest, MismatchedWeightsRejectedActorKeepsWeights) {
   wrong.params(std::vector<float>(2 * 16 + 16 + 16 + 1, 0.25f));
   fake.PublishWeights(wrong);
   ASSERT_TRUE(fake.WaitForStatus(
-      [](const msg::ProcessStatus& s) { return s.note().find("rejected weights v5") != std::string::npos; },
+      [](const msg::ProcessStatus& s) {
+        return s.note().find("rejected weights v5") != std::string::npos;
+      },
       seconds(10)))
-      << "actor status note: " << fake.LastStatus().note() << "\n" << actor.Output();
+      << "actor status note: " << fake.LastStatus().note() << "\n"
+      << actor.Output();
   EXPECT_EQ(fake.LastStatus().weight_version(), 0u) << "kept its initial weights";
 
   // Good weights afterwards are applied.
   fake.PublishWeights(TurnRoundWeights(6, -20.f));
-  ASSERT_TRUE(fake.WaitForStatus([](const msg::ProcessStatus& s) { return s.weight_version() == 6; }, seconds(10)))
-      << "weight_version " << fake.LastStatus().weight_version() << "\n" << actor.Output();
+  ASSERT_TRUE(fake.WaitForStatus(
+      [](const msg::ProcessStatus& s) { return s.weight_version() == 6; }, seconds(10)))
+      << "weight_version " << fake.LastStatus().weight_version() << "\n"
+      << actor.Output();
   // And they act: output bias -20 saturates the policy at -1.
   const size_t mark = fake.BatchCount();
   ASSERT_TRUE(fake.WaitForBatches(mark + 60, seconds(20)));
@@ -835,17 +859,21 @@ TEST_F(ClusterTest, WrongTaskWeightsRejectedWithoutChangingPolicy) {
   std::filesystem::create_directories(out);
   FakeLearner fake(domain.id());
   Child actor(Process(Paths::Actor(),
-                      {"--domain", domain.str(), "--qos", Paths::QosFile(), "--out", out, "--task", "turn_round",
-                       "--index", "0", "--peer-timeout", "20"},
+                      {"--domain", domain.str(), "--qos", Paths::QosFile(), "--out", out, "--task",
+                       "turn_round", "--index", "0", "--peer-timeout", "20"},
                       "actor-0"));
-  ASSERT_TRUE(fake.WaitForStatus([](const msg::ProcessStatus&) { return true; }, seconds(20))) << actor.Output();
+  ASSERT_TRUE(fake.WaitForStatus([](const msg::ProcessStatus&) { return true; }, seconds(20)))
+      << actor.Output();
   fake.PublishWeights(TurnRoundWeights(6, -20.f));
-  ASSERT_TRUE(fake.WaitForStatus([](const msg::ProcessStatus& s) { return s.weight_version() == 6; }, seconds(10)))
+  ASSERT_TRUE(fake.WaitForStatus(
+      [](const msg::ProcessStatus& s) { return s.weight_version() == 6; }, seconds(10)))
       << actor.Output();
   // Same shapes, task 2 (guidance), output bias +20.
   fake.PublishWeights(TurnRoundWeights(7, +20.f, /*task=*/2));
   ASSERT_TRUE(fake.WaitForStatus(
-      [](const msg::ProcessStatus& s) { return s.note().find("rejected weights v7") != std::string::npos; },
+      [](const msg::ProcessStatus& s) {
+        return s.note().find("rejected weights v7") != std::string::npos;
+      },
       seconds(10)))
       << "note: " << fake.LastStatus().note();
   EXPECT_EQ(fake.LastStatus().weight_version(), 6u);
@@ -855,8 +883,9 @@ TEST_F(ClusterTest, WrongTaskWeightsRejectedWithoutChangingPolicy) {
   uint64_t n = 0;
   const double mean = MeanAction(fake.Batches(), mark, mark + 60, 6, &n);
   ASSERT_GT(n, 500u);
-  EXPECT_LT(mean, -0.5) << "batches still labelled weight v6 act with the rejected v7 parameters (mean action "
-                        << mean << "): the rejected weights were loaded into the policy";
+  EXPECT_LT(mean, -0.5)
+      << "batches still labelled weight v6 act with the rejected v7 parameters (mean action "
+      << mean << "): the rejected weights were loaded into the policy";
   fake.PublishStop();
   ASSERT_TRUE(actor.Wait(seconds(30)).has_value()) << actor.Output();
   const model::ProcessSummary s = ReadSummary(ActorSummaryPath(out, 0));
@@ -871,9 +900,9 @@ TEST_F(ClusterTest, WrongTaskWeightsRejectedWithoutChangingPolicy) {
 TEST_F(ClusterTest, SpySeesEveryTopic) {
   DomainLease domain;
   const std::string out = Path("run");
-  SpawnOptions spy_options = Process(Paths::Spy(), {"--domain", domain.str(), "--json", "--duration", "90",
-                                                    "--qos", Paths::QosFile()},
-                                     "spy");
+  SpawnOptions spy_options = Process(
+      Paths::Spy(),
+      {"--domain", domain.str(), "--json", "--duration", "90", "--qos", Paths::QosFile()}, "spy");
   spy_options.stdout_path = Path("spy.jsonl");
   spy_options.stderr_path = Path("spy.err");
   Child spy(spy_options);
@@ -884,14 +913,15 @@ TEST_F(ClusterTest, SpySeesEveryTopic) {
     dds::StatusWriter status(probe, dds::kStatus);
     ASSERT_TRUE(status.WaitForMatch(1, seconds(15))) << ReadFile(Path("spy.err"));
   }
-  const RunResult r = RunToCompletion(RunLocal({"--task", "turn_round", "--actors", "1", "--episodes", "200",
-                                                "--domain", domain.str(), "--out", out, "--set",
-                                                "eval.episodes=100"},
-                                               "run_local"),
-                                      seconds(45));  // about 4 s when healthy
+  const RunResult r = RunToCompletion(
+      RunLocal({"--task", "turn_round", "--actors", "1", "--episodes", "200", "--domain",
+                domain.str(), "--out", out, "--set", "eval.episodes=100"},
+               "run_local"),
+      seconds(45));  // about 4 s when healthy
   // A spy that is already running can stall the cluster: see
   // ActorWaitsForReplayAndLearnerNotForAMonitor.
-  ASSERT_TRUE(r.exit_code.has_value()) << "run_local.sh stalled with the spy watching\n" << LogTails(out);
+  ASSERT_TRUE(r.exit_code.has_value()) << "run_local.sh stalled with the spy watching\n"
+                                       << LogTails(out);
   ASSERT_EQ(*r.exit_code, 0) << r.output << r.errors << LogTails(out);
   {
     const google::protobuf::Struct report = ReadJson(out + "/report.json");
@@ -907,16 +937,19 @@ TEST_F(ClusterTest, SpySeesEveryTopic) {
   std::map<std::string, size_t> per_topic;
   std::istringstream text(lines);
   for (std::string line; std::getline(text, line);) {
-    ASSERT_TRUE(line.rfind("{\"topic\":\"", 0) == 0 && line.back() == '}') << "not a JSON line: " << line;
+    ASSERT_TRUE(line.rfind("{\"topic\":\"", 0) == 0 && line.back() == '}')
+        << "not a JSON line: " << line;
     const size_t begin = 10;
     per_topic[line.substr(begin, line.find('"', begin) - begin)]++;
   }
   std::string seen;
   for (const auto& [topic, count] : per_topic) seen += topic + "=" + std::to_string(count) + " ";
   for (const dds::TopicSpec& topic : dds::kAllTopics) {
-    EXPECT_GT(per_topic[std::string(topic.short_name)], 0u) << "no " << topic.short_name << " line; seen " << seen;
+    EXPECT_GT(per_topic[std::string(topic.short_name)], 0u)
+        << "no " << topic.short_name << " line; seen " << seen;
   }
-  EXPECT_NE(lines.find("{\"topic\":\"control\",\"command\":1"), std::string::npos) << "no stop on control";
+  EXPECT_NE(lines.find("{\"topic\":\"control\",\"command\":1"), std::string::npos)
+      << "no stop on control";
   EXPECT_EQ(per_topic.size(), dds::kAllTopics.size()) << seen;
 }
 
@@ -932,19 +965,22 @@ TEST_F(ClusterTest, ActorWaitsForReplayAndLearnerNotForAMonitor) {
   dds::TransitionReader transitions(monitor, dds::kTransitions.name, dds::kMonitorProfile);
   dds::EpisodeReader episodes(monitor, dds::kEpisodes.name, dds::kMonitorProfile);
   Child actor(Process(Paths::Actor(),
-                      {"--domain", domain.str(), "--qos", Paths::QosFile(), "--out", out, "--task", "turn_round",
-                       "--index", "0", "--peer-timeout", "3"},
+                      {"--domain", domain.str(), "--qos", Paths::QosFile(), "--out", out, "--task",
+                       "turn_round", "--index", "0", "--peer-timeout", "3"},
                       "actor-0"));
   const auto code = actor.Wait(seconds(8));
   msg::TransitionBatch b;
   size_t seen = 0;
   while (transitions.TakeNext(b)) ++seen;
   EXPECT_EQ(seen, 0u) << "the actor published transitions (" << seen
-                       << " batches taken by the monitor) with no replay service on the domain";
-  ASSERT_TRUE(code.has_value()) << "actor still running 8 s after start (--peer-timeout 3) with no learner/replay\n"
-                                << actor.Output();
-  EXPECT_EQ(*code, 4) << "expected the missing-peer exit (4) after --peer-timeout\n" << actor.Output();
-  EXPECT_NE(actor.Output().find("giving up: no heartbeat from"), std::string::npos) << actor.Output();
+                      << " batches taken by the monitor) with no replay service on the domain";
+  ASSERT_TRUE(code.has_value())
+      << "actor still running 8 s after start (--peer-timeout 3) with no learner/replay\n"
+      << actor.Output();
+  EXPECT_EQ(*code, 4) << "expected the missing-peer exit (4) after --peer-timeout\n"
+                      << actor.Output();
+  EXPECT_NE(actor.Output().find("giving up: no heartbeat from"), std::string::npos)
+      << actor.Output();
 }
 
 // ---------------------------------------------------------------------------
@@ -964,19 +1000,22 @@ TEST_F(ClusterTest, CleanShutdownOnSigterm) {
   DomainLease domain;
   const std::string out = Path("run");
   const std::set<std::string> shm_before = ShmEntries();
-  Child run_local(RunLocal({"--task", "guidance", "--actors", "2", "--domain", domain.str(), "--out", out},
-                           "run_local"));
+  Child run_local(
+      RunLocal({"--task", "guidance", "--actors", "2", "--domain", domain.str(), "--out", out},
+               "run_local"));
   const auto started = Clock::now();
   const bool progressed = WaitForFileContaining(Path("run_local.out"), "[train]", seconds(20));
   if (!progressed) std::this_thread::sleep_for(seconds(3) - (Clock::now() - started));
-  ASSERT_TRUE(run_local.Running()) << "run_local.sh ended before SIGTERM\n" << run_local.Output() << LogTails(out);
+  ASSERT_TRUE(run_local.Running()) << "run_local.sh ended before SIGTERM\n"
+                                   << run_local.Output() << LogTails(out);
   ASSERT_FALSE(ProcessesMentioning(out).empty());
 
   run_local.Signal(SIGTERM);  // the script only, as `kill <pid>` would
   const auto sent = Clock::now();
   const auto code = run_local.Wait(seconds(15));
   const double took = std::chrono::duration<double>(Clock::now() - sent).count();
-  ASSERT_TRUE(code.has_value()) << "run_local.sh still running 15 s after SIGTERM\n" << LogTails(out);
+  ASSERT_TRUE(code.has_value()) << "run_local.sh still running 15 s after SIGTERM\n"
+                                << LogTails(out);
   EXPECT_NE(*code, 0) << "an interrupted run must not look successful";
   EXPECT_NE(run_local.Errors().find("interrupted"), std::string::npos) << run_local.Errors();
   std::printf("[cluster] run_local.sh exited %d, %.1f s after SIGTERM\n", *code, took);
@@ -986,7 +1025,8 @@ TEST_F(ClusterTest, CleanShutdownOnSigterm) {
   const std::vector<std::string> left = ProcessesMentioning(out);
   std::string left_text;
   for (const std::string& p : left) left_text += "  " + p + "\n";
-  EXPECT_TRUE(left.empty()) << "processes of the run still alive after run_local.sh exited:\n" << left_text;
+  EXPECT_TRUE(left.empty()) << "processes of the run still alive after run_local.sh exited:\n"
+                            << left_text;
 
   // Every process got the stop and wrote its exit summary: the replay and the
   // actors, and the learner (whose checkpoint an interrupted run should keep).
@@ -994,7 +1034,8 @@ TEST_F(ClusterTest, CleanShutdownOnSigterm) {
   EXPECT_FALSE(ActorSummaryPath(out, 0).empty()) << LogTails(out);
   EXPECT_FALSE(ActorSummaryPath(out, 1).empty()) << LogTails(out);
   EXPECT_TRUE(FileExists(out + "/learner.json"))
-      << "the learner never wrote its summary: it did not get SIGTERM (run_local.sh signals the pid of "
+      << "the learner never wrote its summary: it did not get SIGTERM (run_local.sh signals the "
+         "pid of "
          "`tee`, the last command of the learner's pipeline, not the learner)\n"
       << LogTails(out);
   EXPECT_TRUE(FileExists(out + "/checkpoint.pb"));
@@ -1005,7 +1046,8 @@ TEST_F(ClusterTest, CleanShutdownOnSigterm) {
   std::string leaked;
   for (const std::string& name : ShmEntries()) {
     if (shm_before.count(name) != 0 || name.find("fastrtps") == std::string::npos) continue;
-    if (IsPortOfDomain(name, domain.id()) || !ShmMappedByAnyProcess(name)) leaked += "  /dev/shm/" + name + "\n";
+    if (IsPortOfDomain(name, domain.id()) || !ShmMappedByAnyProcess(name))
+      leaked += "  /dev/shm/" + name + "\n";
   }
   EXPECT_TRUE(leaked.empty()) << "shared memory left behind by the run:\n" << leaked;
 
@@ -1022,18 +1064,21 @@ TEST_F(ClusterTest, TwoDomainsSideBySide) {
   ASSERT_NE(domain_a.id(), domain_b.id());
   const std::string out_a = Path("run-a"), out_b = Path("run-b");
   const int budget_a = 300, budget_b = 500;
-  Child a(RunLocal({"--task", "turn_round", "--actors", "1", "--episodes", std::to_string(budget_a), "--domain",
-                    domain_a.str(), "--out", out_a, "--seed", "3", "--set", "eval.episodes=100"},
-                   "run_local_a"));
-  Child b(RunLocal({"--task", "turn_round", "--actors", "1", "--episodes", std::to_string(budget_b), "--domain",
-                    domain_b.str(), "--out", out_b, "--seed", "4", "--set", "eval.episodes=100"},
-                   "run_local_b"));
+  Child a(RunLocal(
+      {"--task", "turn_round", "--actors", "1", "--episodes", std::to_string(budget_a), "--domain",
+       domain_a.str(), "--out", out_a, "--seed", "3", "--set", "eval.episodes=100"},
+      "run_local_a"));
+  Child b(RunLocal(
+      {"--task", "turn_round", "--actors", "1", "--episodes", std::to_string(budget_b), "--domain",
+       domain_b.str(), "--out", out_b, "--seed", "4", "--set", "eval.episodes=100"},
+      "run_local_b"));
   const auto code_a = a.Wait(seconds(120));
   const auto code_b = b.Wait(seconds(120));
   ASSERT_TRUE(code_a.has_value() && code_b.has_value()) << LogTails(out_a) << LogTails(out_b);
   ASSERT_EQ(*code_a, 0) << a.Output() << a.Errors() << LogTails(out_a);
   ASSERT_EQ(*code_b, 0) << b.Output() << b.Errors() << LogTails(out_b);
-  for (const auto& [out, budget, seed] : {std::tuple{out_a, budget_a, 3}, std::tuple{out_b, budget_b, 4}}) {
+  for (const auto& [out, budget, seed] :
+       {std::tuple{out_a, budget_a, 3}, std::tuple{out_b, budget_b, 4}}) {
     SCOPED_TRACE(out);
     const google::protobuf::Struct report = ReadJson(out + "/report.json");
     EXPECT_EQ(Number(report, "episodes"), budget);
@@ -1061,7 +1106,8 @@ TEST_F(ClusterTest, BadFlags) {
   };
   const std::string out = Path("never");
   for (const Case& c : {Case{{"--actors", "0"}, "--actors"}, Case{{"--task", "foo"}, "--task"},
-                        Case{{"--domain", "999"}, "--domain"}, Case{{"--actors", "2", "--frobnicate"}, "--frobnicate"}}) {
+                        Case{{"--domain", "999"}, "--domain"},
+                        Case{{"--actors", "2", "--frobnicate"}, "--frobnicate"}}) {
     std::vector<std::string> args = c.args;
     args.insert(args.end(), {"--out", out});
     const RunResult r = RunToCompletion(RunLocal(args, "run_local"), seconds(30));
@@ -1081,7 +1127,8 @@ TEST_F(ClusterTest, BadFlags) {
   {
     DomainLease domain;
     const RunResult r = RunToCompletion(
-        Process(Paths::Replay(), {"--domain", domain.str(), "--set", "replay.alpha=-1"}, "replay"), seconds(10));
+        Process(Paths::Replay(), {"--domain", domain.str(), "--set", "replay.alpha=-1"}, "replay"),
+        seconds(10));
     ASSERT_TRUE(r.exit_code.has_value()) << "replay started despite a bad config";
     EXPECT_NE(*r.exit_code, 0);
     EXPECT_NE(r.output.find("replay.alpha"), std::string::npos) << r.output;
@@ -1089,17 +1136,20 @@ TEST_F(ClusterTest, BadFlags) {
   {
     DomainLease domain;
     const RunResult r = RunToCompletion(
-        RunLocal({"--domain", domain.str(), "--out", out, "--set", "replay.alpha=-1"}, "run_local_alpha"),
+        RunLocal({"--domain", domain.str(), "--out", out, "--set", "replay.alpha=-1"},
+                 "run_local_alpha"),
         seconds(30));
     ASSERT_TRUE(r.exit_code.has_value());
     EXPECT_NE(*r.exit_code, 0);
     EXPECT_NE(r.errors.find("replay.alpha"), std::string::npos) << r.errors;
   }
-  for (const std::string& garbage : {std::string("\xff\xff\xff\xff\xff\xff\xff\xff\xff\xff\xff", 11),
-                                     std::string("this is not a policy\n")}) {
+  for (const std::string& garbage :
+       {std::string("\xff\xff\xff\xff\xff\xff\xff\xff\xff\xff\xff", 11),
+        std::string("this is not a policy\n")}) {
     const std::string policy = Path("corrupt-policy.pb");
     std::ofstream(policy, std::ios::binary) << garbage;
-    const RunResult r = RunToCompletion(Process(Paths::Eval(), {"--policy", policy}, "eval"), seconds(30));
+    const RunResult r =
+        RunToCompletion(Process(Paths::Eval(), {"--policy", policy}, "eval"), seconds(30));
     ASSERT_TRUE(r.exit_code.has_value());
     EXPECT_NE(*r.exit_code, 0) << r.output;
     EXPECT_NE(r.output.find("corrupt-policy.pb"), std::string::npos) << r.output;

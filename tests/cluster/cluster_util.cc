@@ -1,9 +1,8 @@
 #include "tests/cluster/cluster_util.h"
 
-#include <google/protobuf/util/json_util.h>
-
 #include <dirent.h>
 #include <fcntl.h>
+#include <google/protobuf/util/json_util.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/file.h>
@@ -66,7 +65,8 @@ DomainLease::DomainLease(int salt) {
   const std::string dir = "/tmp/airdrop-cluster-test-domains";
   ::mkdir(dir.c_str(), 0777);
   const std::vector<int> pool = DomainPool();
-  const size_t start = (static_cast<size_t>(getpid()) * 7 + static_cast<size_t>(salt) * 13) % pool.size();
+  const size_t start =
+      (static_cast<size_t>(getpid()) * 7 + static_cast<size_t>(salt) * 13) % pool.size();
   for (size_t i = 0; i < pool.size(); ++i) {
     const int d = pool[(start + i) % pool.size()];
     const std::string lock = dir + "/" + std::to_string(d) + ".lock";
@@ -146,7 +146,8 @@ Child::Child(const SpawnOptions& options) : options_(options) {
   sigset_t all, none;
   sigfillset(&all);
   sigemptyset(&none);
-  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP | POSIX_SPAWN_SETSIGDEF | POSIX_SPAWN_SETSIGMASK);
+  posix_spawnattr_setflags(&attr,
+                           POSIX_SPAWN_SETPGROUP | POSIX_SPAWN_SETSIGDEF | POSIX_SPAWN_SETSIGMASK);
   posix_spawnattr_setpgroup(&attr, 0);
   posix_spawnattr_setsigdefault(&attr, &all);
   posix_spawnattr_setsigmask(&attr, &none);
@@ -269,7 +270,8 @@ const google::protobuf::Value* Find(const google::protobuf::Struct& s, const std
   size_t begin = 0;
   while (true) {
     const size_t dot = dotted.find('.', begin);
-    const std::string key = dotted.substr(begin, dot == std::string::npos ? std::string::npos : dot - begin);
+    const std::string key =
+        dotted.substr(begin, dot == std::string::npos ? std::string::npos : dot - begin);
     const auto it = node->fields().find(key);
     if (it == node->fields().end()) return nullptr;
     if (dot == std::string::npos) return &it->second;
@@ -298,7 +300,8 @@ std::vector<std::string> ProcessesMentioning(const std::string& needle) {
   const std::string self = std::to_string(getpid());
   while (dirent* entry = ::readdir(proc)) {
     const std::string pid = entry->d_name;
-    if (pid.empty() || pid.find_first_not_of("0123456789") != std::string::npos || pid == self) continue;
+    if (pid.empty() || pid.find_first_not_of("0123456789") != std::string::npos || pid == self)
+      continue;
     // Zombies (state Z) have exited; only their parent's wait is missing.
     const std::string stat = ReadFile("/proc/" + pid + "/stat");
     const size_t paren = stat.rfind(')');

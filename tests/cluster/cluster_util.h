@@ -11,7 +11,6 @@
 #pragma once
 
 #include <google/protobuf/struct.pb.h>
-
 #include <sys/types.h>
 
 #include <chrono>

@@ -136,8 +136,7 @@ TEST_F(CheckpointFileTest, NewerFormatVersionIsRejected) {
   envelope.set_format_version(kCheckpointFormatVersion + 1);
   Overwrite(path_, envelope.SerializeAsString());
   const std::string error = ReadError();
-  EXPECT_NE(error.find(path_ + " has format version 2, newer than 1"), std::string::npos)
-      << error;
+  EXPECT_NE(error.find(path_ + " has format version 2, newer than 1"), std::string::npos) << error;
 }
 
 TEST_F(CheckpointFileTest, WritingRotatesTheValidCheckpointToPrev) {
@@ -219,8 +218,7 @@ TEST_F(CheckpointFileTest, ReadNewestNamesBothFilesWhenNeitherIsUsable) {
   ASSERT_FALSE(used.ok());
   const std::string& error = used.status().message();
   EXPECT_NE(error.find(path_ + " is not an airdrop checkpoint"), std::string::npos) << error;
-  EXPECT_NE(error.find("cannot read " + path_ + ".prev: No such file"), std::string::npos)
-      << error;
+  EXPECT_NE(error.find("cannot read " + path_ + ".prev: No such file"), std::string::npos) << error;
 }
 
 }  // namespace

@@ -23,7 +23,8 @@ TEST(Cli, VersionIsTheProjectsAndExitsZero) {
   FlagParser parser("prog", "a test");
   testing::internal::CaptureStdout();
   EXPECT_EQ(ParseArgs(parser, {"prog", "--version"}), 0);
-  EXPECT_EQ(testing::internal::GetCapturedStdout(), std::string("prog ") + AIRDROP_TEST_VERSION + "\n");
+  EXPECT_EQ(testing::internal::GetCapturedStdout(),
+            std::string("prog ") + AIRDROP_TEST_VERSION + "\n");
 }
 
 TEST(Cli, LogLevelSetsSpdlogAndRejectsUnknownLevels) {

@@ -38,7 +38,8 @@ std::vector<Case> Cases() {
       {{{6, A::kRelu}, {4, A::kRelu}, {1, A::kIdentity}}, 4, "relu 4->6->4->1"},
       {{{7, A::kTanh}, {3, A::kRelu}, {2, A::kIdentity}}, 3, "mixed 3->7->3->2"},
       {{{32, A::kTanh}, {64, A::kTanh}, {1, A::kTanh}}, 2, "actor 2->32->64->1"},
-      {{{32, A::kRelu}, {64, A::kRelu}, {64, A::kRelu}, {64, A::kRelu}, {1, A::kIdentity}}, 4,
+      {{{32, A::kRelu}, {64, A::kRelu}, {64, A::kRelu}, {64, A::kRelu}, {1, A::kIdentity}},
+       4,
        "critic 4->32->64->64->64->1"},
   };
 }
@@ -50,7 +51,8 @@ TEST_P(MlpGradient, MatchesFiniteDifferences) {
   Mlp net(c.input_dim, c.layers, 8, rng);
   Matrix x(c.input_dim, batch), coef(net.output_dim(), batch);
   for (Eigen::Index i = 0; i < x.size(); ++i) x.data()[i] = static_cast<float>(rng.Uniform(-1, 1));
-  for (Eigen::Index i = 0; i < coef.size(); ++i) coef.data()[i] = static_cast<float>(rng.Uniform(-1, 1));
+  for (Eigen::Index i = 0; i < coef.size(); ++i)
+    coef.data()[i] = static_cast<float>(rng.Uniform(-1, 1));
 
   net.Forward(x);
   Matrix in_grad = net.Backward(coef, true, true);
@@ -60,17 +62,20 @@ TEST_P(MlpGradient, MatchesFiniteDifferences) {
     Matrix wg = l.weight_grad;
     Vector bg = l.bias_grad;
     for (int k = 0; k < 12; ++k) {
-      const Eigen::Index idx = static_cast<Eigen::Index>(rng.UniformInt(static_cast<uint64_t>(l.weight.size())));
+      const Eigen::Index idx =
+          static_cast<Eigen::Index>(rng.UniformInt(static_cast<uint64_t>(l.weight.size())));
       const float saved = l.weight.data()[idx];
       l.weight.data()[idx] = saved + h;
       const double up = Loss(net, x, coef);
       l.weight.data()[idx] = saved - h;
       const double down = Loss(net, x, coef);
       l.weight.data()[idx] = saved;
-      ExpectClose(wg.data()[idx], (up - down) / (2 * h),
-                  std::string(c.name) + " layer " + std::to_string(li) + " W[" + std::to_string(idx) + "]");
+      ExpectClose(
+          wg.data()[idx], (up - down) / (2 * h),
+          std::string(c.name) + " layer " + std::to_string(li) + " W[" + std::to_string(idx) + "]");
     }
-    const Eigen::Index bi = static_cast<Eigen::Index>(rng.UniformInt(static_cast<uint64_t>(l.bias.size())));
+    const Eigen::Index bi =
+        static_cast<Eigen::Index>(rng.UniformInt(static_cast<uint64_t>(l.bias.size())));
     const float saved = l.bias[bi];
     l.bias[bi] = saved + h;
     const double up = Loss(net, x, coef);
@@ -112,7 +117,8 @@ TEST(Mlp, CopyIsDeepAndSoftUpdateInterpolates) {
   const auto pa = a.FlatParams(), pb = b.FlatParams();
   a.SoftUpdateFrom(b, 0.25f);
   const auto mixed = a.FlatParams();
-  for (size_t i = 0; i < mixed.size(); ++i) EXPECT_NEAR(mixed[i], 0.25f * pb[i] + 0.75f * pa[i], 1e-6f);
+  for (size_t i = 0; i < mixed.size(); ++i)
+    EXPECT_NEAR(mixed[i], 0.25f * pb[i] + 0.75f * pa[i], 1e-6f);
   a.CopyParamsFrom(b);
   EXPECT_EQ(a.FlatParams(), b.FlatParams());
 }
@@ -153,10 +159,12 @@ TEST(Mlp, SetFlatParamsRejectsWrongShapeAndKeepsWeights) {
   EXPECT_FALSE(s.ok());
   EXPECT_NE(s.message().find("3x4x1"), std::string::npos) << s.message();
   params[2] = std::numeric_limits<float>::infinity();
-  EXPECT_FALSE(net.SetFlatParams(net.LayerSizes(), net.Activations(), params.data(), params.size()).ok());
+  EXPECT_FALSE(
+      net.SetFlatParams(net.LayerSizes(), net.Activations(), params.data(), params.size()).ok());
   EXPECT_EQ(net.FlatParams(), before);
   params[2] = 0.5f;
-  EXPECT_TRUE(net.SetFlatParams(net.LayerSizes(), net.Activations(), params.data(), params.size()).ok());
+  EXPECT_TRUE(
+      net.SetFlatParams(net.LayerSizes(), net.Activations(), params.data(), params.size()).ok());
   EXPECT_EQ(net.FlatParams(), params);
 }
 

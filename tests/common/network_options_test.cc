@@ -25,7 +25,8 @@ TEST(NetworkOptions, HostPort) {
   const auto local = ParseHostPort("localhost:7400");  // a name resolves to IPv4
   ASSERT_TRUE(local.ok()) << local.status().message();
   EXPECT_EQ(local->address.rfind("127.", 0), 0u) << local->address;
-  for (const char* text : {"10.1.2.3", "10.1.2.3:", "10.1.2.3:0", "10.1.2.3:65536", "10.1.2.3:x1"}) {
+  for (const char* text :
+       {"10.1.2.3", "10.1.2.3:", "10.1.2.3:0", "10.1.2.3:65536", "10.1.2.3:x1"}) {
     EXPECT_FALSE(ParseHostPort(text).ok()) << text;
   }
   const auto unknown = ParseHostPort("no-such-host.invalid:1");

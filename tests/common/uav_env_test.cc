@@ -33,7 +33,7 @@ TEST(AngleWrap, WrapsIntoHalfOpenRanges) {
   EXPECT_NEAR(WrapTwoPi(kTwoPi + 0.25), 0.25, 1e-12);
   EXPECT_NEAR(WrapTwoPi(-5 * kTwoPi - 1.0), kTwoPi - 1.0, 1e-9);
   EXPECT_LT(WrapTwoPi(-1e-18), kTwoPi);
-  EXPECT_DOUBLE_EQ(WrapPi(kPi), kPi);        // pi stays pi: range is (-pi, pi]
+  EXPECT_DOUBLE_EQ(WrapPi(kPi), kPi);  // pi stays pi: range is (-pi, pi]
   EXPECT_DOUBLE_EQ(WrapPi(-kPi), kPi);
   EXPECT_NEAR(WrapPi(1.5 * kPi), -0.5 * kPi, 1e-12);
   EXPECT_NEAR(WrapPi(-1.5 * kPi), 0.5 * kPi, 1e-12);
@@ -41,10 +41,10 @@ TEST(AngleWrap, WrapsIntoHalfOpenRanges) {
 }
 
 TEST(Azimuth, MeasuredFromNorthClockwise) {
-  EXPECT_NEAR(Azimuth(1, 0), 0.0, 1e-12);           // North
-  EXPECT_NEAR(Azimuth(0, 1), 0.5 * kPi, 1e-12);     // East
-  EXPECT_NEAR(Azimuth(-1, 0), kPi, 1e-12);          // South
-  EXPECT_NEAR(Azimuth(0, -1), 1.5 * kPi, 1e-12);    // West
+  EXPECT_NEAR(Azimuth(1, 0), 0.0, 1e-12);         // North
+  EXPECT_NEAR(Azimuth(0, 1), 0.5 * kPi, 1e-12);   // East
+  EXPECT_NEAR(Azimuth(-1, 0), kPi, 1e-12);        // South
+  EXPECT_NEAR(Azimuth(0, -1), 1.5 * kPi, 1e-12);  // West
 }
 
 TEST(Propagate, StraightLineAtZeroOverload) {
@@ -120,7 +120,8 @@ TEST(RewardFactors, StayInUnitInterval) {
     const double a = rng.Uniform(-1.0, 1.0);
     const double d0 = rng.Uniform(0.0, 1e5);
     const double d1 = d0 + rng.Uniform(-100.0, 100.0);
-    for (double f : {HeadingFactor(dpsi), ManoeuvreFactor(a, dpsi), DistanceFactor(d0, d1, 100.0)}) {
+    for (double f :
+         {HeadingFactor(dpsi), ManoeuvreFactor(a, dpsi), DistanceFactor(d0, d1, 100.0)}) {
       ASSERT_GE(f, 0.0);
       ASSERT_LE(f, 1.0);
     }
@@ -183,7 +184,8 @@ TEST(VecEnv, TurnRoundWinsWhenHeadingWithinOneDegree) {
   env.SetState(0, s);
   StepOutput out;
   // One degree right in one step: N_s = dpsi v / (g T).
-  const float a = static_cast<float>(1.2 * kPi / 180.0 * p.speed / (p.gravity * p.step_s) / p.ny_max);
+  const float a =
+      static_cast<float>(1.2 * kPi / 180.0 * p.speed / (p.gravity * p.step_s) / p.ny_max);
   env.Step(&a, &out);
   EXPECT_EQ(out.outcome[0], Outcome::kWin);
   EXPECT_EQ(out.terminal[0], 1);
@@ -311,9 +313,9 @@ namespace airdrop {
 namespace {
 
 TEST(EdgeObservation, RaysMeasureDistanceToTheBoundary) {
-  EXPECT_NEAR(RayToBoundary(90000, 50000, 0.0, 100000), 10000, 1e-6);          // North
-  EXPECT_NEAR(RayToBoundary(90000, 50000, kPi, 100000), 90000, 1e-6);          // South
-  EXPECT_NEAR(RayToBoundary(50000, 99000, 0.5 * kPi, 100000), 1000, 1e-6);     // East
+  EXPECT_NEAR(RayToBoundary(90000, 50000, 0.0, 100000), 10000, 1e-6);       // North
+  EXPECT_NEAR(RayToBoundary(90000, 50000, kPi, 100000), 90000, 1e-6);       // South
+  EXPECT_NEAR(RayToBoundary(50000, 99000, 0.5 * kPi, 100000), 1000, 1e-6);  // East
   EXPECT_NEAR(RayToBoundary(50000, 50000, 0.25 * kPi, 100000), 50000 * std::sqrt(2.0), 1e-6);
   EXPECT_EQ(RayToBoundary(-1, 50000, 0.0, 100000), 0.0);
 }
@@ -381,10 +383,14 @@ TEST(ValueBounds, HoldEverythingTheModelProduces) {
         uint64_t episode = 0, steps = 0;
         for (int i = 0; i < 16; ++i) env.Reset(i, 11, episode++);
         for (int t = 0; t < 3000; ++t) {
-          for (float& a : actions) a = static_cast<float>(t % 3 == 0 ? (rng.Uniform() < 0.5 ? -1.0 : 1.0) : rng.Uniform(-1, 1));
+          for (float& a : actions)
+            a = static_cast<float>(t % 3 == 0 ? (rng.Uniform() < 0.5 ? -1.0 : 1.0)
+                                              : rng.Uniform(-1, 1));
           env.Step(actions.data(), &out);
           for (int i = 0; i < 16; ++i) {
-            if (out.outcome[static_cast<size_t>(i)] == Outcome::kNone && out.done[static_cast<size_t>(i)]) continue;
+            if (out.outcome[static_cast<size_t>(i)] == Outcome::kNone &&
+                out.done[static_cast<size_t>(i)])
+              continue;
             ++steps;
             const float r = out.reward[static_cast<size_t>(i)];
             ASSERT_GE(r, b.reward_lo) << "task " << p.task << " mode " << mode;

@@ -1,6 +1,5 @@
 // airdrop-spy's line formats and flag parsing (no DDS traffic).
 #include <gtest/gtest.h>
-
 #include <unistd.h>
 
 #include <cmath>
@@ -10,10 +9,10 @@
 #include <string>
 #include <vector>
 
-#include "common/dds/spy/format.h"
-#include "common/dds/spy/spy.h"
 #include "common/dds/participant.h"
 #include "common/dds/security.h"
+#include "common/dds/spy/format.h"
+#include "common/dds/spy/spy.h"
 
 namespace airdrop::dds::spy {
 namespace {
@@ -141,8 +140,8 @@ TEST(SpyArgs, RunIdJoinsThatRunsPartitionOnly) {
 }
 
 TEST(SpyArgs, PartitionsAreTakenAsGivenOnceEach) {
-  auto options = Parse({"--domain", "3", "--partition", "airdrop.r*", "--partition=",
-                        "--partition", "airdrop.r*"});
+  auto options = Parse(
+      {"--domain", "3", "--partition", "airdrop.r*", "--partition=", "--partition", "airdrop.r*"});
   ASSERT_TRUE(options.ok()) << options.status().message();
   EXPECT_EQ(options->partitions, (std::vector<std::string>{"airdrop.r*", ""}));
   EXPECT_TRUE(options->run_id.empty());

@@ -214,8 +214,8 @@ TEST(Spy, DefaultSeesEveryRunAndUnpartitionedWriters) {
   StatusWriter writer_plain(plain, kStatus);
   ASSERT_TRUE(writer_a.WaitForMatch(1, seconds(10))) << "run-a\n" << spy.stderr_text();
   ASSERT_TRUE(writer_b.WaitForMatch(1, seconds(10))) << "run-b\n" << spy.stderr_text();
-  ASSERT_TRUE(writer_plain.WaitForMatch(1, seconds(10)))
-      << "unpartitioned writer not matched\n" << spy.stderr_text();
+  ASSERT_TRUE(writer_plain.WaitForMatch(1, seconds(10))) << "unpartitioned writer not matched\n"
+                                                         << spy.stderr_text();
 
   StatusPublisher publisher({{&writer_a, "status-of-run-a"},
                              {&writer_b, "status-of-run-b"},
@@ -358,12 +358,12 @@ TEST(Spy, SecureSpyReadsASecureRunOnly) {
   const TempDir pki;
   testing::Subprocess make_pki({"/bin/bash", AIRDROP_MAKE_SECURITY_SCRIPT, "--out", pki.path()});
   const auto made = make_pki.Finish(seconds(30));
-  ASSERT_TRUE(made.has_value() && *made == 0)
-      << "make_security.sh failed:\n" << make_pki.stdout_text() << make_pki.stderr_text();
+  ASSERT_TRUE(made.has_value() && *made == 0) << "make_security.sh failed:\n"
+                                              << make_pki.stdout_text() << make_pki.stderr_text();
 
   const testing::TestDomain domain(9);
-  testing::Subprocess spy({AIRDROP_SPY_PATH, "--domain", domain.str(), "--security-dir",
-                           pki.path(), "--json", "--count", "30", "status", "acks"});
+  testing::Subprocess spy({AIRDROP_SPY_PATH, "--domain", domain.str(), "--security-dir", pki.path(),
+                           "--json", "--count", "30", "status", "acks"});
   ParticipantOptions secure_options = RunMember("spyrun", "replay");
   secure_options.security_dir = pki.path();
   Participant secure(domain.id(), "spy-test-secure-replay", secure_options);

@@ -2,6 +2,10 @@
 // participant with them on publishes the _fastdds_statistics_* topics that a
 // plain DataReader in the default partition receives, and airdrop-spy
 // --statistics summarises them per entity, named by process and topic.
+#include "common/dds/spy/statistics.h"
+
+#include <fastrtps/attributes/LibrarySettingsAttributes.h>
+#include <fastrtps/xmlparser/XMLProfileManager.h>
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <unistd.h>
@@ -17,8 +21,6 @@
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/statistics/topic_names.hpp>
-#include <fastrtps/attributes/LibrarySettingsAttributes.h>
-#include <fastrtps/xmlparser/XMLProfileManager.h>
 #include <initializer_list>
 #include <optional>
 #include <regex>
@@ -29,7 +31,6 @@
 #include "common/dds/messages.h"
 #include "common/dds/participant.h"
 #include "common/dds/spy/spy.h"
-#include "common/dds/spy/statistics.h"
 #include "fastdds_statistics/fastdds_statistics_types.h"
 #include "fastdds_statistics/fastdds_statistics_typesPubSubTypes.h"
 #include "tests/dds/test_util.h"
@@ -253,23 +254,24 @@ TEST(Statistics, SpyPrintsASummaryPerEntity) {
   const std::string writer_prefix = spy::FormatPrefix(KeyOf(pair.writer_side()));
   const std::string reader_prefix = spy::FormatPrefix(KeyOf(pair.reader_side()));
   const auto writers = Matching(final_part, "stats writer " + writer_prefix + "|",
-                                {" participant=stats-writer", " process=stat-writer", " run=statrun",
-                                 " topic=airdrop/sample_requests", " resent="});
+                                {" participant=stats-writer", " process=stat-writer",
+                                 " run=statrun", " topic=airdrop/sample_requests", " resent="});
   ASSERT_EQ(writers.size(), 1u) << out;
   EXPECT_GT(Field(writers[0], " data=").value_or(0), 0u) << writers[0];
   EXPECT_GT(Field(writers[0], " heartbeats=").value_or(0), 0u) << writers[0];
   // Loopback loses nothing, usually; the count is reported either way.
   EXPECT_TRUE(Field(writers[0], " resent=").has_value()) << writers[0];
 
-  const auto readers = Matching(final_part, "stats reader " + reader_prefix + "|",
-                                {" process=stat-reader", " topic=airdrop/sample_requests",
-                                 " acknacks="});
+  const auto readers =
+      Matching(final_part, "stats reader " + reader_prefix + "|",
+               {" process=stat-reader", " topic=airdrop/sample_requests", " acknacks="});
   ASSERT_EQ(readers.size(), 1u) << out;
   EXPECT_GT(Field(readers[0], " acknacks=").value_or(0), 0u) << readers[0];
 
   // PHYSICAL_DATA names the process: both participants live in this one.
-  const auto participants = Matching(final_part, "stats participant " + writer_prefix,
-                                     {" process=stat-writer", " pid=" + std::to_string(getpid()) + " "});
+  const auto participants =
+      Matching(final_part, "stats participant " + writer_prefix,
+               {" process=stat-writer", " pid=" + std::to_string(getpid()) + " "});
   EXPECT_EQ(participants.size(), 1u) << out;
   EXPECT_FALSE(Matching(final_part, "stats latency ",
                         {" from=stat-writer", " to=stat-reader", " topic=airdrop/sample_requests"})
@@ -289,8 +291,8 @@ TEST(Statistics, SpyReportsResentDataOfAWriterWhoseReaderIsFull) {
   TransitionWriter writer(writer_side, kTransitions);
   TransitionReader reader(reader_side, kTransitions);
   ASSERT_TRUE(writer.WaitForMatch(1, seconds(10)));
-  testing::Subprocess spy({AIRDROP_SPY_PATH, "--domain", domain.str(), "--statistics",
-                           "--duration", "4"});
+  testing::Subprocess spy(
+      {AIRDROP_SPY_PATH, "--domain", domain.str(), "--statistics", "--duration", "4"});
   std::atomic<bool> stop{false};
   std::uint64_t taken = 0;
   std::thread traffic([&] {
@@ -319,9 +321,8 @@ TEST(Statistics, SpyReportsResentDataOfAWriterWhoseReaderIsFull) {
   EXPECT_EQ(*exit_code, 0) << spy.stderr_text();
   EXPECT_GT(taken, 0u);
   const std::string& out = spy.stdout_text();
-  const auto writers =
-      Matching(out, "stats writer " + spy::FormatPrefix(KeyOf(writer_side)) + "|",
-               {" process=stat-actor", " topic=airdrop/transitions"});
+  const auto writers = Matching(out, "stats writer " + spy::FormatPrefix(KeyOf(writer_side)) + "|",
+                                {" process=stat-actor", " topic=airdrop/transitions"});
   ASSERT_EQ(writers.size(), 1u) << out;
   EXPECT_GT(Field(writers[0], " resent=").value_or(0), 0u) << writers[0];
   const auto report = Matching(out, "stats report ", {"final=true"});
@@ -365,8 +366,8 @@ TEST(Statistics, SpyWithoutStatisticsAnywhereSaysSo) {
   const auto exit_code = spy.Finish(seconds(10));
   ASSERT_TRUE(exit_code.has_value());
   EXPECT_EQ(*exit_code, 0) << spy.stderr_text();
-  const auto reports = Matching(spy.stdout_text(), "stats report ", {"final=true", "samples=0",
-                                                                     "--statistics"});
+  const auto reports =
+      Matching(spy.stdout_text(), "stats report ", {"final=true", "samples=0", "--statistics"});
   EXPECT_EQ(reports.size(), 1u) << spy.stdout_text();
 }
 
@@ -427,10 +428,11 @@ TEST(StatisticsTable, LinesNameEntitiesAndKeepTheHighestCount) {
             "stats writer 01.0f.00.00.00.00.00.00.00.00.00.00|0.0.1.3 participant=airdrop-actor "
             "process=actor-1 role=actor run=r1 topic=airdrop/transitions data=10 resent=2 "
             "heartbeats=0 gaps=0 throughput_mean_Bps=200 throughput_max_Bps=300");
-  EXPECT_EQ(text[4],
-            "stats reader 02.0f.00.00.00.00.00.00.00.00.00.00|0.0.2.4 participant=\"airdrop replay\" "
-            "process=replay role=replay run=r2 topic=- acknacks=5 nackfrags=0 "
-            "throughput_mean_Bps=- throughput_max_Bps=-");
+  EXPECT_EQ(
+      text[4],
+      "stats reader 02.0f.00.00.00.00.00.00.00.00.00.00|0.0.2.4 participant=\"airdrop replay\" "
+      "process=replay role=replay run=r2 topic=- acknacks=5 nackfrags=0 "
+      "throughput_mean_Bps=- throughput_max_Bps=-");
   EXPECT_EQ(text[5],
             "stats latency 01.0f.00.00.00.00.00.00.00.00.00.00|0.0.1.3 -> "
             "02.0f.00.00.00.00.00.00.00.00.00.00|0.0.2.4 from=actor-1 to=replay "

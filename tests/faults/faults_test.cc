@@ -842,15 +842,18 @@ void FaultsTest::FreezePeer(const std::string& exe, const std::string& role) {
   }
   const std::string own_log = out + "/logs/" + role + ".log";
   EXPECT_TRUE(FirstLineAfter(own_log, "exiting (code 75) to rejoin", continued_at).has_value())
-      << own_log << " does not say it left to rejoin\n" << LogTails(out, 20);
+      << own_log << " does not say it left to rejoin\n"
+      << LogTails(out, 20);
   ASSERT_TRUE(FileExists(out + "/report.json")) << run.Output();
   const google::protobuf::Struct report = ReadJson(out + "/report.json");
   const std::string context = Describe(report) + LogTails(out);
   EXPECT_EQ(Number(report, "episodes"), kEpisodes) << context;
   EXPECT_GE(Number(report, "eval.win_rate"), kMinWinRate) << context;
   ExpectRestarts(report,
-                 {{"replay", role == "replay" ? 1 : 0}, {"learner", role == "learner" ? 1 : 0},
-                  {"actor-0", 0}, {"actor-1", 0}},
+                 {{"replay", role == "replay" ? 1 : 0},
+                  {"learner", role == "learner" ? 1 : 0},
+                  {"actor-0", 0},
+                  {"actor-1", 0}},
                  context);
   EXPECT_EQ(Number(report, "resumes"), role == "learner" ? 1 : 0) << context;
   EXPECT_EQ(Number(report, "replay_resumes"), role == "replay" ? 1 : 0) << context;

@@ -17,7 +17,6 @@
 // Own DDS domain (DomainLease) and temporary folder (kept and printed on
 // failure); every process is stopped on every exit path (Child).
 #include <gtest/gtest.h>
-
 #include <unistd.h>
 
 #include <chrono>
@@ -83,9 +82,10 @@ class CycloneInterop : public ::testing::Test {
   // executables; gnuplot replaced by a no-op (figures are not the point).
   SpawnOptions Cluster() const {
     SpawnOptions o;
-    o.argv = {"/bin/bash", Paths::RunLocal(), "--no-build", "--task", "turn_round", "--actors", "1",
-              "--domain", domain_.str(), "--run-id", run_id_, "--out", Path("run"),
-              "--set", "eval.episodes=100"};
+    o.argv = {
+        "/bin/bash", Paths::RunLocal(), "--no-build",       "--task",   "turn_round", "--actors",
+        "1",         "--domain",        domain_.str(),      "--run-id", run_id_,      "--out",
+        Path("run"), "--set",           "eval.episodes=100"};
     o.env["AIRDROP_BIN"] = Paths::BinaryDir();
     SkipFigures(&o, Path("no-figures"));
     o.stdout_path = Path("run_local.out");
@@ -102,23 +102,28 @@ TEST_F(CycloneInterop, CycloneReaderHearsReplayLearnerAndActor) {
   const auto t0 = Clock::now();
   // The readers first, so that they see the run from its start (the status
   // writers are volatile to a best-effort reader: nothing is replayed).
-  Child reader(Reader({"--run-id", run_id_, "--count", "12", "--roles", "replay,learner,actor", "--timeout", "90"},
-                      "cyclone"));
-  Child stranger(Reader({"--run-id", run_id_ + "-other", "--count", "1", "--timeout", "6"}, "stranger"));
-  ASSERT_TRUE(WaitForFileContaining(Path("cyclone.err"), "ready:", 15s)) << ReadFile(Path("cyclone.err"));
-  ASSERT_TRUE(WaitForFileContaining(Path("stranger.err"), "ready:", 15s)) << ReadFile(Path("stranger.err"));
+  Child reader(Reader(
+      {"--run-id", run_id_, "--count", "12", "--roles", "replay,learner,actor", "--timeout", "90"},
+      "cyclone"));
+  Child stranger(
+      Reader({"--run-id", run_id_ + "-other", "--count", "1", "--timeout", "6"}, "stranger"));
+  ASSERT_TRUE(WaitForFileContaining(Path("cyclone.err"), "ready:", 15s))
+      << ReadFile(Path("cyclone.err"));
+  ASSERT_TRUE(WaitForFileContaining(Path("stranger.err"), "ready:", 15s))
+      << ReadFile(Path("stranger.err"));
 
   Child cluster(Cluster());
   const std::optional<int> reader_code = reader.Wait(100s);
   const double reader_s = std::chrono::duration<double>(Clock::now() - t0).count();
   const std::optional<int> cluster_code = cluster.Wait(120s);
   const std::optional<int> stranger_code = stranger.Wait(20s);
-  const std::string context = "\n---- cyclone.err\n" + ReadFile(Path("cyclone.err")) + "---- run_local.out\n" +
-                              ReadFile(Path("run_local.out")) + "---- run_local.err\n" +
-                              ReadFile(Path("run_local.err"));
+  const std::string context = "\n---- cyclone.err\n" + ReadFile(Path("cyclone.err")) +
+                              "---- run_local.out\n" + ReadFile(Path("run_local.out")) +
+                              "---- run_local.err\n" + ReadFile(Path("run_local.err"));
 
   ASSERT_TRUE(reader_code.has_value()) << "the Cyclone reader did not finish in 100 s" << context;
-  EXPECT_EQ(*reader_code, 0) << "expected 12 status samples including replay, learner and actor" << context;
+  EXPECT_EQ(*reader_code, 0) << "expected 12 status samples including replay, learner and actor"
+                             << context;
 
   // What it heard, per process: roles, incarnations.
   std::map<std::string, std::set<std::string>> roles;         // process -> roles
@@ -147,7 +152,8 @@ TEST_F(CycloneInterop, CycloneReaderHearsReplayLearnerAndActor) {
   const std::map<std::string, std::string> expected = {
       {"replay", "replay"}, {"learner", "learner"}, {"actor-0", "actor"}};
   for (const auto& [process, role] : expected) {
-    ASSERT_EQ(roles.count(process), 1u) << "no status from " << process << "; heard " << heard << context;
+    ASSERT_EQ(roles.count(process), 1u)
+        << "no status from " << process << "; heard " << heard << context;
     EXPECT_EQ(roles[process], std::set<std::string>{role}) << process << "; heard " << heard;
   }
   EXPECT_EQ(roles.size(), expected.size()) << "heard " << heard;
@@ -163,7 +169,8 @@ TEST_F(CycloneInterop, CycloneReaderHearsReplayLearnerAndActor) {
     ASSERT_TRUE(FileExists(summary_path)) << summary_path << context;
     const model::ProcessSummary summary = ReadSummary(summary_path);
     EXPECT_EQ(incarnations[process].count(IncarnationHex(summary.incarnation())), 1u)
-        << process << ": summary incarnation " << IncarnationHex(summary.incarnation()) << " not among those heard";
+        << process << ": summary incarnation " << IncarnationHex(summary.incarnation())
+        << " not among those heard";
   }
   bool actor_summary_matched = false;
   std::string actor_summaries;
@@ -173,19 +180,24 @@ TEST_F(CycloneInterop, CycloneReaderHearsReplayLearnerAndActor) {
     const model::ProcessSummary summary = ReadSummary(entry.path().string());
     actor_summaries += name + " ";
     actor_summary_matched =
-        actor_summary_matched || incarnations["actor-0"].count(IncarnationHex(summary.incarnation())) == 1;
+        actor_summary_matched ||
+        incarnations["actor-0"].count(IncarnationHex(summary.incarnation())) == 1;
   }
   EXPECT_TRUE(actor_summary_matched) << "actor-0 summaries: " << actor_summaries;
 
   // Another run's id: Cyclone's partition kept it out, and it said so.
-  ASSERT_TRUE(stranger_code.has_value()) << "the reader with another run id did not stop at its --timeout";
+  ASSERT_TRUE(stranger_code.has_value())
+      << "the reader with another run id did not stop at its --timeout";
   EXPECT_EQ(*stranger_code, 1) << ReadFile(Path("stranger.err"));
-  EXPECT_EQ(ReadFile(Path("stranger.out")), "") << "a reader of another run's partition got samples";
-  EXPECT_NE(ReadFile(Path("stranger.err")).find("timeout after 6 s: received 0 of 1"), std::string::npos)
+  EXPECT_EQ(ReadFile(Path("stranger.out")), "")
+      << "a reader of another run's partition got samples";
+  EXPECT_NE(ReadFile(Path("stranger.err")).find("timeout after 6 s: received 0 of 1"),
+            std::string::npos)
       << ReadFile(Path("stranger.err"));
 
-  std::printf("[interop] Cyclone DDS heard %zu status samples (%s) %.1f s after start; test %.1f s\n", lines,
-              heard.c_str(), reader_s, std::chrono::duration<double>(Clock::now() - t0).count());
+  std::printf(
+      "[interop] Cyclone DDS heard %zu status samples (%s) %.1f s after start; test %.1f s\n",
+      lines, heard.c_str(), reader_s, std::chrono::duration<double>(Clock::now() - t0).count());
 }
 
 }  // namespace

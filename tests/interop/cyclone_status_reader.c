@@ -76,20 +76,22 @@ static void OnSignal(int sig) {
 }
 
 static void Usage(FILE* out) {
-  fprintf(out,
-          "usage: " PROGRAM " --domain D --run-id ID [--count N] [--timeout S] [--roles LIST]\n"
-          "       [--interface ADDR] [--peer ADDR] [--print-config]\n"
-          "Reads airdrop/status of run ID (DDS partition airdrop.ID) on DDS domain D with Cyclone DDS\n"
-          "and prints one line per sample.\n"
-          "  --count N       exit 0 after N samples (default 0: watch until --timeout or Ctrl-C)\n"
-          "  --timeout S     give up after S seconds, exit 1 (default 30; 0 = never)\n"
-          "  --roles LIST    with --count: also wait for a sample of each role, e.g.\n"
-          "                  replay,learner,actor\n"
-          "  --interface A   IPv4 address of the interface to use (default: that of the default\n"
-          "                  route's interface, else the first non-loopback interface that is up)\n"
-          "  --peer A        unicast discovery peer (default: the interface address, i.e. a cluster\n"
-          "                  on this host); multicast discovery is used as well\n"
-          "  --print-config  print the Cyclone DDS XML configuration and exit\n");
+  fprintf(
+      out,
+      "usage: " PROGRAM
+      " --domain D --run-id ID [--count N] [--timeout S] [--roles LIST]\n"
+      "       [--interface ADDR] [--peer ADDR] [--print-config]\n"
+      "Reads airdrop/status of run ID (DDS partition airdrop.ID) on DDS domain D with Cyclone DDS\n"
+      "and prints one line per sample.\n"
+      "  --count N       exit 0 after N samples (default 0: watch until --timeout or Ctrl-C)\n"
+      "  --timeout S     give up after S seconds, exit 1 (default 30; 0 = never)\n"
+      "  --roles LIST    with --count: also wait for a sample of each role, e.g.\n"
+      "                  replay,learner,actor\n"
+      "  --interface A   IPv4 address of the interface to use (default: that of the default\n"
+      "                  route's interface, else the first non-loopback interface that is up)\n"
+      "  --peer A        unicast discovery peer (default: the interface address, i.e. a cluster\n"
+      "                  on this host); multicast discovery is used as well\n"
+      "  --print-config  print the Cyclone DDS XML configuration and exit\n");
 }
 
 static bool ParseLong(const char* s, long min, long max, long* out) {
@@ -121,8 +123,8 @@ static bool ValidRunId(const char* s) {
   if (n == 0 || n > 64) return false;
   for (size_t i = 0; i < n; ++i) {
     const char c = s[i];
-    if (!((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '-' ||
-          c == '.')) {
+    if (!((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' ||
+          c == '-' || c == '.')) {
       return false;
     }
   }
@@ -142,7 +144,8 @@ static void DefaultRouteInterface(char* name, size_t size) {
   while (fgets(line, sizeof line, f) != NULL) {
     char iface[IF_NAMESIZE + 1];
     unsigned long dest = 1, gateway = 0, flags = 0;
-    if (sscanf(line, "%16s %lx %lx %lx", iface, &dest, &gateway, &flags) == 4 && dest == 0 && (flags & 1UL)) {
+    if (sscanf(line, "%16s %lx %lx %lx", iface, &dest, &gateway, &flags) == 4 && dest == 0 &&
+        (flags & 1UL)) {
       snprintf(name, size, "%s", iface);
       break;
     }
@@ -312,7 +315,8 @@ int main(int argc, char** argv) {
       dds_create_topic(participant, &airdrop_msg_ProcessStatus_desc, "airdrop/status", NULL, NULL);
   dds_qos_t* sub_qos = dds_create_qos();
   dds_qset_partition1(sub_qos, partition);
-  const dds_entity_t subscriber = topic < 0 ? topic : dds_create_subscriber(participant, sub_qos, NULL);
+  const dds_entity_t subscriber =
+      topic < 0 ? topic : dds_create_subscriber(participant, sub_qos, NULL);
   dds_delete_qos(sub_qos);
   dds_qos_t* qos = dds_create_qos();
   dds_qset_reliability(qos, DDS_RELIABILITY_BEST_EFFORT, 0);
@@ -320,7 +324,8 @@ int main(int argc, char** argv) {
   /* The type has no key: every writer's samples share one instance, so keep a
    * few per process of a run (the cluster's reader profile keeps 4). */
   dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 64);
-  const dds_entity_t reader = subscriber < 0 ? subscriber : dds_create_reader(subscriber, topic, qos, NULL);
+  const dds_entity_t reader =
+      subscriber < 0 ? subscriber : dds_create_reader(subscriber, topic, qos, NULL);
   dds_delete_qos(qos);
   if (reader < 0) {
     fprintf(stderr, PROGRAM ": creating the airdrop/status reader: %s\n", dds_strretcode(reader));
@@ -333,11 +338,13 @@ int main(int argc, char** argv) {
     goto done;
   }
 
-  fprintf(stderr,
-          PROGRAM ": ready: Cyclone DDS %s, domain %ld, partition %s, topic airdrop/status, interface %s (%s), "
-          "peer %s; waiting for %ld sample(s)%s%s, timeout %g s\n",
-          DDS_VERSION, domain, partition, iface_addr, iface_name, peer_addr, count,
-          n_roles > 0 ? " and roles " : "", n_roles > 0 ? roles_arg : "", timeout_s);
+  fprintf(
+      stderr,
+      PROGRAM
+      ": ready: Cyclone DDS %s, domain %ld, partition %s, topic airdrop/status, interface %s (%s), "
+      "peer %s; waiting for %ld sample(s)%s%s, timeout %g s\n",
+      DDS_VERSION, domain, partition, iface_addr, iface_name, peer_addr, count,
+      n_roles > 0 ? " and roles " : "", n_roles > 0 ? roles_arg : "", timeout_s);
 
   void* samples[TAKE_MAX] = {NULL};
   dds_sample_info_t infos[TAKE_MAX];
@@ -368,9 +375,11 @@ int main(int argc, char** argv) {
       dds_subscription_matched_status_t m;
       const bool have_m = dds_get_subscription_matched_status(reader, &m) == DDS_RETCODE_OK;
       fprintf(stderr,
-              PROGRAM ": timeout after %g s: received %ld of %ld sample(s) on airdrop/status, domain %ld, "
+              PROGRAM
+              ": timeout after %g s: received %ld of %ld sample(s) on airdrop/status, domain %ld, "
               "partition %s; matched writers now %" PRIu32 " (most at once %" PRIu32 ")",
-              timeout_s, received, count, domain, partition, have_m ? m.current_count : 0u, max_writers);
+              timeout_s, received, count, domain, partition, have_m ? m.current_count : 0u,
+              max_writers);
       if (n_roles > 0) {
         int missing = 0;
         fprintf(stderr, "; roles missing:");
@@ -383,11 +392,13 @@ int main(int argc, char** argv) {
         if (missing == 0) fprintf(stderr, " none");
       }
       if (max_writers == 0) {
-        fprintf(stderr,
-                ". No status writer was ever matched: is the run id right, is the cluster running on this "
-                "domain, and is %s the interface its participants announce? (a Cyclone participant on "
-                "loopback never matches Fast DDS, which announces only non-loopback addresses)",
-                iface_addr);
+        fprintf(
+            stderr,
+            ". No status writer was ever matched: is the run id right, is the cluster running on "
+            "this "
+            "domain, and is %s the interface its participants announce? (a Cyclone participant on "
+            "loopback never matches Fast DDS, which announces only non-loopback addresses)",
+            iface_addr);
       }
       fprintf(stderr, "\n");
       rc = 1;
@@ -402,7 +413,8 @@ int main(int argc, char** argv) {
       break;
     }
     dds_subscription_matched_status_t m;
-    if (dds_get_subscription_matched_status(reader, &m) == DDS_RETCODE_OK && m.current_count > max_writers) {
+    if (dds_get_subscription_matched_status(reader, &m) == DDS_RETCODE_OK &&
+        m.current_count > max_writers) {
       max_writers = m.current_count;
       fprintf(stderr, PROGRAM ": matched %" PRIu32 " status writer(s) at %.2f s\n", max_writers,
               Seconds() - start);
@@ -424,12 +436,14 @@ int main(int argc, char** argv) {
       PrintClean(s->process);
       fputs(" role=", stdout);
       PrintClean(s->role);
-      printf(" index=%" PRIu32 " incarnation=%016" PRIx64 " uptime_s=%.2f steps=%" PRIu64 " episodes=%" PRIu64
-             " wins=%" PRIu64 " sent=%" PRIu64 " received=%" PRIu64 " dropped=%" PRIu64 " rejected=%" PRIu64
-             " weights=v%" PRIu64 " queue=%" PRIu32 " table=%" PRIu64 " served=%" PRIu64 " rate=%.1f note=\"",
-             s->index, s->incarnation, s->uptime_s, s->steps, s->episodes, s->wins, s->transitions_sent,
-             s->transitions_received, s->transitions_dropped, s->batches_rejected, s->weight_version,
-             s->queue_depth, s->table_size, s->samples_served, s->rate);
+      printf(" index=%" PRIu32 " incarnation=%016" PRIx64 " uptime_s=%.2f steps=%" PRIu64
+             " episodes=%" PRIu64 " wins=%" PRIu64 " sent=%" PRIu64 " received=%" PRIu64
+             " dropped=%" PRIu64 " rejected=%" PRIu64 " weights=v%" PRIu64 " queue=%" PRIu32
+             " table=%" PRIu64 " served=%" PRIu64 " rate=%.1f note=\"",
+             s->index, s->incarnation, s->uptime_s, s->steps, s->episodes, s->wins,
+             s->transitions_sent, s->transitions_received, s->transitions_dropped,
+             s->batches_rejected, s->weight_version, s->queue_depth, s->table_size,
+             s->samples_served, s->rate);
       PrintClean(s->note);
       fputs("\"\n", stdout);
     }
@@ -439,7 +453,8 @@ int main(int argc, char** argv) {
       memset(samples, 0, sizeof samples); /* the next take loans afresh */
     }
   }
-  if (rc == 0) fprintf(stderr, PROGRAM ": done: %ld sample(s) in %.2f s\n", received, Seconds() - start);
+  if (rc == 0)
+    fprintf(stderr, PROGRAM ": done: %ld sample(s) in %.2f s\n", received, Seconds() - start);
 
 done:
   dds_delete(participant);

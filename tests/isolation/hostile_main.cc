@@ -15,6 +15,12 @@
 // properties airdrop.run_id / role / process that airdrop processes
 // announce); without it, it is a stranger. It prints one line per thing it
 // did ("wrote 40 control stop") and exits 0 after --duration (default 20 s).
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -23,12 +29,6 @@
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
-#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
-
-#include <chrono>
-#include <cstdio>
-#include <cstdlib>
-#include <cstring>
 #include <memory>
 #include <random>
 #include <string>
@@ -53,8 +53,10 @@ struct Options {
 };
 
 [[noreturn]] void Usage(const char* why) {
-  std::fprintf(stderr, "airdrop-hostile: %s\nusage: airdrop-hostile --domain D --act ACT [--partition P] "
-                       "[--as ROLE:PROCESS:RUN] [--duration SEC] [--task 1|2]\n", why);
+  std::fprintf(stderr,
+               "airdrop-hostile: %s\nusage: airdrop-hostile --domain D --act ACT [--partition P] "
+               "[--as ROLE:PROCESS:RUN] [--duration SEC] [--task 1|2]\n",
+               why);
   std::exit(2);
 }
 
@@ -65,7 +67,8 @@ class Hostile {
     qos.name("hostile-" + o.act);
     // UDP only, like the cluster (deploy/qos/airdrop_qos.xml).
     qos.transport().use_builtin_transports = false;
-    qos.transport().user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
+    qos.transport().user_transports.push_back(
+        std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
     qos.wire_protocol().builtin.discovery_config.leaseDuration_announcementperiod = {0, 250000000};
     if (!o.as.empty()) {
       const size_t a = o.as.find(':'), b = o.as.find(':', a + 1);
@@ -76,7 +79,8 @@ class Hostile {
       p.emplace_back("airdrop.process", o.as.substr(a + 1, b - a - 1), true);
       p.emplace_back("airdrop.incarnation", "00000000deadbeef", true);
     }
-    participant_ = fdds::DomainParticipantFactory::get_instance()->create_participant(o.domain, qos);
+    participant_ =
+        fdds::DomainParticipantFactory::get_instance()->create_participant(o.domain, qos);
     if (!participant_) Usage("cannot create the participant");
     fdds::PublisherQos pq;
     pq.partition().push_back(o.partition.c_str());
@@ -109,7 +113,8 @@ class Hostile {
       q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
       q.history().depth = 64;
     }
-    q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+    q.endpoint().history_memory_policy =
+        eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
     return publisher_->create_datawriter(topic, q);
   }
   // A reliable KEEP_ALL reader that never takes: a stuck monitoring tool.
@@ -147,14 +152,18 @@ class Hostile {
 };
 
 int Hostile::Transitions(const std::string& kind) {
-  auto* writer = Writer(TopicOf("airdrop/transitions", new airdrop::msg::TransitionBatchPubSubType()), false);
+  auto* writer =
+      Writer(TopicOf("airdrop/transitions", new airdrop::msg::TransitionBatchPubSubType()), false);
   const bool guidance = o_.task == 2;
   const size_t dim = guidance ? 3 : 2;
   const size_t n = kind == "huge-batch" ? 4000000 : 64;
   airdrop::msg::TransitionBatch b;
-  const std::string process = o_.as.empty() ? "actor-0" : o_.as.substr(o_.as.find(':') + 1, o_.as.rfind(':') - o_.as.find(':') - 1);
+  const std::string process =
+      o_.as.empty() ? "actor-0"
+                    : o_.as.substr(o_.as.find(':') + 1, o_.as.rfind(':') - o_.as.find(':') - 1);
   b.actor_id(process);
-  b.actor_index(static_cast<uint32_t>(std::atoi(process.c_str() + std::min<size_t>(6, process.size()))));
+  b.actor_index(
+      static_cast<uint32_t>(std::atoi(process.c_str() + std::min<size_t>(6, process.size()))));
   b.incarnation(o_.as.empty() ? 0x1234 : 0xdeadbeef);
   b.task(static_cast<uint8_t>(o_.task));
   b.state_dim(static_cast<uint32_t>(dim));
@@ -166,7 +175,9 @@ int Hostile::Transitions(const std::string& kind) {
   b.states(states);
   b.next_states(states);
   b.actions(std::vector<float>(n, 0.0f));
-  b.rewards(std::vector<float>(n, kind == "absurd-rewards" ? 1e30f : kind == "impossible-rewards" ? 5.0f : 0.1f));
+  b.rewards(std::vector<float>(n, kind == "absurd-rewards"       ? 1e30f
+                                  : kind == "impossible-rewards" ? 5.0f
+                                                                 : 0.1f));
   b.terminals(std::vector<uint8_t>(n, 0));
   uint64_t written = 0, seq = 0, first = kind == "far-sequence" ? 35000000000000ull : 0;
   // Start the stream when a reader (the replay) is there, as an actor does.
@@ -194,20 +205,27 @@ int Hostile::Transitions(const std::string& kind) {
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(kind == "far-sequence" ? 50 : 5));
   }
-  Say("wrote " + std::to_string(written) + " " + kind + " batches of " + std::to_string(n) + " transitions");
+  Say("wrote " + std::to_string(written) + " " + kind + " batches of " + std::to_string(n) +
+      " transitions");
   return 0;
 }
 
 int Hostile::Run() {
-  deadline_ = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o_.duration_s));
+  deadline_ = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                 std::chrono::duration<double>(o_.duration_s));
   const std::string& act = o_.act;
   if (act == "stuck-reader") {
     std::vector<fdds::DataReader*> readers;
-    readers.push_back(StuckReader(TopicOf("airdrop/episodes", new airdrop::msg::EpisodeResultPubSubType())));
-    readers.push_back(StuckReader(TopicOf("airdrop/transitions", new airdrop::msg::TransitionBatchPubSubType())));
-    readers.push_back(StuckReader(TopicOf("airdrop/sample_batches", new airdrop::msg::SampleBatchPubSubType())));
-    readers.push_back(StuckReader(TopicOf("airdrop/sample_requests", new airdrop::msg::SampleRequestPubSubType())));
-    readers.push_back(StuckReader(TopicOf("airdrop/priority_updates", new airdrop::msg::PriorityUpdatePubSubType())));
+    readers.push_back(
+        StuckReader(TopicOf("airdrop/episodes", new airdrop::msg::EpisodeResultPubSubType())));
+    readers.push_back(
+        StuckReader(TopicOf("airdrop/transitions", new airdrop::msg::TransitionBatchPubSubType())));
+    readers.push_back(
+        StuckReader(TopicOf("airdrop/sample_batches", new airdrop::msg::SampleBatchPubSubType())));
+    readers.push_back(StuckReader(
+        TopicOf("airdrop/sample_requests", new airdrop::msg::SampleRequestPubSubType())));
+    readers.push_back(StuckReader(
+        TopicOf("airdrop/priority_updates", new airdrop::msg::PriorityUpdatePubSubType())));
     int matched = 0, most = 0;
     while (Alive()) {
       matched = 0;
@@ -247,7 +265,8 @@ int Hostile::Run() {
     fdds::SampleInfo info;
     bool got = false;
     while (Alive() && !got) {
-      got = reader->take_next_sample(&w, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK &&
+      got = reader->take_next_sample(&w, &info) ==
+                eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK &&
             info.valid_data;
       if (!got) std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
@@ -267,7 +286,8 @@ int Hostile::Run() {
     return 0;
   }
   if (act == "winning-episodes") {
-    auto* writer = Writer(TopicOf("airdrop/episodes", new airdrop::msg::EpisodeResultPubSubType()), false);
+    auto* writer =
+        Writer(TopicOf("airdrop/episodes", new airdrop::msg::EpisodeResultPubSubType()), false);
     airdrop::msg::EpisodeResult e;
     e.actor_id("actor-0");
     e.actor_index(0);
@@ -288,7 +308,8 @@ int Hostile::Run() {
     return 0;
   }
   if (act == "impostor-status") {
-    auto* writer = Writer(TopicOf("airdrop/status", new airdrop::msg::ProcessStatusPubSubType()), true);
+    auto* writer =
+        Writer(TopicOf("airdrop/status", new airdrop::msg::ProcessStatusPubSubType()), true);
     airdrop::msg::ProcessStatus replay, learner;
     replay.process("replay");
     replay.role("replay");
@@ -309,7 +330,8 @@ int Hostile::Run() {
     Say("wrote " + std::to_string(written) + " forged replay/learner status");
     return 0;
   }
-  if (act == "absurd-rewards" || act == "impossible-rewards" || act == "huge-batch" || act == "far-sequence") {
+  if (act == "absurd-rewards" || act == "impossible-rewards" || act == "huge-batch" ||
+      act == "far-sequence") {
     return Transitions(act);
   }
   Usage(("unknown --act " + act).c_str());
@@ -325,13 +347,20 @@ int main(int argc, char** argv) {
       if (i + 1 >= argc) Usage((a + " needs a value").c_str());
       return argv[++i];
     };
-    if (a == "--domain") o.domain = std::atoi(value().c_str());
-    else if (a == "--act") o.act = value();
-    else if (a == "--partition") o.partition = value();
-    else if (a == "--as") o.as = value();
-    else if (a == "--duration") o.duration_s = std::atof(value().c_str());
-    else if (a == "--task") o.task = std::atoi(value().c_str());
-    else Usage(("unknown flag " + a).c_str());
+    if (a == "--domain")
+      o.domain = std::atoi(value().c_str());
+    else if (a == "--act")
+      o.act = value();
+    else if (a == "--partition")
+      o.partition = value();
+    else if (a == "--as")
+      o.as = value();
+    else if (a == "--duration")
+      o.duration_s = std::atof(value().c_str());
+    else if (a == "--task")
+      o.task = std::atoi(value().c_str());
+    else
+      Usage(("unknown flag " + a).c_str());
   }
   if (o.domain < 0 || o.act.empty()) Usage("--domain and --act are required");
   Hostile h(o);

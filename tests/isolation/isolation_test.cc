@@ -55,7 +55,8 @@ double CountMatching(const google::protobuf::Struct& report, const std::string& 
   if (it == report.fields().end()) return -1;
   double sum = 0;
   for (const auto& [key, value] : it->second.struct_value().fields()) {
-    if (keys) *keys += key + "=" + std::to_string(static_cast<long long>(value.number_value())) + "; ";
+    if (keys)
+      *keys += key + "=" + std::to_string(static_cast<long long>(value.number_value())) + "; ";
     bool all = true;
     for (const std::string& n : needles) all = all && key.find(n) != std::string::npos;
     if (all) sum += value.number_value();
@@ -79,9 +80,11 @@ class IsolationTest : public ::testing::Test {
 
   SpawnOptions RunLocal(const std::vector<std::string>& extra) const {
     SpawnOptions o;
-    o.argv = {"/bin/bash", Paths::RunLocal(), "--no-build", "--task", "guidance", "--actors", "2",
-              "--domain", domain_.str(), "--run-id", run_id_, "--out", Path("run"),
-              "--set", "schedule.keep_best_policy=false"};
+    o.argv = {"/bin/bash", Paths::RunLocal(), "--no-build",
+              "--task",    "guidance",        "--actors",
+              "2",         "--domain",        domain_.str(),
+              "--run-id",  run_id_,           "--out",
+              Path("run"), "--set",           "schedule.keep_best_policy=false"};
     o.argv.insert(o.argv.end(), extra.begin(), extra.end());
     o.env["AIRDROP_BIN"] = Paths::BinaryDir();
     SkipFigures(&o, Path("no-figures"));
@@ -93,7 +96,8 @@ class IsolationTest : public ::testing::Test {
   std::unique_ptr<Child> StartHostile(const std::string& act, const std::vector<std::string>& extra,
                                       const std::string& tag = "hostile") {
     SpawnOptions o;
-    o.argv = {Hostile(), "--domain", domain_.str(), "--act", act, "--task", "2", "--duration", "600"};
+    o.argv = {Hostile(), "--domain", domain_.str(), "--act", act,
+              "--task",  "2",        "--duration",  "600"};
     o.argv.insert(o.argv.end(), extra.begin(), extra.end());
     o.stdout_path = Path(tag + ".out");
     o.stderr_path = Path(tag + ".err");
@@ -107,8 +111,10 @@ class IsolationTest : public ::testing::Test {
   google::protobuf::Struct RunToReport(const std::vector<std::string>& extra = {},
                                        std::chrono::seconds timeout = 240s) {
     RunResult r = RunToCompletion(RunLocal(extra), timeout);
-    context_ = "run_local.sh exit " + (r.exit_code ? std::to_string(*r.exit_code) : std::string("timeout")) +
-               "\n" + r.output.substr(r.output.size() > 3000 ? r.output.size() - 3000 : 0) + "\n" + r.errors;
+    context_ = "run_local.sh exit " +
+               (r.exit_code ? std::to_string(*r.exit_code) : std::string("timeout")) + "\n" +
+               r.output.substr(r.output.size() > 3000 ? r.output.size() - 3000 : 0) + "\n" +
+               r.errors;
     EXPECT_EQ(r.exit_code, std::optional<int>(0)) << context_;
     seconds_ = r.seconds;
     if (!FileExists(Path("run/report.json"))) {
@@ -125,8 +131,9 @@ class IsolationTest : public ::testing::Test {
   void ExpectNormalRun(const google::protobuf::Struct& report) {
     const double budget = Number(report, "config.schedule.episodes");
     EXPECT_EQ(Number(report, "episodes"), budget) << context_;
-    EXPECT_GE(Number(report, "eval.win_rate"), 0.95) << "guidance trains to ~98.7 % unharmed (final policy)\n"
-                                                      << context_;
+    EXPECT_GE(Number(report, "eval.win_rate"), 0.95)
+        << "guidance trains to ~98.7 % unharmed (final policy)\n"
+        << context_;
     ASSERT_NE(Find(report, "transitions_accounted"), nullptr) << context_;
     EXPECT_EQ(Find(report, "transitions_accounted")->bool_value(), true) << context_;
     std::string keys;
@@ -177,7 +184,9 @@ TEST_F(IsolationTest, ForeignControlStopIsIgnored) {
   const auto report = RunToReport();
   ExpectNormalRun(report);
   std::string keys;
-  EXPECT_GT(CountMatching(report, "ignored_by_reason", {"airdrop/control", "not of this run"}, &keys), 0) << keys;
+  EXPECT_GT(
+      CountMatching(report, "ignored_by_reason", {"airdrop/control", "not of this run"}, &keys), 0)
+      << keys;
 }
 
 TEST_F(IsolationTest, ForeignWeightsAreIgnored) {
@@ -185,12 +194,15 @@ TEST_F(IsolationTest, ForeignWeightsAreIgnored) {
   const auto report = RunToReport();
   ExpectNormalRun(report);
   std::string keys;
-  EXPECT_GT(CountMatching(report, "ignored_by_reason", {"actor: airdrop/weights", "not of this run"}, &keys), 0)
+  EXPECT_GT(CountMatching(report, "ignored_by_reason",
+                          {"actor: airdrop/weights", "not of this run"}, &keys),
+            0)
       << keys;
   for (int i = 0; i < 2; ++i) {
     for (const auto& e : std::filesystem::directory_iterator(Path("run"))) {
       const std::string f = e.path().filename().string();
-      if (f.rfind("actor-" + std::to_string(i) + ".", 0) != 0 || e.path().extension() != ".json") continue;
+      if (f.rfind("actor-" + std::to_string(i) + ".", 0) != 0 || e.path().extension() != ".json")
+        continue;
       const model::ProcessSummary s = ReadSummary(e.path().string());
       EXPECT_LT(s.weight_version_last(), 1000000000000ull) << f << " ran the forged weights";
       EXPECT_GT(s.weight_updates_applied(), 0u) << f;
@@ -204,17 +216,19 @@ TEST_F(IsolationTest, ForeignEpisodesAreIgnored) {
   const auto report = RunToReport();
   ExpectNormalRun(report);
   std::string keys;
-  EXPECT_GE(CountMatching(report, "ignored_by_reason", {"learner: airdrop/episodes"}, &keys), 1) << keys;
+  EXPECT_GE(CountMatching(report, "ignored_by_reason", {"learner: airdrop/episodes"}, &keys), 1)
+      << keys;
 }
 
 TEST_F(IsolationTest, ForgedStatusDoesNotStartAnActor) {
   auto hostile = StartHostile("impostor-status", {"--partition", Partition()});
   SpawnOptions o;
-  o.argv = {Paths::Actor(), "--task", "guidance", "--domain", domain_.str(), "--run-id", run_id_,
-            "--index", "0", "--out", Path("."), "--peer-timeout", "5"};
+  o.argv = {Paths::Actor(), "--task", "guidance", "--domain", domain_.str(),    "--run-id", run_id_,
+            "--index",      "0",      "--out",    Path("."),  "--peer-timeout", "5"};
   o.stdout_path = Path("actor.out");
   const RunResult r = RunToCompletion(o, 60s);
-  EXPECT_EQ(r.exit_code, std::optional<int>(4)) << "the actor must keep waiting for a real replay\n" << r.output;
+  EXPECT_EQ(r.exit_code, std::optional<int>(4)) << "the actor must keep waiting for a real replay\n"
+                                                << r.output;
   EXPECT_NE(r.output.find("waiting for replay"), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("matched replay and learner"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("ignoring samples on airdrop/status"), std::string::npos) << r.output;
@@ -225,29 +239,39 @@ TEST_F(IsolationTest, ForgedStatusIsIgnoredInARun) {
   const auto report = RunToReport();
   ExpectNormalRun(report);
   std::string keys;
-  EXPECT_GT(CountMatching(report, "ignored_by_reason", {"airdrop/status", "not of this run"}, &keys), 0) << keys;
+  EXPECT_GT(
+      CountMatching(report, "ignored_by_reason", {"airdrop/status", "not of this run"}, &keys), 0)
+      << keys;
 }
 
 TEST_F(IsolationTest, AbsurdRewardsAreRejected) {
-  auto hostile = StartHostile("absurd-rewards", {"--partition", Partition(), "--as", "actor:actor-7:" + run_id_});
+  auto hostile = StartHostile("absurd-rewards",
+                              {"--partition", Partition(), "--as", "actor:actor-7:" + run_id_});
   const auto report = RunToReport();
   ExpectNormalRun(report);
   std::string keys;
-  EXPECT_GT(CountMatching(report, "rejected_by_reason", {"replay: airdrop/transitions: reward"}, &keys), 0) << keys;
+  EXPECT_GT(
+      CountMatching(report, "rejected_by_reason", {"replay: airdrop/transitions: reward"}, &keys),
+      0)
+      << keys;
 }
 
 TEST_F(IsolationTest, ImpossibleRewardsAreRejected) {
-  auto hostile =
-      StartHostile("impossible-rewards", {"--partition", Partition(), "--as", "actor:actor-7:" + run_id_});
+  auto hostile = StartHostile("impossible-rewards",
+                              {"--partition", Partition(), "--as", "actor:actor-7:" + run_id_});
   const auto report = RunToReport();
   ExpectNormalRun(report);
   std::string keys;
-  EXPECT_GT(CountMatching(report, "rejected_by_reason", {"replay: airdrop/transitions: reward"}, &keys), 0) << keys;
+  EXPECT_GT(
+      CountMatching(report, "rejected_by_reason", {"replay: airdrop/transitions: reward"}, &keys),
+      0)
+      << keys;
   EXPECT_EQ(CountMatching(report, "rejected_by_reason", {"actor-0"}), 0) << keys;
 }
 
 TEST_F(IsolationTest, HugeBatchIsRefused) {
-  auto hostile = StartHostile("huge-batch", {"--partition", Partition(), "--as", "actor:actor-7:" + run_id_});
+  auto hostile =
+      StartHostile("huge-batch", {"--partition", Partition(), "--as", "actor:actor-7:" + run_id_});
   Child run(RunLocal({}));
   // The replay's peak memory while the 112 MB batch is offered to it.
   uint64_t peak_kb = 0;
@@ -258,7 +282,8 @@ TEST_F(IsolationTest, HugeBatchIsRefused) {
       std::ifstream status("/proc/" + pid + "/status");
       std::string line;
       while (std::getline(status, line)) {
-        if (line.rfind("VmHWM:", 0) == 0) peak_kb = std::max<uint64_t>(peak_kb, std::stoull(line.substr(6)));
+        if (line.rfind("VmHWM:", 0) == 0)
+          peak_kb = std::max<uint64_t>(peak_kb, std::stoull(line.substr(6)));
       }
     }
     std::this_thread::sleep_for(100ms);
@@ -266,31 +291,40 @@ TEST_F(IsolationTest, HugeBatchIsRefused) {
   ASSERT_EQ(run.Wait(1s), std::optional<int>(0)) << ReadFile(Path("run_local.out"));
   const auto report = ReadJson(Path("run/report.json"));
   ExpectNormalRun(report);
-  EXPECT_LT(peak_kb, 150u * 1024) << "the replay stored the 112 MB batch (peak RSS " << peak_kb / 1024 << " MB)";
+  EXPECT_LT(peak_kb, 150u * 1024) << "the replay stored the 112 MB batch (peak RSS "
+                                  << peak_kb / 1024 << " MB)";
   EXPECT_NE(hostile->Output().find(""), std::string::npos);
 }
 
 TEST_F(IsolationTest, FarSequenceIsRejectedNotDropped) {
-  auto hostile = StartHostile("far-sequence", {"--partition", Partition(), "--as", "actor:actor-7:" + run_id_});
+  auto hostile = StartHostile("far-sequence",
+                              {"--partition", Partition(), "--as", "actor:actor-7:" + run_id_});
   const auto report = RunToReport();
   ExpectNormalRun(report);  // dropped == 0: not counted as a drop
   std::string keys;
-  EXPECT_GT(CountMatching(report, "rejected_by_reason", {"airdrop/transitions", "far from"}, &keys), 0) << keys;
+  EXPECT_GT(CountMatching(report, "rejected_by_reason", {"airdrop/transitions", "far from"}, &keys),
+            0)
+      << keys;
 }
 
 TEST_F(IsolationTest, ImpostorOfARealActorIsIgnored) {
   // Joins once the real actor-0 is up (without --secure, a participant
   // that claims a name first holds it: README, "Security and isolation").
   Child run(RunLocal({}));
-  ASSERT_TRUE(WaitForFileContaining(Path("run/logs/actor-0.log"), "matched replay and learner", 60s))
+  ASSERT_TRUE(
+      WaitForFileContaining(Path("run/logs/actor-0.log"), "matched replay and learner", 60s))
       << ReadFile(Path("run_local.out"));
-  auto hostile = StartHostile("far-sequence", {"--partition", Partition(), "--as", "actor:actor-0:" + run_id_});
+  auto hostile = StartHostile("far-sequence",
+                              {"--partition", Partition(), "--as", "actor:actor-0:" + run_id_});
   ASSERT_EQ(run.Wait(240s), std::optional<int>(0)) << ReadFile(Path("run_local.out"));
   context_ = ReadFile(Path("run_local.out"));
   const auto report = ReadJson(Path("run/report.json"));
   ExpectNormalRun(report);
   std::string keys;
-  EXPECT_GT(CountMatching(report, "ignored_by_reason", {"replay: airdrop/transitions", "impostor"}, &keys), 0) << keys;
+  EXPECT_GT(CountMatching(report, "ignored_by_reason", {"replay: airdrop/transitions", "impostor"},
+                          &keys),
+            0)
+      << keys;
 }
 
 TEST_F(IsolationTest, SecureRunTrainsAndKeepsStrangersOut) {

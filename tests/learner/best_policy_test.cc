@@ -56,13 +56,15 @@ TEST(BestPolicyKeeper, KeepingTheBestNeedsValidation) {
   ASSERT_FALSE(cfg.ok());
   EXPECT_NE(cfg.status().message().find("schedule.keep_best_policy"), std::string::npos)
       << cfg.status().message();
-  EXPECT_TRUE(config::BuildConfig("", config::TURN_ROUND,
-                                  {"schedule.validate_every_episodes=0", "schedule.keep_best_policy=false"})
-                  .ok());
+  EXPECT_TRUE(
+      config::BuildConfig("", config::TURN_ROUND,
+                          {"schedule.validate_every_episodes=0", "schedule.keep_best_policy=false"})
+          .ok());
 }
 
 TEST(BestPolicyKeeper, TestsTheBestValidatedPolicyNotTheLast) {
-  const auto cfg = TurnRoundConfig({"schedule.validate_every_episodes=10", "schedule.validate_episodes=100"});
+  const auto cfg =
+      TurnRoundConfig({"schedule.validate_every_episodes=10", "schedule.validate_episodes=100"});
   BestPolicyKeeper keeper(cfg, "");
   Mlp good = ProportionalActor(cfg);
   Mlp bad = StraightActor(cfg);
@@ -84,8 +86,9 @@ TEST(BestPolicyKeeper, TestsTheBestValidatedPolicyNotTheLast) {
 }
 
 TEST(BestPolicyKeeper, FinalPolicyWhenNotKept) {
-  const auto cfg = TurnRoundConfig({"schedule.validate_every_episodes=10", "schedule.validate_episodes=50",
-                                    "schedule.keep_best_policy=false"});
+  const auto cfg =
+      TurnRoundConfig({"schedule.validate_every_episodes=10", "schedule.validate_episodes=50",
+                       "schedule.keep_best_policy=false"});
   BestPolicyKeeper keeper(cfg, "");
   Mlp good = ProportionalActor(cfg);
   Mlp bad = StraightActor(cfg);
@@ -99,7 +102,8 @@ TEST(BestPolicyKeeper, FinalPolicyWhenNotKept) {
 }
 
 TEST(BestPolicyKeeper, TiesGoToTheLaterPolicy) {
-  const auto cfg = TurnRoundConfig({"schedule.validate_every_episodes=10", "schedule.validate_episodes=50"});
+  const auto cfg =
+      TurnRoundConfig({"schedule.validate_every_episodes=10", "schedule.validate_episodes=50"});
   BestPolicyKeeper keeper(cfg, "");
   Mlp good = ProportionalActor(cfg);
   ASSERT_TRUE(keeper.MaybeValidate(10, &good, 0, 0.0));
@@ -110,14 +114,16 @@ TEST(BestPolicyKeeper, TiesGoToTheLaterPolicy) {
 TEST(BestPolicyKeeper, ValidatesOncePerPeriodAndWritesCsv) {
   const std::string path = ::testing::TempDir() + "best_policy_validation.csv";
   std::remove(path.c_str());
-  const auto cfg = TurnRoundConfig({"schedule.validate_every_episodes=10", "schedule.validate_episodes=20"});
+  const auto cfg =
+      TurnRoundConfig({"schedule.validate_every_episodes=10", "schedule.validate_episodes=20"});
   {
     BestPolicyKeeper keeper(cfg, path);
     Mlp good = ProportionalActor(cfg);
     EXPECT_FALSE(keeper.MaybeValidate(5, &good, 0, 0.0));
     EXPECT_TRUE(keeper.MaybeValidate(10, &good, 7, 0.5));
     EXPECT_FALSE(keeper.MaybeValidate(12, &good, 0, 0.0));
-    EXPECT_TRUE(keeper.MaybeValidate(25, &good, 9, 1.5));  // one validation for the boundary 20 it passed
+    EXPECT_TRUE(
+        keeper.MaybeValidate(25, &good, 9, 1.5));  // one validation for the boundary 20 it passed
     EXPECT_FALSE(keeper.MaybeValidate(29, &good, 0, 0.0));
     EXPECT_TRUE(keeper.MaybeValidate(30, &good, 11, 2.5));
   }

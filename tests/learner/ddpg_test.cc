@@ -77,8 +77,12 @@ TEST(Ddpg, ReturnsAbsoluteTdErrorsAndWeightsScaleTheLoss) {
   std::vector<uint8_t> t(n, 1);
   std::vector<float> td_a, td_b;
   UpdateStats sa, sb;
-  ASSERT_TRUE(a.Update({n, 2, s.data(), act.data(), r.data(), s2.data(), t.data(), nullptr}, &td_a, &sa).ok());
-  ASSERT_TRUE(b.Update({n, 2, s.data(), act.data(), r.data(), s2.data(), t.data(), w_half.data()}, &td_b, &sb).ok());
+  ASSERT_TRUE(
+      a.Update({n, 2, s.data(), act.data(), r.data(), s2.data(), t.data(), nullptr}, &td_a, &sa)
+          .ok());
+  ASSERT_TRUE(b.Update({n, 2, s.data(), act.data(), r.data(), s2.data(), t.data(), w_half.data()},
+                       &td_b, &sb)
+                  .ok());
   ASSERT_EQ(td_a.size(), 4u);
   for (int j = 0; j < n; ++j) {
     EXPECT_GE(td_a[j], 0.0f);
@@ -99,14 +103,21 @@ TEST(Ddpg, RejectsNonFiniteBatchWithoutTouchingNetworks) {
   r[2] = std::nanf("");
   std::vector<float> td;
   UpdateStats st;
-  Status status = ddpg.Update({n, 2, s.data(), act.data(), r.data(), s2.data(), t.data(), nullptr}, &td, &st);
+  Status status =
+      ddpg.Update({n, 2, s.data(), act.data(), r.data(), s2.data(), t.data(), nullptr}, &td, &st);
   ASSERT_FALSE(status.ok());
   EXPECT_NE(status.message().find("reward at index 2"), std::string::npos) << status.message();
   s2[1] = std::numeric_limits<float>::infinity();
   r[2] = 0.0f;
-  EXPECT_FALSE(ddpg.Update({n, 2, s.data(), act.data(), r.data(), s2.data(), t.data(), nullptr}, &td, &st).ok());
-  EXPECT_FALSE(ddpg.Update({n, 3, s.data(), act.data(), r.data(), s2.data(), t.data(), nullptr}, &td, &st).ok());
-  EXPECT_FALSE(ddpg.Update({0, 2, s.data(), act.data(), r.data(), s2.data(), t.data(), nullptr}, &td, &st).ok());
+  EXPECT_FALSE(
+      ddpg.Update({n, 2, s.data(), act.data(), r.data(), s2.data(), t.data(), nullptr}, &td, &st)
+          .ok());
+  EXPECT_FALSE(
+      ddpg.Update({n, 3, s.data(), act.data(), r.data(), s2.data(), t.data(), nullptr}, &td, &st)
+          .ok());
+  EXPECT_FALSE(
+      ddpg.Update({0, 2, s.data(), act.data(), r.data(), s2.data(), t.data(), nullptr}, &td, &st)
+          .ok());
   EXPECT_EQ(ddpg.critic().FlatParams(), before);
   EXPECT_EQ(ddpg.updates(), 0);
 }
@@ -121,7 +132,9 @@ TEST(Ddpg, SoftTargetsTrailTheOnlineNetworks) {
   std::vector<uint8_t> t(n, 0);
   std::vector<float> td;
   UpdateStats st;
-  ASSERT_TRUE(ddpg.Update({n, 2, s.data(), act.data(), r.data(), s2.data(), t.data(), nullptr}, &td, &st).ok());
+  ASSERT_TRUE(
+      ddpg.Update({n, 2, s.data(), act.data(), r.data(), s2.data(), t.data(), nullptr}, &td, &st)
+          .ok());
   const auto online = ddpg.critic().FlatParams();
   const auto target = ddpg.target_critic().FlatParams();
   for (size_t i = 0; i < online.size(); ++i) {
@@ -140,9 +153,13 @@ TEST(Ddpg, TwinCriticsAndCheckpointRoundTrip) {
   std::vector<uint8_t> t(n, 0);
   std::vector<float> td;
   UpdateStats st;
-  ASSERT_TRUE(ddpg.Update({n, 2, s.data(), act.data(), r.data(), s2.data(), t.data(), nullptr}, &td, &st).ok());
+  ASSERT_TRUE(
+      ddpg.Update({n, 2, s.data(), act.data(), r.data(), s2.data(), t.data(), nullptr}, &td, &st)
+          .ok());
   EXPECT_FALSE(st.actor_updated);  // delayed
-  ASSERT_TRUE(ddpg.Update({n, 2, s.data(), act.data(), r.data(), s2.data(), t.data(), nullptr}, &td, &st).ok());
+  ASSERT_TRUE(
+      ddpg.Update({n, 2, s.data(), act.data(), r.data(), s2.data(), t.data(), nullptr}, &td, &st)
+          .ok());
   EXPECT_TRUE(st.actor_updated);
   Ddpg restored(o);
   ASSERT_TRUE(restored.LoadCheckpoint(ddpg.ToCheckpoint()).ok());
@@ -154,7 +171,6 @@ TEST(Ddpg, TwinCriticsAndCheckpointRoundTrip) {
   Ddpg mismatched(other);
   EXPECT_FALSE(mismatched.LoadCheckpoint(ddpg.ToCheckpoint()).ok());
 }
-
 
 TEST(Ddpg, PolicySmoothnessPullsNeighbouringActionsTogether) {
   // States s and s' alternate between two points; the critic's reward is
@@ -176,7 +192,9 @@ TEST(Ddpg, PolicySmoothnessPullsNeighbouringActionsTogether) {
     std::vector<float> td;
     UpdateStats st;
     for (int k = 0; k < 300; ++k) {
-      EXPECT_TRUE(ddpg.Update({n, 2, s.data(), act.data(), r.data(), s2.data(), t.data(), nullptr}, &td, &st).ok());
+      EXPECT_TRUE(ddpg.Update({n, 2, s.data(), act.data(), r.data(), s2.data(), t.data(), nullptr},
+                              &td, &st)
+                      .ok());
     }
     const float a[2] = {0.9f, 0.0f}, b[2] = {-0.9f, 0.0f};
     return std::abs(ddpg.Act(a) - ddpg.Act(b));

@@ -2,6 +2,8 @@
 // from its checkpoint (learner/learner_loop.h) finishes the budget with one
 // metrics row per episode; a full disk fails naming the file and leaves the
 // last checkpoint intact.
+#include "learner/learner_loop.h"
+
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -14,7 +16,6 @@
 #include "common/checkpoint_file.h"
 #include "common/config.h"
 #include "common/file_io.h"
-#include "learner/learner_loop.h"
 #include "learner/local_trainer.h"
 #include "tests/common/tmpfs_mount.h"
 

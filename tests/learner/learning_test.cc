@@ -9,7 +9,8 @@
 namespace airdrop {
 namespace {
 
-EvalResult TrainAndEvaluate(config::Task task, uint64_t seed, std::vector<std::string> overrides = {}) {
+EvalResult TrainAndEvaluate(config::Task task, uint64_t seed,
+                            std::vector<std::string> overrides = {}) {
   overrides.push_back("seed=" + std::to_string(seed));
   auto cfg = config::BuildConfig("", task, overrides);
   EXPECT_TRUE(cfg.ok()) << cfg.status().message();
@@ -22,7 +23,8 @@ EvalResult TrainAndEvaluate(config::Task task, uint64_t seed, std::vector<std::s
 }
 
 // The paper's PER-DDPG: final policy, one critic.
-const std::vector<std::string> kPaper = {"schedule.keep_best_policy=false", "agent.twin_critics=false"};
+const std::vector<std::string> kPaper = {"schedule.keep_best_policy=false",
+                                         "agent.twin_critics=false"};
 
 TEST(Learning, TurnRoundBeatsThePaperWithinItsBudget) {
   for (uint64_t seed : {1, 2, 3}) {
@@ -33,7 +35,8 @@ TEST(Learning, TurnRoundBeatsThePaperWithinItsBudget) {
 }
 
 TEST(Learning, UniformReplayAlsoLearnsTurnRound) {
-  const EvalResult r = TrainAndEvaluate(config::TURN_ROUND, 4, {"replay.prioritized=false", kPaper[0], kPaper[1]});
+  const EvalResult r =
+      TrainAndEvaluate(config::TURN_ROUND, 4, {"replay.prioritized=false", kPaper[0], kPaper[1]});
   EXPECT_GE(r.win_rate, 0.929);  // paper UER-DDPG, Table 5
 }
 

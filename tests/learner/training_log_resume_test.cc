@@ -30,8 +30,8 @@ std::vector<std::string> Lines(const std::string& path) {
 class TrainingLogResumeTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = ::testing::TempDir() + "training_log_resume_test_" + std::to_string(::getpid()) +
-           "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    dir_ = ::testing::TempDir() + "training_log_resume_test_" + std::to_string(::getpid()) + "_" +
+           ::testing::UnitTest::GetInstance()->current_test_info()->name();
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
@@ -129,9 +129,9 @@ TEST_F(TrainingLogResumeTest, EpisodeLogWriteErrorsSurfaceInFlush) {
 }
 
 config::RunConfig KeeperConfig() {
-  auto cfg = config::BuildConfig(
-      "", config::TURN_ROUND,
-      {"schedule.validate_every_episodes=10", "schedule.validate_episodes=40"});
+  auto cfg =
+      config::BuildConfig("", config::TURN_ROUND,
+                          {"schedule.validate_every_episodes=10", "schedule.validate_episodes=40"});
   EXPECT_TRUE(cfg.ok()) << cfg.status().message();
   return *cfg;
 }

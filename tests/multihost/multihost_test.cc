@@ -43,16 +43,20 @@ class EmulatedHosts {
     bridge_ = "admb" + std::to_string(tag);
     subnet_ = "10.231." + std::to_string(::getpid() % 250) + ".";
     Remove();
-    ok_ = Sh("ip link add " + bridge_ + " type bridge") == 0 && Sh("ip link set " + bridge_ + " up") == 0;
+    ok_ = Sh("ip link add " + bridge_ + " type bridge") == 0 &&
+          Sh("ip link set " + bridge_ + " up") == 0;
     for (int h = 1; ok_ && h <= 3; ++h) {
-      const std::string ns = Namespace(h), outer = "adm" + std::to_string(tag) + "o" + std::to_string(h),
+      const std::string ns = Namespace(h),
+                        outer = "adm" + std::to_string(tag) + "o" + std::to_string(h),
                         inner = "adm" + std::to_string(tag) + "i" + std::to_string(h);
-      ok_ = Sh("ip netns add " + ns) == 0 && Sh("ip link add " + outer + " type veth peer name " + inner) == 0 &&
-            Sh("ip link set " + outer + " master " + bridge_) == 0 && Sh("ip link set " + outer + " up") == 0 &&
+      ok_ = Sh("ip netns add " + ns) == 0 &&
+            Sh("ip link add " + outer + " type veth peer name " + inner) == 0 &&
+            Sh("ip link set " + outer + " master " + bridge_) == 0 &&
+            Sh("ip link set " + outer + " up") == 0 &&
             Sh("ip link set " + inner + " netns " + ns) == 0 &&
             Sh(In(h) + "ip link set " + inner + " name eth0") == 0 &&
-            Sh(In(h) + "ip addr add " + Address(h) + "/24 dev eth0") == 0 && Sh(In(h) + "ip link set eth0 up") == 0 &&
-            Sh(In(h) + "ip link set lo up") == 0 &&
+            Sh(In(h) + "ip addr add " + Address(h) + "/24 dev eth0") == 0 &&
+            Sh(In(h) + "ip link set eth0 up") == 0 && Sh(In(h) + "ip link set lo up") == 0 &&
             // Multicast discovery crosses the bridge with this route (PLATFORM.md).
             Sh(In(h) + "ip route add 224.0.0.0/4 dev eth0") == 0;
     }
@@ -71,8 +75,12 @@ class EmulatedHosts {
   bool AddLoss(int percent) {
     for (int h = 1; h <= 3; ++h) {
       if (Sh(In(h) + "nft add table inet airdrop_loss") != 0 ||
-          Sh(In(h) + "nft add chain inet airdrop_loss out '{ type filter hook output priority 0; }'") != 0 ||
-          Sh(In(h) + "nft add rule inet airdrop_loss out oifname eth0 meta l4proto udp numgen random mod 100 '<' " +
+          Sh(In(h) +
+             "nft add chain inet airdrop_loss out '{ type filter hook output priority 0; }'") !=
+              0 ||
+          Sh(In(h) +
+             "nft add rule inet airdrop_loss out oifname eth0 meta l4proto udp numgen random mod "
+             "100 '<' " +
              std::to_string(percent) + " counter drop") != 0) {
         return false;
       }
@@ -83,8 +91,11 @@ class EmulatedHosts {
   bool BlockMulticast() {
     for (int h = 1; h <= 3; ++h) {
       if (Sh(In(h) + "nft add table inet airdrop_mcast") != 0 ||
-          Sh(In(h) + "nft add chain inet airdrop_mcast out '{ type filter hook output priority 0; }'") != 0 ||
-          Sh(In(h) + "nft add rule inet airdrop_mcast out oifname eth0 ip daddr 224.0.0.0/4 counter drop") != 0) {
+          Sh(In(h) +
+             "nft add chain inet airdrop_mcast out '{ type filter hook output priority 0; }'") !=
+              0 ||
+          Sh(In(h) + "nft add rule inet airdrop_mcast out oifname eth0 ip daddr 224.0.0.0/4 "
+                     "counter drop") != 0) {
         return false;
       }
     }
@@ -104,7 +115,8 @@ class EmulatedHosts {
 
  private:
   void Remove() {
-    for (int h = 1; h <= 3; ++h) (void)Sh("ip netns del " + Namespace(h));  // takes its veth end and rules along
+    for (int h = 1; h <= 3; ++h)
+      (void)Sh("ip netns del " + Namespace(h));  // takes its veth end and rules along
     (void)Sh("ip link del " + bridge_);
   }
 
@@ -131,8 +143,9 @@ class MultiHostTest : public ::testing::Test {
  protected:
   void SetUp() override {
     if (!HaveNetAdmin()) {
-      GTEST_SKIP() << "needs CAP_NET_ADMIN (root) to make network namespaces (ip netns add failed); "
-                      "the multi-host runs were not tested";
+      GTEST_SKIP()
+          << "needs CAP_NET_ADMIN (root) to make network namespaces (ip netns add failed); "
+             "the multi-host runs were not tested";
     }
     if (Sh("command -v nft") != 0) GTEST_SKIP() << "needs nft (Debian package nftables)";
     hosts_ = std::make_unique<EmulatedHosts>();
@@ -149,9 +162,21 @@ class MultiHostTest : public ::testing::Test {
   // deploy/run_node.sh in host h's namespace.
   Child& Node(int h, const std::string& name, const std::vector<std::string>& flags) {
     SpawnOptions o;
-    o.argv = {IpPath(), "netns", "exec", hosts_->Namespace(h), "/bin/bash", Paths::SourceDir() + "/deploy/run_node.sh",
-              "--no-build", "--domain", domain_.str(), "--run-id", "mh" + std::to_string(::getpid()),
-              "--transport", "udp", "--out", dir_ / name};
+    o.argv = {IpPath(),
+              "netns",
+              "exec",
+              hosts_->Namespace(h),
+              "/bin/bash",
+              Paths::SourceDir() + "/deploy/run_node.sh",
+              "--no-build",
+              "--domain",
+              domain_.str(),
+              "--run-id",
+              "mh" + std::to_string(::getpid()),
+              "--transport",
+              "udp",
+              "--out",
+              dir_ / name};
     o.argv.insert(o.argv.end(), flags.begin(), flags.end());
     o.env["AIRDROP_BIN"] = Paths::BinaryDir();
     SkipFigures(&o, dir_ / "no-figures");
@@ -172,24 +197,30 @@ class MultiHostTest : public ::testing::Test {
     const auto start = std::chrono::steady_clock::now();
     Child& learner = Node(1, "h1-learner", with({"--role", "learner"}));
     Child& replay = Node(1, "h1-replay", with({"--role", "replay"}));
-    Child& actors2 = Node(2, "h2-actors", with({"--role", "actors", "--actors", "1", "--first-index", "0"}));
-    Child& actors3 = Node(3, "h3-actors", with({"--role", "actors", "--actors", "1", "--first-index", "1"}));
+    Child& actors2 =
+        Node(2, "h2-actors", with({"--role", "actors", "--actors", "1", "--first-index", "0"}));
+    Child& actors3 =
+        Node(3, "h3-actors", with({"--role", "actors", "--actors", "1", "--first-index", "1"}));
     const auto code = learner.Wait(seconds(540));
-    const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double took =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     std::string logs = learner.Output() + "\n" + learner.Errors() + "\n";
-    ASSERT_TRUE(code.has_value()) << what << ": the learner's node did not finish in 540 s\n" << logs;
+    ASSERT_TRUE(code.has_value()) << what << ": the learner's node did not finish in 540 s\n"
+                                  << logs;
     ASSERT_EQ(*code, 0) << what << ": the learner's node failed\n" << logs;
     for (Child* node : {&replay, &actors2, &actors3}) {
       const auto c = node->Wait(seconds(60));
-      EXPECT_EQ(c, std::optional<int>(0)) << what << ": " << node->argv().back() << " did not stop cleanly\n"
-                                          << node->Output();
+      EXPECT_EQ(c, std::optional<int>(0))
+          << what << ": " << node->argv().back() << " did not stop cleanly\n"
+          << node->Output();
     }
     const std::string report_path = dir_ / "h1-learner/report.json";
     ASSERT_TRUE(FileExists(report_path)) << what << ": no report.json\n" << logs;
     const auto report = ReadJson(report_path);
-    std::printf("[multihost] %s: %.1f s, win rate %.3f, transitions sent %.0f received %.0f dropped %.0f\n",
-                what.c_str(), took, Number(report, "eval.win_rate"), Number(report, "transitions.sent"),
-                Number(report, "transitions.received"), Number(report, "transitions.dropped"));
+    std::printf(
+        "[multihost] %s: %.1f s, win rate %.3f, transitions sent %.0f received %.0f dropped %.0f\n",
+        what.c_str(), took, Number(report, "eval.win_rate"), Number(report, "transitions.sent"),
+        Number(report, "transitions.received"), Number(report, "transitions.dropped"));
     EXPECT_EQ(Number(report, "episodes"), Number(report, "config.schedule.episodes")) << what;
     // Both remote actors' exit summaries reached the learner's host over DDS.
     EXPECT_EQ(Number(report, "actors"), 2) << what << ": the remote actors' summaries are missing";

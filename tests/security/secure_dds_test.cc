@@ -8,7 +8,9 @@
 // grant; tampered or mismatched documents stop the participant. Every wait is
 // bounded. Fast DDS logs each access-control denial on stderr ("[SECURITY
 // Error] ..."); that noise is expected here.
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <stdlib.h>
 #include <sys/file.h>
 #include <sys/stat.h>
@@ -32,7 +34,6 @@
 #include <fastdds/dds/subscriber/qos/SubscriberQos.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
-#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -46,8 +47,6 @@
 #include <string>
 #include <thread>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "common/dds/security.h"
 #include "common/dds/topics.h"
@@ -251,8 +250,9 @@ std::vector<T> TakeUntil(fdds::DataReader* reader, std::size_t count, millisecon
 // the ones it authenticated (PKI-DH handshake and permissions accepted).
 class DiscoveryLog : public fdds::DomainParticipantListener {
  public:
-  void on_participant_discovery(fdds::DomainParticipant* /*participant*/,
-                                eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+  void on_participant_discovery(
+      fdds::DomainParticipant* /*participant*/,
+      eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
     if (info.status == eprosima::fastrtps::rtps::ParticipantDiscoveryInfo::DISCOVERED_PARTICIPANT) {
       std::lock_guard<std::mutex> lock(mutex_);
       names_[info.info.m_guid.guidPrefix] = info.info.m_participantName.to_string();
@@ -558,9 +558,9 @@ TEST_F(SecureDds, ActorCannotWriteWeightsOrControl) {
   EXPECT_EQ(actor.Writer<msg::StreamAckPubSubType>(kAcksTopic), nullptr);
   // Partitions: another run's ("airdrop.other") is fine, anything outside
   // "airdrop.*" (none, the default partition, or "*") is not.
-  EXPECT_NE(actor.Writer<msg::TransitionBatchPubSubType>(std::string(kTransitions.name),
-                                                         "airdrop.other"),
-            nullptr);
+  EXPECT_NE(
+      actor.Writer<msg::TransitionBatchPubSubType>(std::string(kTransitions.name), "airdrop.other"),
+      nullptr);
   EXPECT_EQ(actor.Writer<msg::TransitionBatchPubSubType>(std::string(kTransitions.name), "other"),
             nullptr);
   EXPECT_EQ(actor.Writer<msg::TransitionBatchPubSubType>(std::string(kTransitions.name), ""),
@@ -590,8 +590,8 @@ TEST_F(SecureDds, StatisticsWritersDoNotCrashASecureProcess) {
         replay.Reader<msg::SampleRequestPubSubType>(std::string(kSampleRequests.name));
     ASSERT_NE(writer, nullptr);
     ASSERT_NE(reader, nullptr);
-    ASSERT_TRUE(WaitFor([&] { return Matched(writer) == 1 && Matched(reader) == 1; },
-                        kMatchTimeout));
+    ASSERT_TRUE(
+        WaitFor([&] { return Matched(writer) == 1 && Matched(reader) == 1; }, kMatchTimeout));
     msg::SampleRequest request;
     request.request_id(7);
     ASSERT_TRUE(writer->write(&request));
@@ -739,7 +739,8 @@ TEST_F(SecureDds, TamperedPermissionsStopTheParticipant) {
   // Control: the untouched copy works.
   const TempDir good;
   CopyRoleFiles(MainPki(), "actor", good.path());
-  fdds::DomainParticipant* ok = TryCreateParticipant(domain.id(), ResolveSecurityFiles(good.path(), "actor"));
+  fdds::DomainParticipant* ok =
+      TryCreateParticipant(domain.id(), ResolveSecurityFiles(good.path(), "actor"));
   EXPECT_NE(ok, nullptr);
   DeleteParticipant(ok);
 
@@ -827,7 +828,8 @@ TEST(SecurityFilesTest, UnknownRoleIsRefused) {
 
 TEST(SecurityFilesTest, DefaultDirFollowsTheEnvironment) {
   const char* saved = std::getenv("AIRDROP_SECURITY_DIR");
-  const std::optional<std::string> previous = saved ? std::optional<std::string>(saved) : std::nullopt;
+  const std::optional<std::string> previous =
+      saved ? std::optional<std::string>(saved) : std::nullopt;
   setenv("AIRDROP_SECURITY_DIR", "/some/where", 1);
   EXPECT_EQ(DefaultSecurityDir(), "/some/where");
   unsetenv("AIRDROP_SECURITY_DIR");
@@ -872,7 +874,8 @@ TEST(MakeSecurityScript, SecondRunChangesNothingAndKeysArePrivate) {
   EXPECT_NE(again.output.find("up to date"), std::string::npos) << again.output;
   EXPECT_EQ(ReadFile(dir / "ca.pem"), ca);
   EXPECT_EQ(ReadFile(dir / "permissions-actor.p7s"), permissions);
-  for (const std::string key : {"ca.key", "replay.key", "learner.key", "actor.key", "monitor.key"}) {
+  for (const std::string key :
+       {"ca.key", "replay.key", "learner.key", "actor.key", "monitor.key"}) {
     struct stat st {};
     ASSERT_EQ(stat((dir / key).c_str(), &st), 0) << key;
     EXPECT_EQ(st.st_mode & 0777, 0600u) << key;

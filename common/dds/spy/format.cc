@@ -35,7 +35,8 @@ void AppendNumber(std::string& out, Number value, Format format) {
 class LineBuilder : public FieldLine {
  public:
   LineBuilder(std::string_view topic, Format format)
-      : FieldLine(format, format == Format::kJson ? "{\"topic\":" + JsonQuote(topic) : std::string(topic)) {}
+      : FieldLine(format, format == Format::kJson ? "{\"topic\":" + JsonQuote(topic)
+                                                  : std::string(topic)) {}
 
   template <typename Number>
   LineBuilder& Scalar(std::string_view key, Number value) {
@@ -102,7 +103,6 @@ class LineBuilder : public FieldLine {
     }
     return *this;
   }
-
 };
 
 }  // namespace

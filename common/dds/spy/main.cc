@@ -1,13 +1,13 @@
 // airdrop-spy: prints the samples on airdrop's DDS topics (see spy.h, --help).
 //
 // main parses flags (exit 2 on a bad flag or, with --secure, a missing
-// security file; exit 1 if a DDS entity cannot be created), runs the Spy on a thread and turns SIGINT/SIGTERM into
-// Spy::Stop(). Signals are blocked in every thread and taken synchronously
-// with sigwait() here, so no handler runs in signal context; the app thread
-// sends SIGUSR1 to main when Run() returns. A second SIGINT/SIGTERM while
-// stopping exits at once.
+// security file; exit 1 if a DDS entity cannot be created), runs the Spy on a thread and turns
+// SIGINT/SIGTERM into Spy::Stop(). Signals are blocked in every thread and taken synchronously with
+// sigwait() here, so no handler runs in signal context; the app thread sends SIGUSR1 to main when
+// Run() returns. A second SIGINT/SIGTERM while stopping exits at once.
 #include <pthread.h>
 #include <signal.h>
+#include <spdlog/spdlog.h>
 
 #include <cstdio>
 #include <cstdlib>
@@ -17,8 +17,6 @@
 #include <iostream>
 #include <memory>
 #include <thread>
-
-#include <spdlog/spdlog.h>
 
 #include "common/cli.h"
 #include "common/dds/spy/spy.h"
@@ -37,7 +35,8 @@ int main(int argc, char** argv) {
     std::printf("airdrop-spy %s\n", airdrop::cli::Version());
     return 0;
   }
-  if (parsed->log_level >= 0) spdlog::set_level(static_cast<spdlog::level::level_enum>(parsed->log_level));
+  if (parsed->log_level >= 0)
+    spdlog::set_level(static_cast<spdlog::level::level_enum>(parsed->log_level));
   // Before any DDS entity: a missing identity file is a usage error, not a crash.
   if (const airdrop::Status security = airdrop::dds::spy::CheckSecurityFiles(*parsed);
       !security.ok()) {

@@ -1,22 +1,21 @@
 #include "common/dds/spy/spy.h"
 
-#include "common/cli.h"
-
 #include <unistd.h>
 
 #include <algorithm>
 #include <charconv>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <fastdds/dds/core/condition/GuardCondition.hpp>
 #include <fastdds/dds/core/condition/WaitSet.hpp>
-#include <cstdlib>
 #include <limits>
 #include <ostream>
 #include <stdexcept>
 #include <string_view>
 #include <system_error>
 
+#include "common/cli.h"
 #include "common/dds/internal.h"
 #include "common/dds/messages.h"
 #include "common/dds/participant.h"
@@ -442,7 +441,8 @@ Spy::Spy(const SpyOptions& options, std::ostream& out)
     participant_options.network.statistics = false;
     ::unsetenv("FASTDDS_STATISTICS");
   }
-  participant_ = std::make_unique<Participant>(options_.domain_id, "airdrop-spy", participant_options);
+  participant_ =
+      std::make_unique<Participant>(options_.domain_id, "airdrop-spy", participant_options);
   if (options_.statistics) {
     // With --run-id, only the run's participants are reported.
     statistics_ = std::make_unique<StatisticsMonitor>(*participant_, options_.run_id);

@@ -69,28 +69,28 @@ class StatisticsMonitor;
 struct SpyOptions {
   int domain_id = -1;
   Format format = Format::kText;
-  std::optional<std::uint64_t> count;    // stop after this many samples in total
-  std::optional<double> duration_s;      // stop after this many seconds
+  std::optional<std::uint64_t> count;  // stop after this many samples in total
+  std::optional<double> duration_s;    // stop after this many seconds
   // Default: all of kAllTopics; with --statistics, none unless named.
   std::vector<const TopicSpec*> topics;
-  std::string qos_file;                  // empty: ResolveQosFile's default
-  std::string run_id;                    // --run-id: announced, and its partition joined
+  std::string qos_file;  // empty: ResolveQosFile's default
+  std::string run_id;    // --run-id: announced, and its partition joined
   // The partitions joined, always explicit after ParseArgs: RunPartition(run_id)
   // with --run-id, the --partition values, else kDefaultPartitions.
   std::vector<std::string> partitions;
-  bool secure = false;                   // --secure or --security-dir
-  std::string security_dir;              // with secure: the folder (default DefaultSecurityDir())
+  bool secure = false;       // --secure or --security-dir
+  std::string security_dir;  // with secure: the folder (default DefaultSecurityDir())
   // --transport, --discovery-server (joined as a SUPER_CLIENT), --peers.
   NetworkOptions network = [] {
     NetworkOptions n;
     n.monitor = true;
     return n;
   }();
-  bool statistics = false;               // --statistics: summarise Fast DDS's statistics topics
-  double stats_period_s = 5.0;           // --stats-period: seconds between two summaries
-  bool help = false;                     // --help given: print Usage(), run nothing
-  bool version = false;                  // --version given: print it, run nothing
-  int log_level = -1;                    // --log-level as spdlog's level; -1: the default
+  bool statistics = false;      // --statistics: summarise Fast DDS's statistics topics
+  double stats_period_s = 5.0;  // --stats-period: seconds between two summaries
+  bool help = false;            // --help given: print Usage(), run nothing
+  bool version = false;         // --version given: print it, run nothing
+  int log_level = -1;           // --log-level as spdlog's level; -1: the default
 };
 
 // The partitions joined without --run-id or --partition: every run ("*")
@@ -144,7 +144,7 @@ class Spy {
   std::atomic<bool> stop_requested_{false};
   std::unique_ptr<eprosima::fastdds::dds::GuardCondition> stop_condition_;
   std::unique_ptr<Participant> participant_;
-  std::vector<std::unique_ptr<Tap>> taps_;  // destroyed before participant_
+  std::vector<std::unique_ptr<Tap>> taps_;         // destroyed before participant_
   std::unique_ptr<StatisticsMonitor> statistics_;  // with options.statistics; likewise
 };
 

@@ -1,5 +1,7 @@
 #include "common/dds/spy/statistics.h"
 
+#include <fastrtps/config.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -13,7 +15,6 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <fastdds/statistics/topic_names.hpp>
-#include <fastrtps/config.h>
 #include <functional>
 #include <mutex>
 #include <optional>
@@ -29,7 +30,7 @@
 namespace airdrop::dds::spy {
 
 namespace fdds = eprosima::fastdds::dds;
-namespace fst = eprosima::fastdds::statistics;  // topic names
+namespace fst = eprosima::fastdds::statistics;     // topic names
 namespace st = airdrop_fdds::fastdds::statistics;  // our copy of the types
 using eprosima::fastrtps::types::ReturnCode_t;
 
@@ -69,7 +70,8 @@ std::string Fixed(double value, int decimals) {
 class Fields : public FieldLine {
  public:
   Fields(std::string_view what, Format format)
-      : FieldLine(format, format == Format::kJson ? "{\"stats\":" + JsonQuote(what) : "stats " + std::string(what)) {}
+      : FieldLine(format, format == Format::kJson ? "{\"stats\":" + JsonQuote(what)
+                                                  : "stats " + std::string(what)) {}
   // Text: the value alone ("stats writer <guid> ..."); JSON: "key":"value".
   Fields& Positional(std::string_view key, std::string_view value) {
     if (format_ == Format::kJson) return Str(key, value);
@@ -197,7 +199,7 @@ std::string FormatLocator(const Locator& locator) {
       return std::string(locator.kind == 1 ? "UDPv4:" : "TCPv4:") + std::to_string(a[12]) + "." +
              std::to_string(a[13]) + "." + std::to_string(a[14]) + "." + std::to_string(a[15]) +
              ":" + port;
-    case 2:  // UDPv6
+    case 2:    // UDPv6
     case 8: {  // TCPv6
       std::string out = locator.kind == 2 ? "UDPv6:[" : "TCPv6:[";
       for (std::size_t i = 0; i < a.size(); i += 2) {
@@ -239,8 +241,9 @@ void StatisticsTable::AddHistoryLatency(const Guid& writer, const Guid& reader, 
   history_latency_[{writer, reader}].Add(ns);
 }
 
-void StatisticsTable::AddNetworkLatency(const ParticipantKey& source, const ParticipantKey& receiver,
-                                        const Locator& where, double ns) {
+void StatisticsTable::AddNetworkLatency(const ParticipantKey& source,
+                                        const ParticipantKey& receiver, const Locator& where,
+                                        double ns) {
   ++samples_;
   network_latency_[Path{source, receiver, where}].Add(ns);
 }
@@ -310,9 +313,10 @@ std::vector<std::string> StatisticsTable::Report(const Namer& namer, Format form
           .Count("nackfrags", counts(Counter::kNackfrags));
     }
     fields.Real("throughput_mean_Bps", Mean(entity.throughput.n, entity.throughput.sum), 0)
-        .Real("throughput_max_Bps",
-              entity.throughput.n == 0 ? std::nullopt : std::optional<double>(entity.throughput.max),
-              0);
+        .Real(
+            "throughput_max_Bps",
+            entity.throughput.n == 0 ? std::nullopt : std::optional<double>(entity.throughput.max),
+            0);
     lines.push_back({{kind == EntityKind::kWriter ? 1 : 2, Label(who(prefix)), topic, guid_text},
                      fields.Finish()});
   }
@@ -333,8 +337,9 @@ std::vector<std::string> StatisticsTable::Report(const Namer& namer, Format form
     fields.Real("mean_us", Mean(gauge.n, gauge.sum / 1e3), 1)
         .Real("max_us", gauge.max / 1e3, 1)
         .Count("samples", gauge.n);
-    lines.push_back({{4, Label(who(PrefixOf(writer))), topic, FormatGuid(writer) + FormatGuid(reader)},
-                     fields.Finish()});
+    lines.push_back(
+        {{4, Label(who(PrefixOf(writer))), topic, FormatGuid(writer) + FormatGuid(reader)},
+         fields.Finish()});
   }
 
   const auto path_fields = [&](std::string_view what, const Path& path) {
@@ -355,8 +360,8 @@ std::vector<std::string> StatisticsTable::Report(const Namer& namer, Format form
     fields.Real("mean_us", Mean(gauge.n, gauge.sum / 1e3), 1)
         .Real("max_us", gauge.max / 1e3, 1)
         .Count("samples", gauge.n);
-    lines.push_back({{5, Label(who(source)), Label(who(receiver)), FormatLocator(where)},
-                     fields.Finish()});
+    lines.push_back(
+        {{5, Label(who(source)), Label(who(receiver)), FormatLocator(where)}, fields.Finish()});
   }
   for (const auto& [path, lost] : lost_) {
     const auto& [source, receiver, where] = path;
@@ -364,8 +369,8 @@ std::vector<std::string> StatisticsTable::Report(const Namer& namer, Format form
     lost_packets += lost.packets;
     Fields fields = path_fields("lost", path);
     fields.Count("packets", lost.packets).Count("bytes", lost.bytes);
-    lines.push_back({{6, Label(who(source)), Label(who(receiver)), FormatLocator(where)},
-                     fields.Finish()});
+    lines.push_back(
+        {{6, Label(who(source)), Label(who(receiver)), FormatLocator(where)}, fields.Finish()});
   }
 
   for (const auto& [prefix, physical] : physical_) {
@@ -376,7 +381,9 @@ std::vector<std::string> StatisticsTable::Report(const Namer& namer, Format form
     fields.Positional("guid_prefix", FormatPrefix(prefix));
     AddWho(fields, who(prefix));
     if (const auto it = physical_.find(prefix); it != physical_.end()) {
-      fields.Str("host", it->second.host).Str("user", it->second.user).Str("pid", it->second.process);
+      fields.Str("host", it->second.host)
+          .Str("user", it->second.user)
+          .Str("pid", it->second.process);
     } else {
       fields.None("host").None("user").None("pid");
     }
@@ -385,7 +392,9 @@ std::vector<std::string> StatisticsTable::Report(const Namer& namer, Format form
     std::copy(prefix.begin(), prefix.end(), guid.begin());
     guid[12] = 0x00, guid[13] = 0x00, guid[14] = 0x01, guid[15] = 0xc1;
     const auto it = entities_.find(guid);
-    const auto count = [&](Counter c) { return it == entities_.end() ? 0 : it->second.counts[idx(c)]; };
+    const auto count = [&](Counter c) {
+      return it == entities_.end() ? 0 : it->second.counts[idx(c)];
+    };
     fields.Count("pdp_packets", count(Counter::kPdpPackets))
         .Count("edp_packets", count(Counter::kEdpPackets));
     lines.push_back({{0, Label(who(prefix)), "", FormatPrefix(prefix)}, fields.Finish()});
@@ -474,8 +483,9 @@ class StatisticsMonitor::Discovery final : public fdds::DomainParticipantListene
     }
   }
 
-  void on_participant_discovery(fdds::DomainParticipant* participant,
-                                eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+  void on_participant_discovery(
+      fdds::DomainParticipant* participant,
+      eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
     if (next_ != nullptr) next_->on_participant_discovery(participant, std::move(info));
   }
 #if HAVE_SECURITY
@@ -632,7 +642,8 @@ StatisticsMonitor::StatisticsMonitor(Participant& participant, std::string run_i
     count_tap(fst::NACKFRAG_COUNT_TOPIC, Counter::kNackfrags);
     count_tap(fst::PDP_PACKETS_TOPIC, Counter::kPdpPackets);
     count_tap(fst::EDP_PACKETS_TOPIC, Counter::kEdpPackets);
-    for (const char* topic : {fst::PUBLICATION_THROUGHPUT_TOPIC, fst::SUBSCRIPTION_THROUGHPUT_TOPIC}) {
+    for (const char* topic :
+         {fst::PUBLICATION_THROUGHPUT_TOPIC, fst::SUBSCRIPTION_THROUGHPUT_TOPIC}) {
       taps_.push_back(std::make_unique<EntityDataTap>(
           participant_, *subscriber_, topic, false,
           [](StatisticsTable& table, const st::EntityData& s, const ParticipantKey&) {

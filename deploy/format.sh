@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# Formats every C and C++ source tracked by git with clang-format and the
+# repository's .clang-format (Google style, 100 columns).
+# Usage: deploy/format.sh          rewrite the files in place
+#        deploy/format.sh --check  change nothing; list the files that need
+#                                  formatting and exit 1 if there are any
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$root"
+check=0
+case "${1:-}" in
+  "") ;;
+  --check) check=1 ;;
+  -h|--help) sed -n '2,7p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+  *) echo "format.sh: unknown argument '$1' (expected --check or nothing)" >&2; exit 2 ;;
+esac
+if ! command -v clang-format >/dev/null; then
+  echo "format.sh: clang-format is not installed (apt-get install clang-format)" >&2
+  exit 2
+fi
+mapfile -t files < <(git ls-files '*.cc' '*.h' '*.c' '*.cpp' '*.hpp')
+if (( ${#files[@]} == 0 )); then
+  echo "format.sh: no sources found under $root" >&2
+  exit 2
+fi
+if (( check )); then
+  bad=()
+  for f in "${files[@]}"; do
+    if ! clang-format --dry-run --Werror "$f" >/dev/null 2>&1; then bad+=("$f"); fi
+  done
+  if (( ${#bad[@]} )); then
+    printf 'needs formatting (run deploy/format.sh): %s\n' "${bad[@]}" >&2
+    exit 1
+  fi
+  echo "format.sh: ${#files[@]} files formatted correctly"
+else
+  clang-format -i "${files[@]}"
+  echo "format.sh: formatted ${#files[@]} files"
+fi
