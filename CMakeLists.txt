@@ -2,9 +2,13 @@ cmake_minimum_required(VERSION 3.22)
 project(airdrop VERSION 0.1.0 LANGUAGES CXX)
 
 # Options are namespaced AIRDROP_*.
+# AIRDROP_NATIVE=OFF builds portable x86-64 programs (deploy/package.sh does,
+# for the .deb); ON, the default, is faster on the build machine (README,
+# "Portable build").
 option(AIRDROP_NATIVE "Compile for the build machine's CPU (-march=native)" ON)
 option(AIRDROP_BUILD_TESTS "Build unit and integration tests" ON)
 option(AIRDROP_BUILD_BENCHMARKS "Build Google Benchmark programs" ON)
+option(AIRDROP_BUILD_SYSTEM_TESTS "Build the fault, security and multi-host test suites" ON)
 option(AIRDROP_WITH_DDS "Build the Fast DDS processes (actor, replay, learner, spy)" ON)
 
 set(CMAKE_CXX_STANDARD 20)
@@ -59,3 +63,4 @@ if(AIRDROP_WITH_DDS)
   add_subdirectory(idl)
 endif()
 add_subdirectory(tests)
+include(cmake/Install.cmake)

@@ -5,9 +5,11 @@
 #include <algorithm>
 #include <chrono>
 #include <deque>
-#include <thread>
+#include <functional>
+#include <initializer_list>
+#include <stop_token>
+#include <vector>
 
-#include "actor/rollout.h"
 #include "common/backoff.h"
 #include "common/dds/messages.h"
 #include "common/dds/participant.h"
@@ -15,9 +17,9 @@
 #include "common/dds/sample_gate.h"
 #include "common/dds/summaries.h"
 #include "common/incarnation.h"
+#include "common/networks.h"
 #include "common/process_summary.h"
-#include "common/shutdown.h"
-#include "learner/ddpg.h"
+#include "common/rollout.h"
 
 namespace airdrop {
 
@@ -25,409 +27,531 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 constexpr auto kStatusPeriod = std::chrono::milliseconds(250);
-constexpr uint32_t kStopCommand = 1;
+// How often a paused actor looks at its peers again.
+constexpr auto kPeerPollPeriod = std::chrono::milliseconds(20);
+// A replay back from a pause drops, once its own lease timers fire, what it
+// received from us just before: hold off this long.
+constexpr auto kBackGrace = std::chrono::seconds(1);
+// The DDS readers (control, acks, status, weights) are polled every
+// kServiceSteps steps of the environments, not every step: each poll takes
+// Fast DDS's locks, and per step they cost more than the step.
+constexpr int kServiceSteps = 32;
+
+// Transitions per published message (ActorOptions::publish_batch).
+size_t PublishBatch(const config::RunConfig& cfg, const ActorOptions& options) {
+  return static_cast<size_t>(options.publish_batch > 0
+                                 ? options.publish_batch
+                                 : std::min(kDefaultPublishBatches * cfg.replay().batch_size(),
+                                            cfg.replay().max_batch_transitions()));
+}
 
 }  // namespace
 
-int RunActor(const config::RunConfig& cfg, const ActorOptions& options) {
-  const std::string name = "actor-" + std::to_string(options.index);
-  const uint64_t incarnation = NewIncarnation();
-  const auto start = Clock::now();
-  auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
-  try {
-    dds::Participant participant(
-        options.domain, name,
-        dds::MemberOptions(options.qos_file, options.run_id, "actor", name, incarnation,
-                           options.secure, options.security_dir, options.network));
-    dds::TransitionWriter transitions(participant, dds::kTransitions);
-    dds::EpisodeWriter episodes(participant, dds::kEpisodes);
-    dds::StatusWriter status(participant, dds::kStatus);
-    dds::WeightsReader weights(participant, dds::kWeights);
-    dds::ControlReader control(participant, dds::kControl.name, dds::kControlReaderProfile);
-    dds::AckReader acks(participant, dds::kAcks);
-    // Weights and control only from the run's learner, acks only from its
-    // replay (by the publication's identity).
-    dds::SampleGate weights_gate(participant, std::string(dds::kWeights.name), {"learner"});
-    dds::SampleGate control_gate(participant, std::string(dds::kControl.name), {"learner"});
-    dds::SampleGate acks_gate(participant, std::string(dds::kAcks.name), {"replay"});
-    // Data goes only to a live replay, and episodes only to a live learner:
-    // without either the actor pauses (it never publishes into the void).
-    dds::SummaryPublisher summary_publisher(participant);
-    dds::PeerWatch peers(participant, name, incarnation, {"replay", "learner"},
-                         PeerTrackerOptions{1.5, options.peer_timeout_s});
+// One run() of the actor: the DDS entities, the rollout worker and the
+// flow-control state. Only run()'s thread touches it; stop() reaches it
+// through the StopState (its waits end, and `wake_` wakes the acks reader).
+class ActorApp::Session {
+ public:
+  Session(const config::RunConfig& cfg, const ActorOptions& options, StopState& stop);
+  int Run();
 
-    const EnvParams params = EnvParams::FromConfig(cfg);
-    // The initial policy equals the learner's initial actor (same init seed),
-    // so weight version 0 needs no message.
-    Ddpg initial(DdpgOptions::FromConfig(cfg));
-    Mlp policy = initial.actor();
-    const auto& n = cfg.noise();
-    // A restarted actor explores new episodes, not those its earlier life
-    // already flew.
-    const uint64_t stream_seed =
-        options.restart == 0 ? cfg.seed()
-                             : DeriveSeed(cfg.seed(), static_cast<uint64_t>(options.restart));
-    RolloutWorker worker(params, cfg.schedule().envs_per_actor(),
-                         OuOptions{n.kappa(), n.mu(), n.sigma() * options.noise_scale, n.dt()},
-                         stream_seed, static_cast<uint64_t>(options.index), std::move(policy));
-    const size_t publish_batch = static_cast<size_t>(
-        options.publish_batch > 0 ? options.publish_batch
-                                  : std::min(kDefaultPublishBatches * cfg.replay().batch_size(),
-                                             cfg.replay().max_batch_transitions()));
-    if (publish_batch > static_cast<size_t>(cfg.replay().max_batch_transitions())) {
-      spdlog::error(
-          "{}: --publish-batch {} is larger than replay.max_batch_transitions {}: the replay would "
-          "reject every batch",
-          name, publish_batch, cfg.replay().max_batch_transitions());
-      return 2;
-    }
+ private:
+  double Elapsed() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
+  // The actor must stop: the learner's stop, stop(), a peer timeout or a rejoin.
+  bool Stopping() const {
+    return control_stop_ || stop_.stopped() || peers_.gave_up() || peers_.rejoin_needed();
+  }
+  void PublishStatus();
+  // Heartbeat, control, acks and peers: called from every loop, including
+  // the waits, so a paused or back-pressured actor still answers and stops.
+  void Service();
+  void TakeControl();
+  void TakeAcks();
+  void PollPeers();
+  void ApplyWeights();
+  // Pauses while the replay or the learner is missing (a lost peer is
+  // noticed within 1.5 s of its last heartbeat); false if the actor must
+  // stop instead (stop, signal, or the peer timeout).
+  bool WaitForPeers();
+  // Retries a refused write (back-pressure) with backoff, pausing for a lost
+  // peer; false only if the actor must stop first.
+  template <typename Writer, typename Message>
+  bool RetryWrite(Writer& writer, const Message& message);
+  // Sends the window again (the replay ignores what it holds).
+  bool ResendUnacked(const char* why);
+  // As RetryWrite, but once a replay came back it first re-sends the recent
+  // batches, before anything newer, so it sees the stream in order.
+  template <typename Writer, typename Message>
+  bool WriteReliably(Writer& writer, const Message& message);
+  // The next batch: the first `how_many` transitions of the buffer.
+  void FillBatch(size_t how_many);
+  void PublishEpisodes();
+  // The window: waits while it is full and a batch is ready.
+  void WaitForWindow();
+  void PublishBuffer();
+  void Act();
+  void SendRestAtStop();
+  void AwaitAcknowledgments();
+  int Finish();
 
-    model::ProcessSummary summary;
-    summary.set_process(name);
-    summary.set_role("actor");
-    summary.set_incarnation(incarnation);
+  const config::RunConfig& cfg_;
+  const ActorOptions& options_;
+  StopState& stop_;
+  const std::string name_;
+  const uint64_t incarnation_;
+  const Clock::time_point start_;
 
-    msg::TransitionBatch batch_msg;
-    batch_msg.actor_id(name);
-    batch_msg.actor_index(static_cast<uint32_t>(options.index));
-    batch_msg.incarnation(incarnation);
-    batch_msg.task(static_cast<uint8_t>(cfg.task()));
-    msg::EpisodeResult episode_msg;
-    episode_msg.actor_id(name);
-    episode_msg.actor_index(static_cast<uint32_t>(options.index));
-    episode_msg.incarnation(incarnation);
-    msg::ActorWeights weights_msg;
-    msg::Control control_msg;
-    msg::StreamAck ack_msg;
-    ParticipantKey sender;
-    msg::ProcessStatus status_msg;
-    status_msg.process(name);
-    status_msg.role("actor");
-    status_msg.index(static_cast<uint32_t>(options.index));
-    status_msg.incarnation(incarnation);
+  dds::Participant participant_;
+  dds::TransitionWriter transitions_;
+  dds::EpisodeWriter episodes_;
+  dds::StatusWriter status_;
+  dds::WeightsReader weights_;
+  dds::ControlReader control_;
+  dds::AckReader acks_;
+  // Weights and control only from the run's learner, acks only from its
+  // replay (by the publication's identity).
+  dds::SampleGate weights_gate_;
+  dds::SampleGate control_gate_;
+  dds::SampleGate acks_gate_;
+  dds::SummaryPublisher summary_publisher_;
+  // Data goes only to a live replay, and episodes only to a live learner:
+  // without either the actor pauses (it never publishes into the void).
+  dds::PeerWatch peers_;
 
-    // Flow control (airdrop/acks): the batches the replay has not said it
-    // holds, at most kWindow. A replay that comes back or restarts gets them
-    // again (it ignores those it holds), so nothing the actor sent is lost
-    // in transit; and the writer never needs to block (KEEP_LAST 64 >
-    // kWindow), so no reader outside the run can stall the actor. The
-    // window holds about 32 learner batches of transitions (8 messages of
-    // the default size): what is in flight at the stop is stored without
-    // being trained on, so a larger window would bend the run's sample to
-    // insert ratio.
-    const size_t kWindow = std::clamp<size_t>(
-        32 * static_cast<size_t>(cfg.replay().batch_size()) / publish_batch, 2, 32);
-    std::deque<msg::TransitionBatch> unacked;
-    uint64_t acked = 0, replay_incarnation = 0;
-    auto last_ack_progress = Clock::now();
-    bool resend = false;
-    constexpr auto kBackGrace = std::chrono::seconds(1);
-    auto hold_until = Clock::now();
-    TransitionBuffer buffer;
-    std::vector<EpisodeRecord> finished;
-    uint64_t sequence = 0, weight_version = 0, learner_incarnation = 0, episodes_done = 0, wins = 0,
-             sent = 0;
-    bool stop = false;
-    std::string note;
-    auto next_status = Clock::now();
+  RolloutWorker worker_;
+  const size_t publish_batch_;
+  // Flow control (airdrop/acks): the batches the replay has not said it
+  // holds, at most window_. A replay that comes back or restarts gets them
+  // again (it ignores those it holds), so nothing the actor sent is lost in
+  // transit; and the writer never needs to block (KEEP_LAST 64 > window_),
+  // so no reader outside the run can stall the actor. The window holds
+  // about 32 learner batches of transitions (8 messages of the default
+  // size): what is in flight at the stop is stored without being trained
+  // on, so a larger window would bend the run's sample to insert ratio.
+  const size_t window_;
 
-    auto publish_status = [&] {
-      status_msg.uptime_s(elapsed());
-      status_msg.steps(worker.env_steps());
-      status_msg.episodes(episodes_done);
-      status_msg.wins(wins);
-      status_msg.transitions_sent(sent);
-      status_msg.transitions_dropped(summary.transitions_dropped());
-      status_msg.weight_version(weight_version);
-      status_msg.queue_depth(static_cast<uint32_t>(buffer.size()));
-      status_msg.rate(elapsed() > 0 ? static_cast<double>(worker.env_steps()) / elapsed() : 0.0);
-      status_msg.note(note);
-      (void)status.Write(status_msg);  // KEEP_LAST: never blocks
-    };
-    // Heartbeat, control and peers: called from every loop, including the
-    // waits, so a paused or back-pressured actor still answers and stops.
-    auto service = [&] {
-      if (Clock::now() >= next_status) {
-        publish_status();
-        next_status = Clock::now() + kStatusPeriod;
-      }
-      while (control.TakeNext(control_msg, &sender)) {
-        if (control_gate.Admit(sender) == nullptr) continue;  // not the run's learner
-        if (control_msg.command() == kStopCommand) stop = true;
-      }
-      while (acks.TakeNext(ack_msg, &sender)) {
-        if (acks_gate.Admit(sender) == nullptr || ack_msg.stream() != 1) continue;
-        if (ack_msg.consumer_incarnation() != replay_incarnation) {
-          // A new replay (restarted): it holds what its checkpoint had, so
-          // re-send every batch not acknowledged yet.
-          if (replay_incarnation != 0) resend = true;
-          replay_incarnation = ack_msg.consumer_incarnation();
-        }
-        const auto& producers = ack_msg.producer_incarnations();
-        for (size_t i = 0; i < producers.size() && i < ack_msg.next().size(); ++i) {
-          if (producers[i] != incarnation) continue;
-          if (ack_msg.next()[i] > acked) last_ack_progress = Clock::now();
-          acked = std::max(acked, ack_msg.next()[i]);
-        }
-      }
-      while (!unacked.empty() &&
-             unacked.front().first_transition() + unacked.front().count() <= acked) {
-        unacked.pop_front();
-      }
-      for (const PeerTracker::Event& e : peers.Poll()) {
-        const bool self_paused = e.kind == PeerTracker::Event::Kind::kSelfPaused;
-        if (self_paused ||
-            (e.role == "replay" && (e.kind == PeerTracker::Event::Kind::kBack ||
-                                    e.kind == PeerTracker::Event::Kind::kRestarted))) {
-          resend = self_paused || !e.never_seen;
-          // A replay back from a pause drops, once its own lease timers
-          // fire, what it received from us just before: hold off a moment.
-          if (resend) hold_until = Clock::now() + kBackGrace;
-        }
-      }
-    };
-    auto apply_weights = [&] {
-      bool got = false;
-      msg::ActorWeights incoming;
-      while (weights.TakeNext(incoming, &sender)) {  // newest only, from the run's learner only
-        if (weights_gate.Admit(sender) == nullptr) continue;
-        weights_msg = std::move(incoming);
-        got = true;
-      }
-      // A restarted or resumed learner's weights are taken at once, even if
-      // its version count is behind the old learner's.
-      const bool new_learner = weights_msg.learner_incarnation() != learner_incarnation;
-      if (!got || !(new_learner || weights_msg.version() > weight_version)) return;
-      // Task first: weights of the other task must not touch the policy.
-      Status s = weights_msg.task() == static_cast<uint8_t>(cfg.task())
-                     ? worker.policy().SetFlatParams(
-                           weights_msg.layer_sizes(), weights_msg.activations(),
-                           weights_msg.params().data(), weights_msg.params().size())
-                     : Status::Error("task " + std::to_string(weights_msg.task()) +
-                                     " is not this actor's");
-      if (s.ok()) {
-        if (summary.weight_updates_applied() == 0)
-          summary.set_weight_version_first(weights_msg.version());
-        weight_version = weights_msg.version();
-        learner_incarnation = weights_msg.learner_incarnation();
-        summary.set_weight_version_last(weight_version);
-        summary.set_weight_updates_applied(summary.weight_updates_applied() + 1);
-      } else {
-        summary.set_weights_rejected(summary.weights_rejected() + 1);
-        note = "rejected weights v" + std::to_string(weights_msg.version()) + ": " + s.message();
-        spdlog::warn("{}: {}", name, note);
-      }
-    };
-    // Pauses while the replay or the learner is missing (a lost peer is
-    // noticed within 1.5 s of its last heartbeat); false if the actor must
-    // stop instead (stop, signal, or the peer timeout).
-    auto wait_for_peers = [&] {
-      while (!peers.AllAlive() || !transitions.MatchedSubscriptions() ||
-             !episodes.MatchedSubscriptions() || Clock::now() < hold_until) {
-        if (stop || Shutdown::Requested() || peers.gave_up() || peers.rejoin_needed()) return false;
-        Shutdown::SleepFor(std::chrono::milliseconds(20));
-        service();
-      }
-      return !(stop || Shutdown::Requested() || peers.rejoin_needed());
-    };
-    // Retries a refused write (back-pressure) with backoff, pausing for a
-    // lost peer; false only if the actor must stop first.
-    auto retry_write = [&](auto& writer, const auto& msg) {
-      Backoff backoff;
-      while (true) {
-        if (!wait_for_peers()) return false;
-        if (writer.Write(msg)) return true;
-        service();
-        backoff.Wait();
-      }
-    };
-    // Sends the window again (the replay ignores what it holds).
-    auto resend_unacked = [&](const char* why) {
-      resend = false;
-      last_ack_progress = Clock::now();
-      if (unacked.empty()) return true;
-      spdlog::info("{}: {}; re-sending the {} batches it has not acknowledged", name, why,
-                   unacked.size());
-      // A copy: acks taken while re-sending pop the window.
-      const std::vector<msg::TransitionBatch> again(unacked.begin(), unacked.end());
-      for (const msg::TransitionBatch& old : again) {
-        if (!retry_write(transitions, old)) return false;
-      }
-      return true;
-    };
-    // As retry_write, but once a replay came back it first re-sends the
-    // recent batches, before anything newer, so it sees the stream in order.
-    auto write_reliably = [&](auto& writer, const auto& msg) {
-      Backoff backoff;
-      while (true) {
-        if (!wait_for_peers()) return false;
-        if (resend) {
-          if (!resend_unacked("replay is back")) return false;
-          continue;
-        }
-        if (writer.Write(msg)) return true;
-        service();
-        backoff.Wait();
-      }
-    };
+  model::ProcessSummary summary_;
+  msg::TransitionBatch batch_msg_;
+  msg::EpisodeResult episode_msg_;
+  msg::ActorWeights weights_msg_;
+  msg::Control control_msg_;
+  msg::StreamAck ack_msg_;
+  msg::ProcessStatus status_msg_;
+  ParticipantKey sender_;
 
-    // The next batch: the first n transitions of the buffer.
-    auto fill_batch = [&](size_t how_many) {
-      const auto dim = static_cast<ptrdiff_t>(buffer.state_dim);
-      const auto count = static_cast<ptrdiff_t>(how_many);
-      batch_msg.sequence_number(sequence);
-      batch_msg.first_transition(sent);
-      batch_msg.state_dim(static_cast<uint32_t>(buffer.state_dim));
-      batch_msg.count(static_cast<uint32_t>(how_many));
-      batch_msg.weight_version(weight_version);
-      batch_msg.states().assign(buffer.states.begin(), buffer.states.begin() + count * dim);
-      batch_msg.actions().assign(buffer.actions.begin(), buffer.actions.begin() + count);
-      batch_msg.rewards().assign(buffer.rewards.begin(), buffer.rewards.begin() + count);
-      batch_msg.next_states().assign(buffer.next_states.begin(),
-                                     buffer.next_states.begin() + count * dim);
-      batch_msg.terminals().assign(buffer.terminals.begin(), buffer.terminals.begin() + count);
-    };
-    service();
-    if (!wait_for_peers()) {
-      if (peers.gave_up()) {
-        spdlog::error("{}: {}", name, peers.give_up_message());
-        return 4;
-      }
-      // Stopped before it began (started as the run ended): no steps, but
-      // an exit summary like any incarnation's, and exit 0.
-      if (!stop) return 130;
-    }
-    spdlog::info("{}: matched replay and learner on domain {} (incarnation {})", name,
-                 options.domain, IncarnationHex(incarnation));
+  std::deque<msg::TransitionBatch> unacked_;
+  uint64_t acked_ = 0, replay_incarnation_ = 0;
+  Clock::time_point last_ack_progress_ = Clock::now();
+  bool resend_ = false;
+  Clock::time_point hold_until_ = Clock::now();
+  TransitionBuffer buffer_;
+  std::vector<EpisodeRecord> finished_;
+  uint64_t sequence_ = 0, weight_version_ = 0, learner_incarnation_ = 0, episodes_done_ = 0,
+           wins_ = 0, sent_ = 0;
+  bool control_stop_ = false;  // the learner's Control stop
+  std::string note_;
+  Clock::time_point next_status_ = Clock::now();
 
-    // The DDS readers (control, acks, status, weights) are polled every
-    // kServiceSteps steps of the environments, not every step: each poll
-    // takes Fast DDS's locks, and per step they cost more than the step.
-    constexpr int kServiceSteps = 32;
-    int steps_since_service = kServiceSteps;
-    while (!stop && !Shutdown::Requested() && !peers.gave_up() && !peers.rejoin_needed()) {
-      if (++steps_since_service >= kServiceSteps) {
-        steps_since_service = 0;
-        service();
-        if (stop || !wait_for_peers()) break;
-        apply_weights();
-      }
+  // Last: stop() wakes the acks wait in progress (WaitForWindow).
+  std::stop_callback<std::function<void()>> wake_;
+};
 
-      finished.clear();
-      worker.Step(&buffer, &finished);
-      for (const EpisodeRecord& e : finished) {
-        episode_msg.actor_episode(e.actor_episode);
-        episode_msg.steps(static_cast<uint32_t>(e.steps));
-        episode_msg.win(e.outcome == Outcome::kWin);
-        episode_msg.out_of_bounds(e.outcome == Outcome::kOutOfBounds);
-        episode_msg.total_reward(static_cast<float>(e.total_reward));
-        episode_msg.weight_version(weight_version);
-        ++episodes_done;
-        wins += e.outcome == Outcome::kWin ? 1 : 0;
-        if (!write_reliably(episodes, episode_msg)) break;
-      }
-      // The window: wait for the replay to acknowledge (its rate limiter
-      // holds acks back, so this is also the learner's back-pressure).
-      while (buffer.size() >= publish_batch && unacked.size() >= kWindow) {
-        if (!wait_for_peers()) break;
-        // A replay that came back, or nothing acknowledged for long (the
-        // limiter may hold acks back that long; re-sent batches are ignored).
-        if (resend && !resend_unacked("replay is back")) break;
-        if (Clock::now() - last_ack_progress > std::chrono::seconds(3) &&
-            !resend_unacked("no acknowledgement from the replay for 3 s")) {
-          break;
-        }
-        acks.Wait(std::chrono::milliseconds(5));
-        service();
-        apply_weights();  // held back, still act with the newest policy next
-      }
-      if (stop || Shutdown::Requested() || peers.gave_up() || peers.rejoin_needed()) break;
-      if (buffer.size() >= publish_batch) {
-        fill_batch(buffer.size());
-        if (write_reliably(transitions, batch_msg)) {
-          sent += buffer.size();
-          ++sequence;
-          buffer.clear();
-          if (unacked.empty()) last_ack_progress = Clock::now();
-          unacked.push_back(batch_msg);
-        }
-      }
+ActorApp::Session::Session(const config::RunConfig& cfg, const ActorOptions& options,
+                           StopState& stop)
+    : cfg_(cfg),
+      options_(options),
+      stop_(stop),
+      name_("actor-" + std::to_string(options.index)),
+      incarnation_(NewIncarnation()),
+      start_(Clock::now()),
+      participant_(
+          options.domain, name_,
+          dds::MemberOptions(options.qos_file, options.run_id, "actor", name_, incarnation_,
+                             options.secure, options.security_dir, options.network)),
+      transitions_(participant_, dds::kTransitions),
+      episodes_(participant_, dds::kEpisodes),
+      status_(participant_, dds::kStatus),
+      weights_(participant_, dds::kWeights),
+      control_(participant_, dds::kControl.name, dds::kControlReaderProfile),
+      acks_(participant_, dds::kAcks),
+      weights_gate_(participant_, std::string(dds::kWeights.name), {"learner"}),
+      control_gate_(participant_, std::string(dds::kControl.name), {"learner"}),
+      acks_gate_(participant_, std::string(dds::kAcks.name), {"replay"}),
+      summary_publisher_(participant_),
+      peers_(participant_, name_, incarnation_, {"replay", "learner"},
+             PeerTrackerOptions{1.5, options.peer_timeout_s}),
+      // The initial policy equals the learner's initial actor (same init
+      // seed), so weight version 0 needs no message. A restarted actor
+      // explores new episodes, not those its earlier life already flew.
+      worker_(EnvParams::FromConfig(cfg), cfg.schedule().envs_per_actor(),
+              NoiseOptionsFromConfig(cfg, options.noise_scale),
+              options.restart == 0 ? cfg.seed()
+                                   : DeriveSeed(cfg.seed(), static_cast<uint64_t>(options.restart)),
+              static_cast<uint64_t>(options.index), MakeInitialActor(cfg)),
+      publish_batch_(PublishBatch(cfg, options)),
+      window_(std::clamp<size_t>(
+          32 * static_cast<size_t>(cfg.replay().batch_size()) / publish_batch_, 2, 32)),
+      wake_(stop.token(), [this] { acks_.Wake(); }) {
+  summary_.set_process(name_);
+  summary_.set_role("actor");
+  summary_.set_incarnation(incarnation_);
+  batch_msg_.actor_id(name_);
+  batch_msg_.actor_index(static_cast<uint32_t>(options.index));
+  batch_msg_.incarnation(incarnation_);
+  batch_msg_.task(static_cast<uint8_t>(cfg.task()));
+  episode_msg_.actor_id(name_);
+  episode_msg_.actor_index(static_cast<uint32_t>(options.index));
+  episode_msg_.incarnation(incarnation_);
+  status_msg_.process(name_);
+  status_msg_.role("actor");
+  status_msg_.index(static_cast<uint32_t>(options.index));
+  status_msg_.incarnation(incarnation_);
+}
+
+void ActorApp::Session::PublishStatus() {
+  status_msg_.uptime_s(Elapsed());
+  status_msg_.steps(worker_.env_steps());
+  status_msg_.episodes(episodes_done_);
+  status_msg_.wins(wins_);
+  status_msg_.transitions_sent(sent_);
+  status_msg_.transitions_dropped(summary_.transitions_dropped());
+  status_msg_.weight_version(weight_version_);
+  status_msg_.queue_depth(static_cast<uint32_t>(buffer_.size()));
+  status_msg_.rate(Elapsed() > 0 ? static_cast<double>(worker_.env_steps()) / Elapsed() : 0.0);
+  status_msg_.note(note_);
+  (void)status_.Write(status_msg_);  // KEEP_LAST: never blocks
+}
+
+void ActorApp::Session::Service() {
+  if (Clock::now() >= next_status_) {
+    PublishStatus();
+    next_status_ = Clock::now() + kStatusPeriod;
+  }
+  TakeControl();
+  TakeAcks();
+  PollPeers();
+}
+
+void ActorApp::Session::TakeControl() {
+  while (control_.TakeNext(control_msg_, &sender_)) {
+    if (control_gate_.Admit(sender_) == nullptr) continue;  // not the run's learner
+    if (control_msg_.command() == msg::CONTROL_STOP) control_stop_ = true;
+  }
+}
+
+void ActorApp::Session::TakeAcks() {
+  while (acks_.TakeNext(ack_msg_, &sender_)) {
+    if (acks_gate_.Admit(sender_) == nullptr || ack_msg_.stream() != 1) continue;
+    if (ack_msg_.consumer_incarnation() != replay_incarnation_) {
+      // A new replay (restarted): it holds what its checkpoint had, so
+      // re-send every batch not acknowledged yet.
+      if (replay_incarnation_ != 0) resend_ = true;
+      replay_incarnation_ = ack_msg_.consumer_incarnation();
     }
-    // At the learner's stop the replay drains (it stores without the rate
-    // limiter): send what the environments produced since the last batch,
-    // so every step of every reported episode reaches the replay.
-    if (stop && peers.Alive("replay")) {
-      while (buffer.size() > 0 && unacked.size() < 2 * kWindow) {
-        const size_t n_left = std::min(buffer.size(), publish_batch);
-        fill_batch(n_left);
-        Backoff backoff;
-        bool written = false;
-        for (int attempt = 0; attempt < 20 && !(written = transitions.Write(batch_msg)); ++attempt)
-          backoff.Wait();
-        if (!written) break;
-        sent += n_left;
-        ++sequence;
-        unacked.push_back(batch_msg);
-        buffer.EraseFront(n_left);
-      }
+    const auto& producers = ack_msg_.producer_incarnations();
+    for (size_t i = 0; i < producers.size() && i < ack_msg_.next().size(); ++i) {
+      if (producers[i] != incarnation_) continue;
+      if (ack_msg_.next()[i] > acked_) last_ack_progress_ = Clock::now();
+      acked_ = std::max(acked_, ack_msg_.next()[i]);
     }
-    summary.set_transitions_unsent(summary.transitions_unsent() + buffer.size());
-    // Let the replay acknowledge what was sent before leaving (bounded: a
-    // dead replay never does); it drains after the learner's stop.
-    // Batches the replay did not take (e.g. sent by a restarted actor while
-    // the replay still took it for an impostor of its dead predecessor) are
-    // sent again every 500 ms without progress; the replay ignores those it
-    // holds.
-    const auto ack_deadline = Clock::now() + std::chrono::seconds(5);
-    auto last_resend = Clock::now();
-    while (!unacked.empty() && Clock::now() < ack_deadline && !peers.gave_up()) {
-      acks.Wait(std::chrono::milliseconds(20));
-      service();
-      if (!unacked.empty() && Clock::now() - std::max(last_ack_progress, last_resend) >
-                                  std::chrono::milliseconds(500)) {
-        const std::vector<msg::TransitionBatch> again(unacked.begin(), unacked.end());
-        for (const msg::TransitionBatch& old : again)
-          (void)transitions.Write(old);  // KEEP_LAST: never blocks
-        last_resend = Clock::now();
-      }
+  }
+  while (!unacked_.empty() &&
+         unacked_.front().first_transition() + unacked_.front().count() <= acked_) {
+    unacked_.pop_front();
+  }
+}
+
+void ActorApp::Session::PollPeers() {
+  for (const PeerTracker::Event& e : peers_.Poll()) {
+    const bool self_paused = e.kind == PeerTracker::Event::Kind::kSelfPaused;
+    if (self_paused || (e.role == "replay" && (e.kind == PeerTracker::Event::Kind::kBack ||
+                                               e.kind == PeerTracker::Event::Kind::kRestarted))) {
+      resend_ = self_paused || !e.never_seen;
+      if (resend_) hold_until_ = Clock::now() + kBackGrace;
     }
-    if (!unacked.empty()) {
-      spdlog::warn("{}: leaving with {} batches the replay has not acknowledged", name,
-                   unacked.size());
+  }
+}
+
+void ActorApp::Session::ApplyWeights() {
+  bool got = false;
+  msg::ActorWeights incoming;
+  while (weights_.TakeNext(incoming, &sender_)) {  // newest only, from the run's learner only
+    if (weights_gate_.Admit(sender_) == nullptr) continue;
+    weights_msg_ = std::move(incoming);
+    got = true;
+  }
+  // A restarted or resumed learner's weights are taken at once, even if its
+  // version count is behind the old learner's.
+  const bool new_learner = weights_msg_.learner_incarnation() != learner_incarnation_;
+  if (!got || !(new_learner || weights_msg_.version() > weight_version_)) return;
+  // Task first: weights of the other task must not touch the policy.
+  Status s =
+      weights_msg_.task() == static_cast<uint8_t>(cfg_.task())
+          ? worker_.policy().SetFlatParams(weights_msg_.layer_sizes(), weights_msg_.activations(),
+                                           weights_msg_.params().data(),
+                                           weights_msg_.params().size())
+          : Status::Error("task " + std::to_string(weights_msg_.task()) + " is not this actor's");
+  if (s.ok()) {
+    if (summary_.weight_updates_applied() == 0)
+      summary_.set_weight_version_first(weights_msg_.version());
+    weight_version_ = weights_msg_.version();
+    learner_incarnation_ = weights_msg_.learner_incarnation();
+    summary_.set_weight_version_last(weight_version_);
+    summary_.set_weight_updates_applied(summary_.weight_updates_applied() + 1);
+  } else {
+    summary_.set_weights_rejected(summary_.weights_rejected() + 1);
+    note_ = "rejected weights v" + std::to_string(weights_msg_.version()) + ": " + s.message();
+    spdlog::warn("{}: {}", name_, note_);
+  }
+}
+
+bool ActorApp::Session::WaitForPeers() {
+  while (!peers_.AllAlive() || !transitions_.MatchedSubscriptions() ||
+         !episodes_.MatchedSubscriptions() || Clock::now() < hold_until_) {
+    if (Stopping()) return false;
+    stop_.WaitFor(kPeerPollPeriod);  // ends at once on stop()
+    Service();
+  }
+  return !(control_stop_ || stop_.stopped() || peers_.rejoin_needed());
+}
+
+template <typename Writer, typename Message>
+bool ActorApp::Session::RetryWrite(Writer& writer, const Message& message) {
+  return WaitForPeers() && RetryWithBackoff([&] { return writer.Write(message); },
+                                            [&] {
+                                              Service();
+                                              return WaitForPeers();
+                                            },
+                                            stop_.token());
+}
+
+bool ActorApp::Session::ResendUnacked(const char* why) {
+  resend_ = false;
+  last_ack_progress_ = Clock::now();
+  if (unacked_.empty()) return true;
+  spdlog::info("{}: {}; re-sending the {} batches it has not acknowledged", name_, why,
+               unacked_.size());
+  // A copy: acks taken while re-sending pop the window.
+  const std::vector<msg::TransitionBatch> again(unacked_.begin(), unacked_.end());
+  for (const msg::TransitionBatch& old : again) {
+    if (!RetryWrite(transitions_, old)) return false;
+  }
+  return true;
+}
+
+template <typename Writer, typename Message>
+bool ActorApp::Session::WriteReliably(Writer& writer, const Message& message) {
+  Backoff backoff;
+  while (WaitForPeers()) {
+    if (resend_) {
+      if (!ResendUnacked("replay is back")) return false;
+      continue;
     }
-    episodes.WaitForAcknowledgments(std::chrono::seconds(2));
-    summary.set_wall_seconds(elapsed());
-    summary.set_env_steps(worker.env_steps());
-    summary.set_episodes(episodes_done);
-    summary.set_wins(wins);
-    summary.set_transitions_sent(sent);
-    for (const dds::SampleGate* gate : std::initializer_list<const dds::SampleGate*>{
-             &weights_gate, &control_gate, &acks_gate, &peers.gate()}) {
-      dds::AddIgnored(*gate, summary.mutable_ignored_by_reason());
+    if (writer.Write(message)) return true;
+    Service();
+    if (!backoff.Wait(stop_.token())) return false;
+  }
+  return false;
+}
+
+void ActorApp::Session::FillBatch(size_t how_many) {
+  const auto dim = static_cast<ptrdiff_t>(buffer_.state_dim);
+  const auto count = static_cast<ptrdiff_t>(how_many);
+  batch_msg_.sequence_number(sequence_);
+  batch_msg_.first_transition(sent_);
+  batch_msg_.state_dim(static_cast<uint32_t>(buffer_.state_dim));
+  batch_msg_.count(static_cast<uint32_t>(how_many));
+  batch_msg_.weight_version(weight_version_);
+  batch_msg_.states().assign(buffer_.states.begin(), buffer_.states.begin() + count * dim);
+  batch_msg_.actions().assign(buffer_.actions.begin(), buffer_.actions.begin() + count);
+  batch_msg_.rewards().assign(buffer_.rewards.begin(), buffer_.rewards.begin() + count);
+  batch_msg_.next_states().assign(buffer_.next_states.begin(),
+                                  buffer_.next_states.begin() + count * dim);
+  batch_msg_.terminals().assign(buffer_.terminals.begin(), buffer_.terminals.begin() + count);
+}
+
+void ActorApp::Session::PublishEpisodes() {
+  for (const EpisodeRecord& e : finished_) {
+    episode_msg_.actor_episode(e.actor_episode);
+    episode_msg_.steps(static_cast<uint32_t>(e.steps));
+    episode_msg_.win(e.outcome == Outcome::kWin);
+    episode_msg_.out_of_bounds(e.outcome == Outcome::kOutOfBounds);
+    episode_msg_.total_reward(static_cast<float>(e.total_reward));
+    episode_msg_.weight_version(weight_version_);
+    ++episodes_done_;
+    wins_ += e.outcome == Outcome::kWin ? 1 : 0;
+    if (!WriteReliably(episodes_, episode_msg_)) break;
+  }
+}
+
+void ActorApp::Session::WaitForWindow() {
+  // The replay's rate limiter holds acks back, so this is also the
+  // learner's back-pressure.
+  while (buffer_.size() >= publish_batch_ && unacked_.size() >= window_) {
+    if (!WaitForPeers()) break;
+    // A replay that came back, or nothing acknowledged for long (the limiter
+    // may hold acks back that long; re-sent batches are ignored).
+    if (resend_ && !ResendUnacked("replay is back")) break;
+    if (Clock::now() - last_ack_progress_ > std::chrono::seconds(3) &&
+        !ResendUnacked("no acknowledgement from the replay for 3 s")) {
+      break;
     }
-    if (peers.rejoin_needed() && !stop) summary.set_exit_reason("rejoin");
-    FillCpuTimes(&summary);
-    note = "stopped";
-    publish_status();
-    if (!options.out_dir.empty()) {
-      // One file per incarnation: a restarted actor never overwrites the
-      // accounting of its earlier life.
-      const std::string path = options.out_dir + "/" + SummaryFileName(summary);
-      if (Status s = WriteSummaryJson(path, summary); !s.ok()) {
-        spdlog::error("{}: {}", name, s.message());
-        return 1;
-      }
+    acks_.Wait(std::chrono::milliseconds(5));  // woken by an ack or stop()
+    Service();
+    ApplyWeights();  // held back, still act with the newest policy next
+  }
+}
+
+void ActorApp::Session::PublishBuffer() {
+  if (buffer_.size() < publish_batch_) return;
+  FillBatch(buffer_.size());
+  if (WriteReliably(transitions_, batch_msg_)) {
+    sent_ += buffer_.size();
+    ++sequence_;
+    buffer_.clear();
+    if (unacked_.empty()) last_ack_progress_ = Clock::now();
+    unacked_.push_back(batch_msg_);
+  }
+}
+
+void ActorApp::Session::Act() {
+  int steps_since_service = kServiceSteps;
+  while (!Stopping()) {
+    if (++steps_since_service >= kServiceSteps) {
+      steps_since_service = 0;
+      Service();
+      if (control_stop_ || !WaitForPeers()) break;
+      ApplyWeights();
     }
-    // For the learner's host, which writes report.json (common/dds/summaries.h).
-    (void)summary_publisher.Publish(summary, std::chrono::seconds(2));
-    spdlog::info("{}: stopped after {} env steps, {} episodes, {} transitions sent, weights v{}",
-                 name, worker.env_steps(), episodes_done, sent, weight_version);
-    if (peers.gave_up()) {
-      spdlog::error("{}: {}", name, peers.give_up_message());
+    finished_.clear();
+    worker_.Step(&buffer_, &finished_);
+    PublishEpisodes();
+    WaitForWindow();
+    if (Stopping()) break;
+    PublishBuffer();
+  }
+}
+
+void ActorApp::Session::SendRestAtStop() {
+  // At the learner's stop the replay drains (it stores without the rate
+  // limiter): send what the environments produced since the last batch, so
+  // every step of every reported episode reaches the replay. A refused write
+  // is retried 20 times at most (about 0.3 s); a signal ends it at once.
+  if (!control_stop_ || !peers_.Alive("replay")) return;
+  while (buffer_.size() > 0 && unacked_.size() < 2 * window_) {
+    const size_t n_left = std::min(buffer_.size(), publish_batch_);
+    FillBatch(n_left);
+    int attempts = 0;
+    if (!RetryWithBackoff([&] { return transitions_.Write(batch_msg_); },
+                          [&] { return ++attempts < 20; }, stop_.token())) {
+      break;
+    }
+    sent_ += n_left;
+    ++sequence_;
+    unacked_.push_back(batch_msg_);
+    buffer_.EraseFront(n_left);
+  }
+}
+
+void ActorApp::Session::AwaitAcknowledgments() {
+  // Let the replay acknowledge what was sent before leaving (bounded: a dead
+  // replay never does); it drains after the learner's stop. Batches the
+  // replay did not take (e.g. sent by a restarted actor while the replay
+  // still took it for an impostor of its dead predecessor) are sent again
+  // every 500 ms without progress; the replay ignores those it holds. After
+  // stop() too: what was sent is stored, not lost, if the replay is there.
+  const auto ack_deadline = Clock::now() + std::chrono::seconds(5);
+  auto last_resend = Clock::now();
+  while (!unacked_.empty() && Clock::now() < ack_deadline && !peers_.gave_up()) {
+    acks_.Wait(std::chrono::milliseconds(20));
+    Service();
+    if (!unacked_.empty() &&
+        Clock::now() - std::max(last_ack_progress_, last_resend) > std::chrono::milliseconds(500)) {
+      const std::vector<msg::TransitionBatch> again(unacked_.begin(), unacked_.end());
+      for (const msg::TransitionBatch& old : again)
+        (void)transitions_.Write(old);  // KEEP_LAST: never blocks
+      last_resend = Clock::now();
+    }
+  }
+  if (!unacked_.empty()) {
+    spdlog::warn("{}: leaving with {} batches the replay has not acknowledged", name_,
+                 unacked_.size());
+  }
+  episodes_.WaitForAcknowledgments(std::chrono::seconds(2));
+}
+
+int ActorApp::Session::Finish() {
+  summary_.set_wall_seconds(Elapsed());
+  summary_.set_env_steps(worker_.env_steps());
+  summary_.set_episodes(episodes_done_);
+  summary_.set_wins(wins_);
+  summary_.set_transitions_sent(sent_);
+  for (const dds::SampleGate* gate : std::initializer_list<const dds::SampleGate*>{
+           &weights_gate_, &control_gate_, &acks_gate_, &peers_.gate()}) {
+    dds::AddIgnored(*gate, summary_.mutable_ignored_by_reason());
+  }
+  if (peers_.rejoin_needed() && !control_stop_) summary_.set_exit_reason("rejoin");
+  FillCpuTimes(&summary_);
+  note_ = "stopped";
+  PublishStatus();
+  if (!options_.out_dir.empty()) {
+    // One file per incarnation: a restarted actor never overwrites the
+    // accounting of its earlier life.
+    const std::string path = options_.out_dir + "/" + SummaryFileName(summary_);
+    if (Status s = WriteSummaryJson(path, summary_); !s.ok()) {
+      spdlog::error("{}: {}", name_, s.message());
+      return 1;
+    }
+  }
+  // For the learner's host, which writes report.json (common/dds/summaries.h).
+  (void)summary_publisher_.Publish(summary_, std::chrono::seconds(2));
+  spdlog::info("{}: stopped after {} env steps, {} episodes, {} transitions sent, weights v{}",
+               name_, worker_.env_steps(), episodes_done_, sent_, weight_version_);
+  if (peers_.gave_up()) {
+    spdlog::error("{}: {}", name_, peers_.give_up_message());
+    return 4;
+  }
+  if (peers_.rejoin_needed() && !control_stop_) return dds::kRejoinExitCode;
+  return stop_.stopped() && !control_stop_ ? 130 : 0;
+}
+
+int ActorApp::Session::Run() {
+  Service();
+  if (!WaitForPeers()) {
+    if (peers_.gave_up()) {
+      spdlog::error("{}: {}", name_, peers_.give_up_message());
       return 4;
     }
-    if (peers.rejoin_needed() && !stop) return dds::kRejoinExitCode;
-    return Shutdown::Requested() && !stop ? 130 : 0;
+    // Stopped before it began (started as the run ended): no steps, but an
+    // exit summary like any incarnation's, and exit 0.
+    if (!control_stop_) return 130;
+  }
+  spdlog::info("{}: matched replay and learner on domain {} (incarnation {})", name_,
+               options_.domain, IncarnationHex(incarnation_));
+  Act();
+  SendRestAtStop();
+  summary_.set_transitions_unsent(summary_.transitions_unsent() + buffer_.size());
+  AwaitAcknowledgments();
+  return Finish();
+}
+
+ActorApp::ActorApp(const config::RunConfig& cfg, const ActorOptions& options)
+    : cfg_(cfg), options_(options) {}
+
+ActorApp::~ActorApp() = default;
+
+int ActorApp::run() {
+  const std::string name = "actor-" + std::to_string(options_.index);
+  if (PublishBatch(cfg_, options_) > static_cast<size_t>(cfg_.replay().max_batch_transitions())) {
+    spdlog::error(
+        "{}: --publish-batch {} is larger than replay.max_batch_transitions {}: the replay would "
+        "reject every batch",
+        name, PublishBatch(cfg_, options_), cfg_.replay().max_batch_transitions());
+    return 2;
+  }
+  try {
+    Session session(cfg_, options_, stop_);
+    return session.Run();
   } catch (const std::exception& e) {
     spdlog::error("{}: {}", name, e.what());
     return 1;

@@ -49,7 +49,7 @@ int main(int argc, char** argv) {
                   });
   return airdrop::cli::ParseAndRun(parser, run, process, o, argc, argv, "airdrop-actor",
                                    [](const airdrop::config::RunConfig& cfg, const auto& options) {
-                                     airdrop::Shutdown::InstallSignalHandlers();
-                                     return airdrop::RunActor(cfg, options);
+                                     airdrop::ActorApp app(cfg, options);
+                                     return airdrop::RunApp(app);  // SIGINT/SIGTERM: app.stop()
                                    });
 }

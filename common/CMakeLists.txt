@@ -1,4 +1,5 @@
-# airdrop_common: the UAV model, networks, noise, evaluation and configuration.
+# airdrop_common: the UAV model, networks (and their initial weights), noise,
+# rollouts, evaluation and configuration: all that actors and learners share.
 # Knows nothing of DDS (that lives in common/dds, built only with DDS).
 
 set(AIRDROP_GEN_DIR ${PROJECT_BINARY_DIR}/gen)
@@ -29,19 +30,28 @@ add_library(airdrop_common STATIC
   process_summary.cc
   run_roster.cc
   config.cc
+  config_defaults.cc
+  config_file.cc
+  config_overrides.cc
+  config_reflect.cc
+  config_strings.cc
+  config_validate.cc
   uav_env.cc
   mlp.cc
+  networks.cc
   adam.cc
+  rollout.cc
   evaluation.cc
   file_io.cc
   checkpoint_file.cc
   peer_tracker.cc
+  shutdown.cc
 )
 target_include_directories(airdrop_common PUBLIC ${PROJECT_SOURCE_DIR})
 # --version of every program (common/cli.h Version()).
 set_source_files_properties(cli.cc PROPERTIES COMPILE_DEFINITIONS AIRDROP_VERSION="${PROJECT_VERSION}")
 target_link_libraries(airdrop_common
-  PUBLIC airdrop_proto airdrop_arch Eigen3::Eigen spdlog::spdlog
+  PUBLIC airdrop_proto airdrop_arch Eigen3::Eigen spdlog::spdlog Threads::Threads
   PRIVATE airdrop_options)
 
 if(AIRDROP_WITH_DDS)

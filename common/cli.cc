@@ -1,5 +1,6 @@
 #include "common/cli.h"
 
+#include <google/protobuf/text_format.h>
 #include <spdlog/spdlog.h>
 
 #include <cerrno>
@@ -201,6 +202,10 @@ void RunFlags::Register(FlagParser* parser) {
                      overrides_.push_back("schedule.episodes=" + v);
                      return Status::Ok();
                    });
+  parser->AddSwitch("check-config",
+                    "validate the flags and the configuration, print the resolved "
+                    "configuration (protobuf text format) and exit without running",
+                    [this] { check_config_ = true; });
   parser->AddValue("replay", "per|uniform", "prioritised (PER) or uniform (UER) replay",
                    [this](const std::string& v) {
                      if (v == "per") {
@@ -212,6 +217,14 @@ void RunFlags::Register(FlagParser* parser) {
                      }
                      return Status::Ok();
                    });
+}
+
+int PrintCheckedConfig(const config::RunConfig& cfg, const char* program) {
+  std::string text;
+  google::protobuf::TextFormat::PrintToString(cfg, &text);
+  std::fputs(text.c_str(), stdout);
+  std::fprintf(stderr, "%s: configuration OK\n", program);
+  return 0;
 }
 
 void ProcessFlags::Register(FlagParser* parser, const std::string& out_help) {
@@ -313,6 +326,42 @@ void RegisterNetworkFlags(FlagParser* parser, NetworkOptions* network) {
 
 StatusOr<config::RunConfig> RunFlags::Build() const {
   return config::BuildConfig(config_file_, task_, overrides_);
+}
+
+StatusOr<config::RunConfig> RunFlags::ApplyToSaved(const config::RunConfig& saved) const {
+  if (!config_file_.empty())
+    return Status::Error("--config " + config_file_ +
+                         ": a saved policy carries its own configuration; change evaluation "
+                         "fields with --set");
+  if (task_ != config::TASK_UNSPECIFIED && task_ != saved.task())
+    return Status::Error("--task " + config::TaskName(task_) + ": the policy was trained for " +
+                         config::TaskName(saved.task()));
+  config::RunConfig cfg = saved;
+  for (const std::string& assignment : overrides_) {
+    std::string field = assignment.substr(0, assignment.find('='));
+    field.erase(0, field.find_first_not_of(" \t"));
+    field.erase(field.find_last_not_of(" \t") + 1);
+    const std::string section = field.substr(0, field.find('.'));
+    if (section == "seed" || section == "agent" || section == "noise" || section == "replay" ||
+        section == "schedule") {
+      std::string flag = "--set " + assignment;
+      if (section == "seed") flag = "--seed";
+      if (field == "schedule.episodes") flag = "--episodes";
+      if (field == "replay.prioritized") flag = "--replay";
+      return Status::Error(flag + ": " + field +
+                           " only steers training and has no effect on evaluating a saved policy" +
+                           (section == "seed" ? " (the evaluation seed is --eval-seed)"
+                            : field == "schedule.episodes"
+                                ? " (the number of test episodes is --eval-episodes)"
+                                : ""));
+    }
+    if (section == "task")
+      return Status::Error("--set " + assignment + ": the policy was trained for " +
+                           config::TaskName(saved.task()));
+    if (Status s = config::ApplyOverride(&cfg, assignment); !s.ok()) return s;
+  }
+  if (Status s = config::Validate(cfg); !s.ok()) return s;
+  return cfg;
 }
 
 }  // namespace airdrop::cli

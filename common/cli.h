@@ -64,15 +64,32 @@ StatusOr<double> ParseDouble(const std::string& text);
 // Build() produces the validated configuration.
 class RunFlags {
  public:
-  // Registers --config, --set, --task, --seed, --episodes, --replay on `parser`.
+  // Registers --config, --set, --task, --seed, --episodes, --replay and
+  // --check-config on `parser`.
   void Register(FlagParser* parser);
   StatusOr<config::RunConfig> Build() const;
+  // For a program that evaluates a trained policy: `saved` is the
+  // configuration the policy was trained with. --task must name its task;
+  // --set applies to the fields that shape evaluation (task-independent
+  // env.*, reward.*, eval.*), then the result is validated. Flags and --set
+  // fields that only steer training (--config, --seed, --episodes,
+  // --replay, agent.*, noise.*, replay.*, schedule.*) are refused with an
+  // error that says so, rather than silently ignored.
+  StatusOr<config::RunConfig> ApplyToSaved(const config::RunConfig& saved) const;
+  // --check-config: validate, print the resolved configuration and exit.
+  bool check_config() const { return check_config_; }
 
  private:
   std::string config_file_;
   config::Task task_ = config::TASK_UNSPECIFIED;
   std::vector<std::string> overrides_;
+  bool check_config_ = false;
 };
+
+// --check-config's output: the resolved configuration (every default
+// filled in) in protobuf text format on stdout, and "<program>: configuration
+// OK" on stderr. Returns the exit code, 0.
+int PrintCheckedConfig(const config::RunConfig& cfg, const char* program);
 
 // The flags every cluster process shares: --domain, --qos, --out,
 // --peer-timeout, --resume, --run-id, --secure, --security-dir, and the
@@ -119,6 +136,7 @@ int ParseAndRun(FlagParser& parser, const RunFlags& run_flags, const ProcessFlag
     std::fprintf(stderr, "%s: %s\n", program, cfg.status().message().c_str());
     return 2;
   }
+  if (run_flags.check_config()) return PrintCheckedConfig(*cfg, program);
   return run(*cfg, options);
 }
 

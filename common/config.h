@@ -10,7 +10,7 @@
 // Defaults come in two kinds:
 //   - schema defaults ([default = ...] in config.proto), the same for both tasks;
 //   - task defaults (episode length, schedule, replay sizes, networks, reward),
-//     kept in one table in config.cc and applied by ResolveDefaults().
+//     kept in one table in config_defaults.cc and applied by ResolveDefaults().
 // Only UNSET fields are filled, so anything given in the file or an override
 // wins. Resolving pins every field: changing the task of an already resolved
 // config does not re-derive the task defaults.
@@ -37,7 +37,9 @@ RunConfig DefaultConfig(Task task);
 // Fills every unset field of `cfg`, recursively, creating sub-messages:
 // first the task defaults for cfg->task() (turn round if task is unset, which
 // is the schema default; also turn round if task is TASK_UNSPECIFIED, which
-// Validate() then rejects), then replay.min_size = replay.batch_size and
+// Validate() then rejects), with 0 for a reward weight the task's paper
+// shaping does not use when reward.mode is paper (SPEC 3), then
+// replay.min_size = replay.batch_size and
 // replay.samples_per_insert_tolerance = 16 * replay.batch_size, then every
 // remaining field with its schema default. A repeated field counts as unset
 // when empty. Set fields are never changed. Aborts (a bug, not bad input) if
@@ -47,12 +49,16 @@ void ResolveDefaults(RunConfig* cfg);
 // Reads a text-format RunConfig (TextFormat syntax, `#` comments) from `path`.
 // Unset fields stay unset (run ResolveDefaults() or use BuildConfig()).
 // Fails if the file cannot be read, or on any syntax error, unknown field,
-// bad value or bad enum name; the message reads
-//   "<path>:<line>:<column>: <what>", e.g.
+// bad value, bad enum name, field set twice or unclosed section. Every
+// problem reads "<path>:<line>:<column>: <what>", with 1-based line and byte
+// column, all of them joined by "; ", e.g.
 //   config.txt:3:3: unknown field "agent.actr_lr"
 //   config.txt:2:9: bad value "FOO" for reward.mode (enum RewardMode: PAPER, PBRS)
-// with 1-based line and byte column. Enum names in a file are exact
-// (TextFormat rules); only command-line overrides are case-insensitive.
+//   config.txt:2:1: seed is set twice (first on line 1)
+//   config.txt:3:1: end of file inside section "agent" (opened at config.txt:1:7): missing "}"
+// Other syntax errors carry protobuf's text-format parser's own words after
+// "text format: ". Enum names in a file are exact (TextFormat rules); only
+// command-line overrides are case-insensitive.
 StatusOr<RunConfig> LoadConfigFile(const std::string& path);
 
 // Applies one command-line override "section.field=value" (or "field=value"
@@ -71,11 +77,12 @@ StatusOr<RunConfig> LoadConfigFile(const std::string& path);
 // value that does not parse (`bad value "abc" for agent.actor_lr (double)`).
 Status ApplyOverride(RunConfig* cfg, const std::string& assignment);
 
-// Range checks on a resolved config (after ResolveDefaults()): physical
-// quantities positive, probabilities and rates in their intervals, sizes
-// consistent (batch <= capacity, min_size in [batch, capacity], ...), enums
-// set, every double finite. Returns all problems in one message joined by
-// "; ", each naming the field and value, e.g.
+// Range checks on a resolved config (after ResolveDefaults()): the task set,
+// then each section's validator of common/config_validate.h, the single
+// source of the limits (physical quantities positive, probabilities and
+// rates in their intervals, sizes consistent, enums set, every double
+// finite, paper-mode weights per task). Returns all problems in one message
+// joined by "; ", each naming the field and value, e.g.
 //   env.speed_mps must be > 0 (got -1); agent.actor_lr must be finite (got nan)
 Status Validate(const RunConfig& cfg);
 

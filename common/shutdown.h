@@ -1,42 +1,44 @@
-// Process shutdown: SIGINT/SIGTERM set one flag that every loop polls and
-// wake a condition variable for sleepers. The only process-wide state of
-// the project, because a signal handler can reach nothing else.
-// Thread-safety: all functions are safe from any thread; the handler only
-// stores to a lock-free atomic.
+// Process shutdown of the cluster's programs (airdrop-actor, airdrop-learner,
+// airdrop-replay): SIGINT and SIGTERM end the app object through its stop().
+//
+// No signal handler runs. RunApp blocks both signals before it starts any
+// thread (every thread inherits the mask; Fast DDS starts its threads later,
+// inside run()), runs app.run() on a std::jthread, and takes the signals
+// synchronously with sigwait() on the calling thread. Outside signal context
+// it may do what a handler may not: the first signal calls app.stop(), which
+// sets the app's state and notifies the condition variable that run() waits
+// on (common/stop_state.h), so the app wakes at once. (A handler may only
+// store to a lock-free atomic, which a thread waiting on a condition
+// variable would not notice.) Later signals change nothing: the app finishes
+// its orderly stop (drain, checkpoint, exit summary). When run() returns, its
+// thread wakes the waiting one with SIGUSR1, sent to that thread alone.
+// The signals stay blocked afterwards, so one arriving as the process exits
+// does not replace run()'s exit code.
+//
+// Thread-safety: call RunApp once, from main, while no other thread exists.
 #pragma once
 
-#include <atomic>
-#include <chrono>
-#include <csignal>
-#include <thread>
+#include <concepts>
+#include <functional>
 
 namespace airdrop {
 
-class Shutdown {
- public:
-  // Routes SIGINT and SIGTERM to Request().
-  static void InstallSignalHandlers() {
-    std::signal(SIGINT, [](int) { Flag().store(true); });
-    std::signal(SIGTERM, [](int) { Flag().store(true); });
-  }
-  static void Request() { Flag().store(true); }
-  static bool Requested() { return Flag().load(); }
-  // Sleeps up to `d`, returning early (true) once shutdown is requested.
-  static bool SleepFor(std::chrono::nanoseconds d) {
-    const auto until = std::chrono::steady_clock::now() + d;
-    while (std::chrono::steady_clock::now() < until) {
-      if (Requested()) return true;
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    }
-    return Requested();
-  }
-
- private:
-  static std::atomic<bool>& Flag() {
-    static std::atomic<bool> flag{false};
-    static_assert(std::atomic<bool>::is_always_lock_free);
-    return flag;
-  }
+// An app object: run() blocks until the app is done and returns the process
+// exit code; stop() may be called from any thread, before or during run().
+template <typename App>
+concept StoppableApp = requires(App& app) {
+  { app.run() } -> std::convertible_to<int>;
+  app.stop();
 };
+
+// Runs `run` on a std::jthread until it returns, turning the first SIGINT or
+// SIGTERM into one call of `stop` (on the calling thread). Returns run's
+// result (1 if it threw).
+int RunUntilStopped(const std::function<int()>& run, const std::function<void()>& stop);
+
+template <StoppableApp App>
+int RunApp(App& app) {
+  return RunUntilStopped([&app] { return static_cast<int>(app.run()); }, [&app] { app.stop(); });
+}
 
 }  // namespace airdrop

@@ -4,10 +4,21 @@
 #include <cmath>
 #include <limits>
 
+#include "common/config.h"
+#include "common/config_validate.h"
 #include "common/random.h"
 #include "common/status.h"
 
 namespace airdrop {
+namespace {
+
+// Built once: EnvParams() copies from it.
+const config::RunConfig& DefaultTurnRoundConfig() {
+  static const config::RunConfig cfg = config::DefaultConfig(config::TURN_ROUND);
+  return cfg;
+}
+
+}  // namespace
 
 double WrapTwoPi(double angle) {
   // Fast paths: in the simulation the angle is at most one turn out of range.
@@ -32,34 +43,35 @@ double WrapPi(double angle) {
 
 double Azimuth(double dx, double dz) { return WrapTwoPi(std::atan2(dz, dx)); }
 
-EnvParams EnvParams::FromConfig(const config::RunConfig& cfg) {
-  EnvParams p;
-  const auto& e = cfg.env();
-  p.task = cfg.task();
-  p.airspace_m = e.airspace_size_m();
-  p.speed = e.speed_mps();
-  p.ny_max = e.ny_max_g();
-  p.gravity = e.gravity_mps2();
-  p.step_s = e.step_s();
-  p.win_heading_rad = e.win_heading_deg() * kPi / 180.0;
-  p.turn_round_min_target_m = e.turn_round_min_target_m();
-  p.drop_radius_m = e.drop_radius_m();
-  p.guidance_min_range_m = e.guidance_min_range_m();
-  p.guidance_max_range_m = e.guidance_max_range_m();
-  p.max_steps = e.max_steps();
-  const auto& r = cfg.reward();
-  p.reward_mode = r.mode();
-  p.win_reward = r.win_reward();
-  p.w_heading = r.w_heading();
-  p.w_distance = r.w_distance();
-  p.w_manoeuvre = r.w_manoeuvre();
-  p.w_smoothness = r.w_smoothness();
-  p.out_of_bounds_penalty = r.out_of_bounds_penalty();
-  p.observe_edges = e.observe_edges();
-  p.edge_ray_range_m = e.edge_ray_range_m();
-  p.gamma = cfg.agent().gamma();
-  return p;
-}
+EnvParams::EnvParams() : EnvParams(DefaultTurnRoundConfig()) {}
+
+EnvParams::EnvParams(const config::RunConfig& cfg)
+    : task(cfg.task()),
+      airspace_m(cfg.env().airspace_size_m()),
+      speed(cfg.env().speed_mps()),
+      ny_max(cfg.env().ny_max_g()),
+      gravity(cfg.env().gravity_mps2()),
+      step_s(cfg.env().step_s()),
+      win_heading_rad(cfg.env().win_heading_deg() * kPi / 180.0),
+      turn_round_min_target_m(cfg.env().turn_round_min_target_m()),
+      drop_radius_m(cfg.env().drop_radius_m()),
+      guidance_min_range_m(cfg.env().guidance_min_range_m()),
+      guidance_max_range_m(cfg.env().guidance_max_range_m()),
+      max_steps(cfg.env().max_steps()),
+      reward_mode(cfg.reward().mode()),
+      win_reward(cfg.reward().win_reward()),
+      w_heading(cfg.reward().w_heading()),
+      w_distance(cfg.reward().w_distance()),
+      w_manoeuvre(cfg.reward().w_manoeuvre()),
+      w_smoothness(cfg.reward().w_smoothness()),
+      out_of_bounds_penalty(cfg.reward().out_of_bounds_penalty()),
+      observe_edges(cfg.env().observe_edges()),
+      edge_ray_range_m(cfg.env().edge_ray_range_m()),
+      gamma(cfg.agent().gamma()) {}
+
+EnvParams EnvParams::FromConfig(const config::RunConfig& cfg) { return EnvParams(cfg); }
+
+int EnvParams::obs_dim() const { return config::ObservationDim(task, observe_edges); }
 
 UavState Propagate(const UavState& s, double ns, const EnvParams& p) {
   // Constant speed v and turn rate w = g ns / v over T: the heading sweeps
@@ -140,10 +152,9 @@ ValueBounds ValueBoundsOf(const EnvParams& p) {
     // gamma * phi' - phi, phi' = 0 at a terminal state.
     lo = p.gamma * std::min(phi_lo, 0.0) - phi_hi;
     hi = p.gamma * std::max(phi_hi, 0.0) - phi_lo;
-  } else {
-    term(p.w_heading, 0, 1, &lo, &hi);
+  } else {  // paper: each task's own factors (SPEC 3, Eqs. 15 and 16)
+    term(guidance ? p.w_distance : p.w_heading, 0, 1, &lo, &hi);
     term(p.w_manoeuvre, 0, 1, &lo, &hi);
-    if (guidance || p.w_distance != 0.0) term(p.w_distance, 0, 1, &lo, &hi);
   }
   term(-p.w_smoothness, 0, 1, &lo, &hi);
   const double terminal_lo = std::min({0.0, p.win_reward, -p.out_of_bounds_penalty});
@@ -293,11 +304,12 @@ void VecEnv::Step(const float* actions, StepOutput* out) {
       const double phi_after = terminal ? 0.0 : Potential(delta_psi_after, range_after, next.ns);
       shaping = params_.gamma * phi_after - phi_before;
     } else {
-      shaping = params_.w_heading * HeadingFactor(delta_psi_after) +
-                params_.w_manoeuvre * ManoeuvreFactor(a, delta_psi_before);
-      if (guidance || params_.w_distance != 0.0) {
-        shaping += params_.w_distance * DistanceFactor(range_before, range_after, step_length);
-      }
+      // The paper's shaping, each task with its own factors (SPEC 3): turn
+      // round Eq. 15, F = w_h h + w_m m; guidance Eq. 16, F = w_d q + w_m m.
+      shaping =
+          params_.w_manoeuvre * ManoeuvreFactor(a, delta_psi_before) +
+          (guidance ? params_.w_distance * DistanceFactor(range_before, range_after, step_length)
+                    : params_.w_heading * HeadingFactor(delta_psi_after));
     }
     // Optional control-effort term (not in the paper): |change of a| / 2.
     const double smoothness_cost = params_.w_smoothness * std::abs(a - s.ns / params_.ny_max) * 0.5;

@@ -31,33 +31,44 @@ double WrapPi(double angle);
 double Azimuth(double dx, double dz);
 
 // Everything the model needs, in SI units, taken from a resolved RunConfig.
+// The configuration is the one source of its values: a default-constructed
+// EnvParams holds those of config::DefaultConfig(config::TURN_ROUND) (SPEC 1-3
+// and the turn-round task defaults), so tests and benchmarks that start from
+// EnvParams{} and change a few fields model what a run would.
 struct EnvParams {
-  config::Task task = config::TURN_ROUND;
-  double airspace_m = 100000.0;
-  double speed = 200.0;
-  double ny_max = 3.0;
-  double gravity = 9.81;
-  double step_s = 0.5;
-  double win_heading_rad = kPi / 180.0;
-  double turn_round_min_target_m = 10000.0;
-  double drop_radius_m = 200.0;
-  double guidance_min_range_m = 5000.0;
-  double guidance_max_range_m = 60000.0;
-  int max_steps = 300;
-  // Reward (SPEC section 3).
-  config::RewardMode reward_mode = config::PBRS;
-  double win_reward = 1.0;
-  double w_heading = 0.5;
-  double w_distance = 0.0;
-  double w_manoeuvre = 0.5;
-  double w_smoothness = 0.0;
-  double out_of_bounds_penalty = 0.0;
-  bool observe_edges = false;
-  double edge_ray_range_m = 10000.0;
-  double gamma = 0.99;  // needed by pbrs
-
+  EnvParams();
   static EnvParams FromConfig(const config::RunConfig& cfg);
-  int obs_dim() const { return (task == config::GUIDANCE ? 3 : 2) + (observe_edges ? 3 : 0); }
+
+  config::Task task{};
+  double airspace_m = 0;
+  double speed = 0;
+  double ny_max = 0;
+  double gravity = 0;
+  double step_s = 0;
+  double win_heading_rad = 0;
+  double turn_round_min_target_m = 0;
+  double drop_radius_m = 0;
+  double guidance_min_range_m = 0;
+  double guidance_max_range_m = 0;
+  int max_steps = 0;
+  // Reward (SPEC section 3). In `paper` mode each task adds its own factors
+  // only: turn round w_heading and w_manoeuvre (Eq. 15), guidance w_distance
+  // and w_manoeuvre (Eq. 16); `pbrs` builds Phi from all three.
+  config::RewardMode reward_mode{};
+  double win_reward = 0;
+  double w_heading = 0;
+  double w_distance = 0;
+  double w_manoeuvre = 0;
+  double w_smoothness = 0;
+  double out_of_bounds_penalty = 0;
+  bool observe_edges = false;
+  double edge_ray_range_m = 0;
+  double gamma = 0;  // needed by pbrs
+
+  int obs_dim() const;
+
+ private:
+  explicit EnvParams(const config::RunConfig& cfg);
 };
 
 // The physical state of one UAV and its target.

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Formats every C and C++ source tracked by git with clang-format and the
+# Formats every C and C++ source git tracks or would track (not ignored) with clang-format and the
 # repository's .clang-format (Google style, 100 columns).
 # Usage: deploy/format.sh          rewrite the files in place
 #        deploy/format.sh --check  change nothing; list the files that need
@@ -18,7 +18,12 @@ if ! command -v clang-format >/dev/null; then
   echo "format.sh: clang-format is not installed (apt-get install clang-format)" >&2
   exit 2
 fi
-mapfile -t files < <(git ls-files '*.cc' '*.h' '*.c' '*.cpp' '*.hpp')
+# Tracked and not deleted in the work tree (a removed file stays listed until
+# its removal is committed).
+files=()
+while IFS= read -r f; do
+  [[ -f "$f" ]] && files+=("$f")
+done < <(git ls-files --cached --others --exclude-standard '*.cc' '*.h' '*.c' '*.cpp' '*.hpp')
 if (( ${#files[@]} == 0 )); then
   echo "format.sh: no sources found under $root" >&2
   exit 2

@@ -11,6 +11,7 @@ packages=(
   gnuplot-nox
   cyclonedds-dev cyclonedds-tools
   iproute2 nftables
+  clang-format git
 )
 # Optional extras: PyTorch peer for the learner benchmark. Only installed with
 # --extras. (Cyclone DDS, for the cross-vendor test tests/interop, is required.)

@@ -1,19 +1,52 @@
 #!/usr/bin/env bash
-# The README's test command: installs what is missing, builds, and runs the
-# unit, integration, fault-injection, security and multi-host suites (including
-# the slow learning test; the multi-host tests emulate hosts with network
-# namespaces and skip without root). The fault tests kill, pause and restart cluster processes; the
-# disk-full one needs root (it mounts a small tmpfs) and skips otherwise.
-# Usage: deploy/test.sh [extra ctest args]
+# The README's test command: installs what is missing, then for each CMake
+# preset builds it and runs its suites (CMakePresets.json, testPresets). With
+# no --preset it runs all three in turn, as CI does (each runs even if an
+# earlier one failed; the exit status is non-zero if any failed):
+#   release     unit, slow (learning), integration, faults,
+#               security and multihost. The fault tests kill, pause and
+#               restart cluster processes; the disk-full one needs root (it
+#               mounts a small tmpfs) and the multi-host ones need
+#               CAP_NET_ADMIN (network namespaces); both skip otherwise.
+#   asan-ubsan  unit and integration under AddressSanitizer (with
+#               LeakSanitizer) and UndefinedBehaviorSanitizer.
+#   tsan        unit and integration under ThreadSanitizer.
+# Any sanitizer report fails its test (tests/sanitizers/ holds the
+# suppressions, each with its reason).
+# Usage: deploy/test.sh [--preset release|asan-ubsan|tsan] [extra ctest args]
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+preset=all
+if [[ "${1:-}" == "--preset" ]]; then
+  preset="${2:-}"
+  shift 2 || true
+elif [[ "${1:-}" == --preset=* ]]; then
+  preset="${1#--preset=}"
+  shift
+fi
+case "$preset" in
+  all)
+    "$root/deploy/install_deps.sh"
+    status=0
+    for p in release asan-ubsan tsan; do
+      start=$SECONDS
+      "$root/deploy/test.sh" --preset "$p" "$@" || status=1
+      echo "test.sh: preset $p finished in $((SECONDS - start)) s" >&2
+    done
+    exit $status
+    ;;
+  release|asan-ubsan|tsan) ;;
+  *) echo "test.sh: unknown preset '$preset' (expected release, asan-ubsan or tsan)" >&2; exit 2 ;;
+esac
 "$root/deploy/install_deps.sh"
-"$root/deploy/build.sh" release
-cd "$root/build/release"
+"$root/deploy/build.sh" "$preset"
+cd "$root"
 # Stale shared-memory segments from killed Fast DDS processes are harmless
 # to correctness but waste /dev/shm; clean them before and after.
 "$root/deploy/shm_clean.sh" || true
 status=0
-ctest -L 'unit|slow|integration|faults|security|multihost' --output-on-failure --timeout 900 "$@" || status=$?
+start=$SECONDS
+ctest --preset "$preset" "$@" || status=$?
+echo "test.sh: preset $preset: ctest exit $status in $((SECONDS - start)) s" >&2
 "$root/deploy/shm_clean.sh" || true
 exit $status

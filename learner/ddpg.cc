@@ -2,20 +2,37 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <optional>
 #include <string>
+#include <utility>
 
-#include "common/uav_env.h"
+#include "common/config_validate.h"
+#include "common/networks.h"
 
 namespace airdrop {
 
 DdpgOptions DdpgOptions::FromConfig(const config::RunConfig& cfg) {
+  // The limits are the configuration's (common/config_validate.h), which
+  // BuildConfig() has checked: a config that fails them here is a bug.
+  for (const Status& valid :
+       {config::ValidateAgent(cfg.agent(),
+                              config::ObservationDim(cfg.task(), cfg.env().observe_edges())),
+        config::ValidateReplay(cfg.replay())}) {
+    if (!valid.ok()) {
+      std::fprintf(stderr, "DdpgOptions::FromConfig: invalid configuration: %s\n",
+                   valid.message().c_str());
+      std::abort();
+    }
+  }
   DdpgOptions o;
-  o.state_dim = EnvParams::FromConfig(cfg).obs_dim();
+  NetworkShape shape = NetworkShape::FromConfig(cfg);  // as an actor's initial network
+  o.state_dim = shape.state_dim;
+  o.actor_hidden = std::move(shape.actor_hidden);
+  o.critic_hidden = std::move(shape.critic_hidden);
+  o.max_batch = shape.max_batch;
   const auto& a = cfg.agent();
-  o.actor_hidden.assign(a.actor_hidden().begin(), a.actor_hidden().end());
-  o.critic_hidden.assign(a.critic_hidden().begin(), a.critic_hidden().end());
-  o.max_batch = std::max(cfg.replay().batch_size(), 1);
   o.actor_lr = static_cast<float>(a.actor_lr());
   o.critic_lr = static_cast<float>(a.critic_lr());
   o.gamma = static_cast<float>(a.gamma());
@@ -24,7 +41,7 @@ DdpgOptions DdpgOptions::FromConfig(const config::RunConfig& cfg) {
   o.adam_beta2 = static_cast<float>(a.adam_beta2());
   o.adam_eps = static_cast<float>(a.adam_eps());
   o.twin_critics = a.twin_critics();
-  o.policy_delay = std::max(1, a.policy_delay());
+  o.policy_delay = a.policy_delay();
   o.target_noise = static_cast<float>(a.target_noise());
   o.target_noise_clip = static_cast<float>(a.target_noise_clip());
   o.grad_clip_norm = static_cast<float>(a.grad_clip_norm());
@@ -34,21 +51,14 @@ DdpgOptions DdpgOptions::FromConfig(const config::RunConfig& cfg) {
   return o;
 }
 
-namespace {
-Mlp MakeActor(const DdpgOptions& o, Rng& rng) {
-  return Mlp::Make(o.state_dim, o.actor_hidden, Activation::kTanh, 1, Activation::kTanh,
-                   o.max_batch, rng);
-}
-Mlp MakeCritic(const DdpgOptions& o, Rng& rng) {
-  return Mlp::Make(o.state_dim + 1, o.critic_hidden, Activation::kRelu, 1, Activation::kIdentity,
-                   o.max_batch, rng);
-}
-}  // namespace
-
 Ddpg::Ddpg(const DdpgOptions& options) : options_(options), rng_(options.init_seed, 0xDD96) {
-  Rng init(options.init_seed);
-  actor_ = MakeActor(options_, init);
-  critic_ = MakeCritic(options_, init);
+  // common/networks.h: the same initial actor as an actor process builds.
+  InitialNetworks init =
+      MakeInitialNetworks(NetworkShape{options_.state_dim, options_.actor_hidden,
+                                       options_.critic_hidden, options_.max_batch},
+                          options_.init_seed, options_.twin_critics);
+  actor_ = std::move(init.actor);
+  critic_ = std::move(init.critic);
   target_actor_ = actor_;
   target_critic_ = critic_;
   actor_opt_ = Adam(
@@ -56,7 +66,7 @@ Ddpg::Ddpg(const DdpgOptions& options) : options_(options), rng_(options.init_se
   critic_opt_ = Adam(
       critic_, {options_.critic_lr, options_.adam_beta1, options_.adam_beta2, options_.adam_eps});
   if (options_.twin_critics) {
-    critic2_ = MakeCritic(options_, init);
+    critic2_ = std::move(init.critic2);
     target_critic2_ = critic2_;
     critic2_opt_ = Adam(critic2_, critic_opt_.options());
   }

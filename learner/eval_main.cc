@@ -301,6 +301,13 @@ int main(int argc, char** argv) {
                    net.status().message().c_str());
       return 2;
     }
+    auto applied = run.ApplyToSaved(cfg);
+    if (!applied.ok()) {
+      std::fprintf(stderr, "airdrop-eval: %s: %s\n", o.policy.c_str(),
+                   applied.status().message().c_str());
+      return 2;
+    }
+    cfg = std::move(applied.value());
     actor = std::move(net.value());
     if (actor.input_dim() != airdrop::EnvParams::FromConfig(cfg).obs_dim() ||
         actor.output_dim() != 1) {
@@ -317,6 +324,7 @@ int main(int argc, char** argv) {
     }
     cfg = *built;
   }
+  if (run.check_config()) return airdrop::cli::PrintCheckedConfig(cfg, "airdrop-eval");
   const airdrop::EnvParams params = airdrop::EnvParams::FromConfig(cfg);
   airdrop::EvalOptions eo;
   eo.episodes = o.episodes > 0 ? o.episodes : cfg.eval().episodes();

@@ -5,22 +5,24 @@
 // versioned actor weights (with its incarnation, so actors take a restarted
 // learner's weights at once) every `weights_period` updates, and logs every
 // episode the actors report. It checkpoints on the loop's schedule and asks
-// the replay to checkpoint too (Control command 2). It publishes its status
-// (heartbeat) every 250 ms and watches the replay's and actors'; while the
-// replay is lost it asks for nothing and re-sends its requests when the
-// replay is back. At the episode budget it publishes Control stop (command 1)
+// the replay to checkpoint too (Control CONTROL_CHECKPOINT). It publishes its
+// status (heartbeat) every 250 ms and watches the replay's and actors'; while
+// the replay is lost it asks for nothing and re-sends its requests when the
+// replay is back. At the episode budget it publishes Control CONTROL_STOP
 // and writes the final checkpoint, policy.pb, config.txt and learner.json.
 // With resume it continues from the run folder's checkpoint.
 // Exit codes: 0 done, 1 error, 2 bad configuration or checkpoint, 4 a peer
-// missing for peer_timeout_s (checkpoint written first), 130 signal.
-// Thread-safety: RunLearner blocks its thread.
+// missing for peer_timeout_s (checkpoint written first), 75 rejoin
+// (dds::kRejoinExitCode, checkpoint written first), 130 stop() (a signal).
+// Thread-safety: run() blocks its thread and is called once; stop() may be
+// called from any thread, before or during run().
 #pragma once
 
-#include <cstdlib>
 #include <string>
 
 #include "common/network_options.h"
 #include "common/proto/config.pb.h"
+#include "common/stop_state.h"
 
 namespace airdrop {
 
@@ -44,6 +46,27 @@ struct LearnerOptions {
   NetworkOptions network;          // transports, discovery, statistics
 };
 
-int RunLearner(const config::RunConfig& cfg, const LearnerOptions& options);
+class LearnerApp {
+ public:
+  LearnerApp(const config::RunConfig& cfg, const LearnerOptions& options);
+  ~LearnerApp();
+  LearnerApp(const LearnerApp&) = delete;
+  LearnerApp& operator=(const LearnerApp&) = delete;
+
+  // Trains to the episode budget (or until stop(), a peer timeout or an
+  // error), then finishes the run's files. Returns the process exit code.
+  int run();
+  // Ends run() as a signal does: training stops at once; the final
+  // checkpoint, policy and learner.json are still written (so --resume
+  // continues from there), and run() returns 130.
+  void stop() { stop_.Stop(); }
+
+ private:
+  class Session;  // the DDS entities and the state of one run()
+
+  const config::RunConfig cfg_;
+  const LearnerOptions options_;
+  StopState stop_;
+};
 
 }  // namespace airdrop

@@ -40,11 +40,9 @@ StatusOr<std::unique_ptr<LocalTrainer>> LocalTrainer::Create(const config::RunCo
                            s.message());
     }
   }
-  const auto& n = run.noise();
   t->worker_ = std::make_unique<RolloutWorker>(
-      EnvParams::FromConfig(run), run.schedule().envs_per_actor(),
-      OuOptions{n.kappa(), n.mu(), n.sigma(), n.dt()}, run.seed(),
-      /*actor_index=*/t->loop_->resumes(), t->loop_->ddpg().actor());
+      EnvParams::FromConfig(run), run.schedule().envs_per_actor(), NoiseOptionsFromConfig(run),
+      run.seed(), /*actor_index=*/t->loop_->resumes(), t->loop_->ddpg().actor());
   return t;
 }
 

@@ -52,7 +52,7 @@ int main(int argc, char** argv) {
                   });
   return airdrop::cli::ParseAndRun(parser, run, process, o, argc, argv, "airdrop-learner",
                                    [](const airdrop::config::RunConfig& cfg, const auto& options) {
-                                     airdrop::Shutdown::InstallSignalHandlers();
-                                     return airdrop::RunLearner(cfg, options);
+                                     airdrop::LearnerApp app(cfg, options);
+                                     return airdrop::RunApp(app);  // SIGINT/SIGTERM: app.stop()
                                    });
 }

@@ -41,6 +41,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "airdrop-train: %s\n", cfg.status().message().c_str());
     return 2;
   }
+  if (run.check_config()) return airdrop::cli::PrintCheckedConfig(*cfg, "airdrop-train");
   const bool resume = !resume_dir.empty();
   if (resume) out_dir = resume_dir;
   std::signal(SIGINT, OnSignal);

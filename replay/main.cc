@@ -18,7 +18,7 @@ int main(int argc, char** argv) {
   airdrop::ReplayServiceOptions o;
   return airdrop::cli::ParseAndRun(parser, run, process, o, argc, argv, "airdrop-replay",
                                    [](const airdrop::config::RunConfig& cfg, const auto& options) {
-                                     airdrop::Shutdown::InstallSignalHandlers();
-                                     return airdrop::RunReplayService(cfg, options);
+                                     airdrop::ReplayService app(cfg, options);
+                                     return airdrop::RunApp(app);  // SIGINT/SIGTERM: app.stop()
                                    });
 }

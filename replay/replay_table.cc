@@ -7,6 +7,7 @@
 #include <string>
 #include <utility>
 
+#include "common/config_limits.h"
 #include "replay/selectors/prioritized.h"
 #include "replay/selectors/uniform.h"
 #include "replay/table_snapshot.h"
@@ -65,8 +66,13 @@ Status ValidateOptions(const ReplayTableOptions& options, const RateLimiter& rat
     return Status::Error("replay.action_dim must be > 0, got " +
                          std::to_string(options.action_dim));
   }
-  if (!(options.alpha >= 0.0 && options.alpha <= 1.0)) {
-    return Status::Error("replay.alpha must be in [0, 1], got " + ToString(options.alpha));
+  // The configuration's limits (common/config_limits.h), so that what
+  // config validation accepts the table accepts.
+  if (!(options.alpha >= config::limits::kReplayAlphaMin &&
+        options.alpha <= config::limits::kReplayAlphaMax)) {
+    return Status::Error("replay.alpha must be in [" + ToString(config::limits::kReplayAlphaMin) +
+                         ", " + ToString(config::limits::kReplayAlphaMax) + "], got " +
+                         ToString(options.alpha));
   }
   if (!(std::isfinite(options.priority_eps) && options.priority_eps > 0.0)) {
     return Status::Error("replay.priority_eps must be finite and > 0, got " +

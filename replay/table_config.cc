@@ -1,12 +1,17 @@
 #include "replay/table_config.h"
 
-#include <algorithm>
+#include "common/config_validate.h"
 
 namespace airdrop::replay {
 
 StatusOr<std::unique_ptr<ReplayTable>> MakeReplayTable(const config::RunConfig& cfg,
                                                        int state_dim) {
   const auto& r = cfg.replay();
+  // The configuration's limits are the table's: ValidateReplay is what
+  // config::Validate() runs on this section.
+  if (Status valid = config::ValidateReplay(r); !valid.ok()) {
+    return valid;
+  }
   ReplayTableOptions options;
   options.capacity = static_cast<size_t>(r.capacity());
   options.state_dim = static_cast<size_t>(state_dim);
@@ -15,8 +20,9 @@ StatusOr<std::unique_ptr<ReplayTable>> MakeReplayTable(const config::RunConfig& 
   options.priority_eps = r.priority_eps();
   // Samples (transitions) per inserted transition: k per K (SPEC 4).
   const double spi = static_cast<double>(r.batch_size()) / static_cast<double>(r.learn_every());
+  // ValidateReplay holds the tolerance to the limiter's least, max(1, k / K).
   auto limiter = RateLimiter::Create(spi, static_cast<uint64_t>(r.min_size()),
-                                     std::max({r.samples_per_insert_tolerance(), spi, 1.0}));
+                                     r.samples_per_insert_tolerance());
   if (!limiter.ok()) return Status::Error("replay rate limiter: " + limiter.status().message());
   return ReplayTable::Create(options, SelectorKind::kPrioritized, *limiter);
 }

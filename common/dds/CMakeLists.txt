@@ -20,6 +20,5 @@ target_compile_definitions(airdrop_dds PRIVATE
 # Default security folder, <source>/deploy/security/pki (security.h).
 set_source_files_properties(security.cc PROPERTIES COMPILE_DEFINITIONS AIRDROP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-install(FILES ${PROJECT_SOURCE_DIR}/deploy/qos/airdrop_qos.xml DESTINATION share/airdrop/qos)
 
 add_subdirectory(spy)

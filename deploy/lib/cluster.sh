@@ -98,9 +98,10 @@ cluster_prepare() {
   [[ -n "$episodes" ]] && run_args+=(--episodes "$episodes")
   [[ -n "$config" ]] && run_args+=(--config "$config")
   run_args+=("${sets[@]+"${sets[@]}"}")
-  # Validate the configuration once, before starting anything.
-  "$bin/learner/airdrop-eval" --baseline proportional --eval-episodes 1 "${run_args[@]}" >/dev/null \
-    || cluster_die "invalid configuration"
+  # Validate the configuration once, before starting anything (the learner's
+  # --check-config builds it exactly as the run will, and prints why not).
+  "$bin/learner/airdrop-learner" --check-config "${run_args[@]}" >/dev/null 2>"$out/logs/check-config.err" \
+    || { cat "$out/logs/check-config.err" >&2; cluster_die "invalid configuration"; }
   export FASTRTPS_DEFAULT_PROFILES_FILE="${FASTRTPS_DEFAULT_PROFILES_FILE:-$root/deploy/qos/airdrop_qos.xml}"
   proc_args=(--domain "$domain" --out "$out" --peer-timeout "$peer_timeout" --run-id "$run_id")
   [[ -n "$transport" ]] && proc_args+=(--transport "$transport")

@@ -12,15 +12,17 @@
 namespace airdrop {
 namespace {
 
+// The environment as each task is configured by default (its reward
+// shaping included), as the actors step it.
 void BM_UavStep(benchmark::State& state) {
-  EnvParams p;
-  p.task = state.range(0) == 0 ? config::TURN_ROUND : config::GUIDANCE;
-  p.max_steps = 1 << 30;
-  if (p.task == config::GUIDANCE) {
-    p.reward_mode = config::PAPER;
-    p.w_heading = 0;
-    p.w_distance = 0.5;
+  const config::Task task = state.range(0) == 0 ? config::TURN_ROUND : config::GUIDANCE;
+  auto cfg = config::BuildConfig("", task, {});
+  if (!cfg.ok()) {
+    state.SkipWithError(cfg.status().message().c_str());
+    return;
   }
+  EnvParams p = EnvParams::FromConfig(*cfg);
+  p.max_steps = 1 << 30;
   const int n = static_cast<int>(state.range(1));
   VecEnv env(p, n);
   for (int i = 0; i < n; ++i) env.Reset(i, 1, static_cast<uint64_t>(i));

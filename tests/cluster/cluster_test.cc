@@ -285,7 +285,13 @@ TEST_F(ClusterTest, ShortClusterRunEndToEnd) {
 
 class SeveralActorCounts : public ClusterTest, public ::testing::WithParamInterface<int> {};
 
-TEST_P(SeveralActorCounts, TrainsToCompletionAtTheTargetRatio) {
+// And the run learns: turn round's full budget with the default
+// configuration reaches 98.6 % on every seed of the README's tables; the
+// bound, 90 % on 200 evaluation episodes, leaves room for the evaluation's
+// noise (Wilson interval about +-2 %) and for the scheduling of a slower
+// build (the sanitizer presets) without admitting an untrained policy
+// (under 50 %: README, "reward mode paper").
+TEST_P(SeveralActorCounts, LearnsTurnRoundAtTheTargetRatio) {
   const int actors = GetParam();
   DomainLease domain(actors);
   const std::string out = Path("run");
@@ -308,8 +314,12 @@ TEST_P(SeveralActorCounts, TrainsToCompletionAtTheTargetRatio) {
   const double ratio = updates / (received / kLearnEvery);
   EXPECT_GE(ratio, 0.9) << "updates " << updates << " received " << received;
   EXPECT_LE(ratio, 1.05) << "updates " << updates << " received " << received;
-  std::printf("[cluster] %d actors: %.1f s, updates %.0f, received %.0f, ratio %.3f\n", actors,
-              r.seconds, updates, received, ratio);
+  const double win_rate = Number(report, "eval.win_rate");
+  EXPECT_EQ(Number(report, "eval.episodes"), 200);
+  EXPECT_GE(win_rate, 0.90) << "the cluster did not learn turn round\n" << LogTails(out);
+  std::printf(
+      "[cluster] %d actors: %.1f s, updates %.0f, received %.0f, ratio %.3f, win rate %.3f\n",
+      actors, r.seconds, updates, received, ratio, win_rate);
 }
 
 INSTANTIATE_TEST_SUITE_P(Actors, SeveralActorCounts, ::testing::Values(1, 3, 4));
@@ -643,7 +653,7 @@ class FakeLearner {
   }
   void PublishStop() {
     msg::Control c;
-    c.command(1);
+    c.command(msg::CONTROL_STOP);
     c.reason("test stop");
     if (!control_.Write(c)) ADD_FAILURE() << "control write refused";
   }
@@ -948,7 +958,7 @@ TEST_F(ClusterTest, SpySeesEveryTopic) {
     EXPECT_GT(per_topic[std::string(topic.short_name)], 0u)
         << "no " << topic.short_name << " line; seen " << seen;
   }
-  EXPECT_NE(lines.find("{\"topic\":\"control\",\"command\":1"), std::string::npos)
+  EXPECT_NE(lines.find("{\"topic\":\"control\",\"command\":\"CONTROL_STOP\""), std::string::npos)
       << "no stop on control";
   EXPECT_EQ(per_topic.size(), dds::kAllTopics.size()) << seen;
 }

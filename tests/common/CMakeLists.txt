@@ -6,6 +6,8 @@ endfunction()
 
 airdrop_unit_test(uav_env_test uav_env_test.cc)
 airdrop_unit_test(mlp_test mlp_test.cc)
+airdrop_unit_test(rollout_test rollout_test.cc)
+airdrop_unit_test(stop_state_test stop_state_test.cc)
 airdrop_unit_test(peer_tracker_test peer_tracker_test.cc)
 airdrop_unit_test(run_roster_test run_roster_test.cc)
 airdrop_unit_test(network_options_test network_options_test.cc)

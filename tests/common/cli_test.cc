@@ -1,12 +1,16 @@
-// The flags every program has (common/cli.h): --version, --log-level, and
-// errors that name the flag.
+// The flags every program has (common/cli.h): --version, --log-level,
+// errors that name the flag, and run flags applied to a saved policy's
+// configuration.
 #include "common/cli.h"
 
 #include <gtest/gtest.h>
 #include <spdlog/spdlog.h>
 
 #include <string>
+#include <utility>
 #include <vector>
+
+#include "common/config.h"
 
 namespace airdrop::cli {
 namespace {
@@ -48,6 +52,49 @@ TEST(Cli, HelpListsTheBuiltInFlags) {
   const std::string usage = parser.Usage();
   for (const char* flag : {"--help", "--version", "--log-level"}) {
     EXPECT_NE(usage.find(flag), std::string::npos) << flag << " missing from:\n" << usage;
+  }
+}
+
+// airdrop-eval --policy: run flags apply to the policy's saved
+// configuration or are refused, never silently ignored.
+StatusOr<config::RunConfig> SavedWith(std::vector<std::string> args) {
+  auto saved = config::BuildConfig("", config::GUIDANCE, {});
+  EXPECT_TRUE(saved.ok());
+  FlagParser parser("prog", "a test");
+  RunFlags run;
+  run.Register(&parser);
+  args.insert(args.begin(), "prog");
+  EXPECT_EQ(ParseArgs(parser, args), -1);
+  return run.ApplyToSaved(*saved);
+}
+
+TEST(Cli, SavedPolicyTakesEvaluationOverrides) {
+  auto cfg = SavedWith(
+      {"--task", "guidance", "--set", "eval.episodes=17", "--set", " reward.w_distance = 0.75"});
+  ASSERT_TRUE(cfg.ok()) << cfg.status().message();
+  EXPECT_EQ(cfg->task(), config::GUIDANCE);
+  EXPECT_EQ(cfg->eval().episodes(), 17);
+  EXPECT_DOUBLE_EQ(cfg->reward().w_distance(), 0.75);
+}
+
+TEST(Cli, SavedPolicyRefusesAnotherTaskAndTrainingOnlyFlags) {
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
+      {{"--task", "turn_round"}, "trained for guidance"},
+      {{"--set", "task=turn_round"}, "trained for guidance"},
+      {{"--seed", "3"}, "--eval-seed"},
+      {{"--episodes", "10"}, "--eval-episodes"},
+      {{"--replay", "uniform"}, "--replay"},
+      {{"--set", "agent.actor_lr=1e-3"}, "only steers training"},
+      {{"--set", " schedule.k = 3"}, "schedule.k"},
+      {{"--config", "x.cfg"}, "carries its own configuration"},
+      {{"--set", "eval.episodes=0"}, "eval.episodes"},  // validated after applying
+      {{"--set", "eval.nonsense=1"}, "eval.nonsense"},
+  };
+  for (const auto& [args, expected] : cases) {
+    auto cfg = SavedWith(args);
+    ASSERT_FALSE(cfg.ok()) << args.back();
+    EXPECT_NE(cfg.status().message().find(expected), std::string::npos)
+        << args.back() << ": " << cfg.status().message();
   }
 }
 

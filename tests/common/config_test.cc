@@ -1,12 +1,16 @@
 #include "common/config.h"
 
 #include <google/protobuf/descriptor.h>
+#include <google/protobuf/io/tokenizer.h>
+#include <google/protobuf/text_format.h>
 #include <google/protobuf/util/json_util.h>
 #include <google/protobuf/util/message_differencer.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <fstream>
+#include <functional>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -217,7 +221,8 @@ TEST(ConfigFile, UnknownTopLevelFieldIsNamed) {
 }
 
 TEST(ConfigFile, BadEnumValueIsNamedOnItsOwnLine) {
-  // The parser notices the bad value at the next token, two lines later.
+  // Protobuf's parser notices the bad value only at the next token, two lines
+  // later; the schema check names it where it is.
   const std::string path = WriteTempFile("reward {\n  mode: PBSR  # typo\n\n}\n");
   const StatusOr<RunConfig> cfg = LoadConfigFile(path);
   ASSERT_FALSE(cfg.ok());
@@ -225,28 +230,224 @@ TEST(ConfigFile, BadEnumValueIsNamedOnItsOwnLine) {
             path + ":2:9: bad value \"PBSR\" for reward.mode (enum RewardMode: PAPER, PBRS)");
 }
 
-TEST(ConfigFile, MalformedValueNamesFileLineAndToken) {
+TEST(ConfigFile, MalformedValueNamesFileLineColumnFieldAndType) {
   const std::string path = WriteTempFile("seed: 1\nagent { actor_lr: abc }\n");
   const StatusOr<RunConfig> cfg = LoadConfigFile(path);
   ASSERT_FALSE(cfg.ok());
-  EXPECT_TRUE(Contains(cfg.status().message(), path + ":2:"));
-  EXPECT_TRUE(Contains(cfg.status().message(), "abc"));
+  EXPECT_EQ(cfg.status().message(), path + ":2:19: bad value \"abc\" for agent.actor_lr (double)");
 }
 
-TEST(ConfigFile, UnterminatedSectionFails) {
+TEST(ConfigFile, ValuesOutsideTheirTypeAreNamed) {
+  struct Case {
+    std::string text;
+    std::string expected;  // after "<path>:"
+  };
+  const std::vector<Case> cases = {
+      {"replay { batch_size: 3000000000 }",
+       "1:22: bad value \"3000000000\" for replay.batch_size (int32)"},
+      {"replay { batch_size: 1.5 }", "1:22: bad value \"1.5\" for replay.batch_size (int32)"},
+      {"seed: -1", "1:7: bad value \"-1\" for seed (uint64)"},
+      {"replay { prioritized: maybe }", "1:23: bad value \"maybe\" for replay.prioritized (bool)"},
+      {"replay { prioritized: 2 }", "1:23: bad value \"2\" for replay.prioritized (bool)"},
+      {"agent { critic_hidden: [64, 6.5] }",
+       "1:29: bad value \"6.5\" for agent.critic_hidden (list of int32)"},
+      {"task: 7", "1:7: bad value \"7\" for task (enum Task: TURN_ROUND, GUIDANCE)"},
+      {"reward { mode: pbrs }",
+       "1:16: bad value \"pbrs\" for reward.mode (enum RewardMode: PAPER, PBRS)"},
+      {"agent { actor_lr: \"0.1\" }", "1:19: bad value \"\"0.1\"\" for agent.actor_lr (double)"},
+  };
+  for (const Case& c : cases) {
+    const std::string path = WriteTempFile(c.text + "\n");
+    const StatusOr<RunConfig> cfg = LoadConfigFile(path);
+    ASSERT_FALSE(cfg.ok()) << c.text;
+    EXPECT_EQ(cfg.status().message(), path + ":" + c.expected) << c.text;
+  }
+}
+
+TEST(ConfigFile, ReportsEveryProblemOfTheFile) {
+  const std::string path = WriteTempFile(
+      "agent {\n"
+      "\tactr_lr: 1e-4\n"  // a tab: the column counts bytes
+      "  critic_hidden: [64, x]\n"
+      "}\n"
+      "shedule { episodes: 3 }\n"
+      "seed: 1\n"
+      "seed: 2\n");
+  const StatusOr<RunConfig> cfg = LoadConfigFile(path);
+  ASSERT_FALSE(cfg.ok());
+  EXPECT_EQ(cfg.status().message(),
+            path + ":2:2: unknown field \"agent.actr_lr\"; " + path +
+                ":3:23: bad value \"x\" for agent.critic_hidden (list of int32); " + path +
+                ":5:1: unknown field \"shedule\"; " + path +
+                ":7:1: seed is set twice (first on line 6)");
+}
+
+TEST(ConfigFile, UnterminatedSectionNamesTheSectionAndWhereItOpened) {
   const std::string path = WriteTempFile("agent {\n  actor_lr: 1e-4\n");
   const StatusOr<RunConfig> cfg = LoadConfigFile(path);
   ASSERT_FALSE(cfg.ok());
-  EXPECT_TRUE(Contains(cfg.status().message(), path + ":"));
-  EXPECT_TRUE(Contains(cfg.status().message(), "end of file"));
+  EXPECT_EQ(cfg.status().message(), path +
+                                        ":3:1: end of file inside section \"agent\" (opened at " +
+                                        path + ":1:7): missing \"}\"");
 }
 
-TEST(ConfigFile, DuplicateFieldFails) {
+TEST(ConfigFile, MissingValueAtTheEndIsNamed) {
+  const std::string path = WriteTempFile("agent { actor_lr:");
+  const StatusOr<RunConfig> cfg = LoadConfigFile(path);
+  ASSERT_FALSE(cfg.ok());
+  EXPECT_EQ(cfg.status().message(),
+            path + ":1:18: end of file where the value of agent.actor_lr should be");
+}
+
+TEST(ConfigFile, DuplicateFieldNamesBothLines) {
   const std::string path = WriteTempFile("seed: 1\nseed: 2\n");
   const StatusOr<RunConfig> cfg = LoadConfigFile(path);
   ASSERT_FALSE(cfg.ok());
-  EXPECT_TRUE(Contains(cfg.status().message(), path + ":2:"));
-  EXPECT_TRUE(Contains(cfg.status().message(), "seed"));
+  EXPECT_EQ(cfg.status().message(), path + ":2:1: seed is set twice (first on line 1)");
+}
+
+TEST(ConfigFile, DuplicateSectionIsNamed) {
+  const std::string path = WriteTempFile("agent { actor_lr: 1e-4 }\nagent { critic_lr: 1e-3 }\n");
+  const StatusOr<RunConfig> cfg = LoadConfigFile(path);
+  ASSERT_FALSE(cfg.ok());
+  EXPECT_EQ(cfg.status().message(), path + ":2:1: agent is set twice (first on line 1)");
+}
+
+TEST(ConfigFile, OtherSyntaxErrorsKeepFileLineAndColumn) {
+  // Not a field or value problem: the parser's own words, at its position.
+  const std::string path = WriteTempFile("seed: 1\nagent { actor_lr 1e-4 }\n");
+  const StatusOr<RunConfig> cfg = LoadConfigFile(path);
+  ASSERT_FALSE(cfg.ok());
+  EXPECT_TRUE(Contains(cfg.status().message(), path + ":2:18: text format: "));
+}
+
+// The schema check must not refuse what protobuf's text format accepts.
+TEST(ConfigFile, AcceptsEveryTextFormatSpellingOfAValue) {
+  const std::string path = WriteTempFile(
+      "task: 2  # GUIDANCE by number\n"
+      "seed: 0x10;\n"
+      "agent: < actor_lr: 1e-4, critic_lr: 2f critic_hidden: [] actor_hidden: 16\n"
+      "         actor_hidden: 8 gamma: .5 >\n"
+      "noise { mu: -inf sigma: NaN }\n"
+      "replay { prioritized: t alpha: 1 }\n"
+      "reward: { mode: PAPER }\n"
+      "eval {}\n");
+  const StatusOr<RunConfig> cfg = LoadConfigFile(path);
+  ASSERT_TRUE(cfg.ok()) << cfg.status().message();
+  EXPECT_EQ(cfg->task(), GUIDANCE);
+  EXPECT_EQ(cfg->seed(), 16u);
+  EXPECT_EQ(cfg->agent().critic_lr(), 2.0);
+  EXPECT_EQ(Sizes(cfg->agent().actor_hidden()), (std::vector<int32_t>{16, 8}));
+  EXPECT_EQ(cfg->agent().critic_hidden_size(), 0);
+  EXPECT_EQ(cfg->agent().gamma(), 0.5);
+  EXPECT_TRUE(std::isinf(cfg->noise().mu()));
+  EXPECT_TRUE(std::isnan(cfg->noise().sigma()));
+  EXPECT_TRUE(cfg->replay().prioritized());
+  EXPECT_EQ(cfg->reward().mode(), PAPER);
+  EXPECT_TRUE(cfg->has_eval());
+}
+
+// Random files, valid and not, from the schema's fields and a pool of value
+// spellings: LoadConfigFile accepts exactly what protobuf's parser accepts,
+// and reads the same message.
+TEST(ConfigFile, AcceptsExactlyWhatTheParserAccepts) {
+  namespace pb = google::protobuf;
+  const std::vector<std::string> values = {"1",
+                                           "-1",
+                                           "0",
+                                           "1.5",
+                                           "-2.5e-3",
+                                           ".5",
+                                           "0x10",
+                                           "017",
+                                           "1f",
+                                           "1.5f",
+                                           "inf",
+                                           "-inf",
+                                           "Infinity",
+                                           "nan",
+                                           "-nan",
+                                           "t",
+                                           "f",
+                                           "true",
+                                           "False",
+                                           "TRUE",
+                                           "-true",
+                                           "abc",
+                                           "\"s\"",
+                                           "'q' \"r\"",
+                                           "PAPER",
+                                           "PBRS",
+                                           "-PAPER",
+                                           "GUIDANCE",
+                                           "TURN_ROUND",
+                                           "2",
+                                           "-2",
+                                           "7",
+                                           "2147483647",
+                                           "2147483648",
+                                           "-2147483648",
+                                           "-2147483649",
+                                           "3000000000",
+                                           "18446744073709551615",
+                                           "18446744073709551616",
+                                           "[1, 2]",
+                                           "[]",
+                                           "[1,]",
+                                           "[PAPER]",
+                                           "[1.5, -3]",
+                                           "{}",
+                                           "-",
+                                           "",
+                                           ":",
+                                           "}"};
+  std::mt19937 rng(20261216);
+  auto pick = [&](size_t n) { return static_cast<size_t>(rng() % n); };
+  std::function<std::string(const pb::Descriptor*, int)> field = [&](const pb::Descriptor* type,
+                                                                     int depth) {
+    const bool unknown = pick(12) == 0;
+    const pb::FieldDescriptor* f =
+        unknown ? nullptr : type->field(static_cast<int>(pick(type->field_count())));
+    std::string text = unknown ? "bogus" : f->name();
+    if ((unknown && pick(2) == 0) ||
+        (f != nullptr && f->cpp_type() == pb::FieldDescriptor::CPPTYPE_MESSAGE)) {
+      const char* opening[] = {" {", ": {", " <", ": <", " [", ""};
+      const size_t o = pick(6);
+      text += opening[o];
+      const int n = static_cast<int>(pick(4));
+      for (int i = 0; i < n && f != nullptr && depth < 2; ++i) {
+        text += ' ';
+        text += field(f->message_type(), depth + 1);
+      }
+      if (pick(20) != 0) text += o < 2 ? " }" : o < 4 ? " >" : " ]";
+    } else {
+      text += pick(10) == 0 ? " " : ": ";
+      text += values[pick(values.size())];
+    }
+    const char* separators[] = {"", ",", ";", "\n", " ", "  # comment\n"};
+    return text + separators[pick(6)];
+  };
+  int accepted = 0;
+  for (int i = 0; i < 1000; ++i) {
+    std::string text;
+    const int n = static_cast<int>(pick(5));
+    for (int j = 0; j < n; ++j) text += field(RunConfig::descriptor(), 0) + "\n";
+    pb::TextFormat::Parser parser;
+    struct Quiet : pb::io::ErrorCollector {
+      void AddError(int, pb::io::ColumnNumber, const std::string&) override {}
+    } quiet;
+    parser.RecordErrorsTo(&quiet);
+    RunConfig expected;
+    const bool parses = parser.ParseFromString(text, &expected);
+    const StatusOr<RunConfig> loaded = LoadConfigFile(WriteTempFile(text));
+    ASSERT_EQ(loaded.ok(), parses) << text << "\n" << loaded.status().message();
+    if (parses) {
+      ++accepted;
+      // Bytes, not MessageDifferencer: nan != nan.
+      EXPECT_EQ(loaded->SerializeAsString(), expected.SerializeAsString()) << text;
+    }
+  }
+  EXPECT_GT(accepted, 100);  // Both kinds were tried.
 }
 
 TEST(ConfigFile, MissingFileIsNamed) {
@@ -368,7 +569,11 @@ TEST(ConfigValidate, EachOutOfRangeValueIsNamed) {
       {TURN_ROUND, "env.max_steps=0", "env.max_steps must be >= 1 (got 0)"},
       {TURN_ROUND, "reward.w_heading=-0.5", "reward.w_heading must be in [0, 1000] (got -0.5)"},
       {TURN_ROUND, "reward.mode=reward_mode_unspecified", "reward.mode must be paper or pbrs"},
-      {TURN_ROUND, "replay.alpha=-0.1", "replay.alpha must be >= 0 (got -0.1)"},
+      {TURN_ROUND, "replay.alpha=-0.1", "replay.alpha must be in [0, 1] (got -0.1)"},
+      {GUIDANCE, "replay.alpha=1.5", "replay.alpha must be in [0, 1] (got 1.5)"},
+      {TURN_ROUND, "replay.samples_per_insert_tolerance=0.5",
+       "replay.samples_per_insert_tolerance must be >= max(1, replay.batch_size / "
+       "replay.learn_every) = 1 (got 0.5)"},
       {GUIDANCE, "replay.beta0=1.5", "replay.beta0 must be in [0, 1] (got 1.5)"},
       {TURN_ROUND, "replay.batch_size=0", "replay.batch_size must be >= 1 (got 0)"},
       {TURN_ROUND, "replay.batch_size=6000",
@@ -388,6 +593,17 @@ TEST(ConfigValidate, EachOutOfRangeValueIsNamed) {
        "agent.critic_hidden[1] must be in [1, 4096] (got 0)"},
       {TURN_ROUND, "agent.policy_delay=0", "agent.policy_delay must be >= 1 (got 0)"},
       {TURN_ROUND, "noise.dt=0", "noise.dt must be > 0 (got 0)"},
+      {TURN_ROUND, "noise.kappa=2.5",
+       "noise.kappa * noise.dt must be < 2, or the OU update diverges (got 2.5 * 1 = 2.5)"},
+      {TURN_ROUND, "agent.adam_eps=1e-50",
+       "agent.adam_eps must be 0 or of a magnitude in [1.1754944e-38, 3.4028235e+38], the range "
+       "of the learner's floats (got 1e-50)"},
+      {GUIDANCE, "agent.actor_hidden=1,1,1,1,1,1,1,1,1,1,1,1,1,1,1",
+       "agent.actor_hidden must have at most 14 layers, the bound of the weights message (got "
+       "15)"},
+      {GUIDANCE, "agent.actor_hidden=1024,1024",
+       "agent.actor_hidden gives an actor of 1054721 parameters, more than the 1048576 of the "
+       "weights message"},
       {TURN_ROUND, "schedule.envs_per_actor=65537",
        "schedule.envs_per_actor must be in [1, 65536] (got 65537)"},
       {TURN_ROUND, "eval.episodes=0", "eval.episodes must be >= 1 (got 0)"},
@@ -411,6 +627,60 @@ TEST(ConfigValidate, ReportsEveryProblem) {
   EXPECT_TRUE(Contains(message, "agent.gamma must be in [0, 1] (got 2)"));
   EXPECT_TRUE(Contains(message, "agent.critic_lr must be finite (got nan)"));
   EXPECT_TRUE(Contains(message, "; "));
+}
+
+// SPEC 3: reward.mode=paper uses each task's own factors (turn round h and m,
+// guidance q and m); a weight the task's paper shaping lacks must be 0.
+TEST(ConfigValidate, PaperModeDefaultsUseEachTasksOwnFactors) {
+  const StatusOr<RunConfig> guidance = BuildConfig("", GUIDANCE, {"reward.mode=paper"});
+  ASSERT_TRUE(guidance.ok()) << guidance.status().message();
+  EXPECT_EQ(guidance->reward().w_heading(), 0.0);  // Eq. 16 has no heading factor
+  EXPECT_EQ(guidance->reward().w_distance(), 0.5);
+  EXPECT_EQ(guidance->reward().w_manoeuvre(), 0.5);
+  const StatusOr<RunConfig> turn_round = BuildConfig("", TURN_ROUND, {"reward.mode=paper"});
+  ASSERT_TRUE(turn_round.ok()) << turn_round.status().message();
+  EXPECT_EQ(turn_round->reward().w_heading(), 0.25);
+  EXPECT_EQ(turn_round->reward().w_distance(), 0.0);  // Eq. 15 has no distance factor
+  EXPECT_EQ(turn_round->reward().w_manoeuvre(), 0.25);
+  // pbrs keeps all three in Phi.
+  EXPECT_EQ(DefaultConfig(GUIDANCE).reward().w_heading(), 0.5);
+}
+
+TEST(ConfigValidate, PaperModeRejectsAWeightTheTaskDoesNotUse) {
+  const StatusOr<RunConfig> guidance =
+      BuildConfig("", GUIDANCE, {"reward.mode=paper", "reward.w_heading=0.5"});
+  ASSERT_FALSE(guidance.ok());
+  EXPECT_EQ(guidance.status().message(),
+            "reward.w_heading must be 0 for guidance with reward.mode=paper, whose shaping is "
+            "F = w_d q + w_m m (SPEC 3, Eq. 16) (got 0.5)");
+  const StatusOr<RunConfig> turn_round =
+      BuildConfig("", TURN_ROUND, {"reward.mode=paper", "reward.w_distance=0.1"});
+  ASSERT_FALSE(turn_round.ok());
+  EXPECT_EQ(turn_round.status().message(),
+            "reward.w_distance must be 0 for turn_round with reward.mode=paper, whose shaping is "
+            "F = w_h h + w_m m (SPEC 3, Eq. 15) (got 0.1)");
+  // A resolved pbrs config switched to paper keeps its pinned weights: named too.
+  EXPECT_TRUE(Contains(ValidationError(GUIDANCE, {"reward.mode=paper"}), "reward.w_heading"));
+  // pbrs may use every weight.
+  EXPECT_TRUE(BuildConfig("", TURN_ROUND, {"reward.w_distance=0.1"}).ok());
+}
+
+TEST(ConfigValidate, BoundaryValuesAreAccepted) {
+  const std::vector<std::string> boundaries = {"replay.alpha=0",
+                                               "replay.alpha=1",
+                                               "replay.beta0=1",
+                                               "replay.min_size=5000",
+                                               "replay.batch_size=4096",
+                                               "replay.samples_per_insert_tolerance=1",
+                                               "agent.tau=1",
+                                               "agent.gamma=1",
+                                               "agent.policy_delay=1",
+                                               "noise.kappa=1.99",
+                                               "agent.actor_hidden=1,1,1,1,1,1,1,1,1,1,1,1,1,1"};
+  for (const std::string& assignment : boundaries) {
+    const StatusOr<RunConfig> cfg = BuildConfig("", TURN_ROUND, {assignment});
+    EXPECT_TRUE(cfg.ok()) << assignment << ": " << cfg.status().message();
+  }
 }
 
 // ---------------------------------------------------------------------------

@@ -11,10 +11,30 @@
 #include "common/mlp.h"
 #include "learner/ddpg.h"
 
+// Under ASan or TSan the sanitizer owns malloc: replacing it would bypass
+// the sanitizer's allocator (ASan reports the mismatched frees). Count with
+// the sanitizers' own allocation hook instead; without a sanitizer,
+// interpose malloc and friends here.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define AIRDROP_COUNT_WITH_SANITIZER_HOOKS 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+#define AIRDROP_COUNT_WITH_SANITIZER_HOOKS 1
+#endif
+#endif
+
+#ifdef AIRDROP_COUNT_WITH_SANITIZER_HOOKS
+// From compiler-rt's sanitizer/allocator_interface.h, which GCC does not
+// ship; libasan and libtsan export it.
+extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*,
+                                                                             size_t),
+                                                         void (*free_hook)(const volatile void*));
+#else
 extern "C" void* __libc_malloc(size_t size);
 extern "C" void* __libc_calloc(size_t n, size_t size);
 extern "C" void* __libc_realloc(void* p, size_t size);
 extern "C" void* __libc_memalign(size_t alignment, size_t size);
+#endif
 
 namespace {
 std::atomic<bool> g_counting{false};
@@ -25,6 +45,15 @@ inline void Count() {
 }
 }  // namespace
 
+#ifdef AIRDROP_COUNT_WITH_SANITIZER_HOOKS
+namespace {
+void OnMalloc(const volatile void*, size_t) { Count(); }
+void OnFree(const volatile void*) {}
+// Installed before main, so every allocation of the tests is seen.
+[[maybe_unused]] const int g_hooks_installed =
+    __sanitizer_install_malloc_and_free_hooks(OnMalloc, OnFree);
+}  // namespace
+#else
 extern "C" {
 void* malloc(size_t size) {
   Count();
@@ -48,6 +77,7 @@ void* aligned_alloc(size_t alignment, size_t size) {
   return __libc_memalign(alignment, size);
 }
 }
+#endif
 
 namespace airdrop {
 namespace {

@@ -5,26 +5,31 @@
 #include <cmath>
 #include <vector>
 
+#include "common/config.h"
 #include "common/random.h"
 
 namespace airdrop {
 namespace {
 
-EnvParams TurnRound() {
-  EnvParams p;
-  p.task = config::TURN_ROUND;
-  p.max_steps = 300;
-  return p;
-}
+// The configuration's defaults of each task: EnvParams has none of its own.
+EnvParams TurnRound() { return EnvParams::FromConfig(config::DefaultConfig(config::TURN_ROUND)); }
+EnvParams Guidance() { return EnvParams::FromConfig(config::DefaultConfig(config::GUIDANCE)); }
 
-EnvParams Guidance() {
-  EnvParams p;
-  p.task = config::GUIDANCE;
-  p.max_steps = 1000;
-  p.w_heading = 0.0;
-  p.w_distance = 0.5;
-  p.w_manoeuvre = 0.5;
-  return p;
+TEST(EnvParams, DefaultsAreTheConfigurationsTurnRoundDefaults) {
+  const EnvParams p;
+  const EnvParams turn_round = TurnRound();
+  EXPECT_EQ(p.task, config::TURN_ROUND);
+  EXPECT_EQ(p.max_steps, 300);
+  EXPECT_EQ(p.speed, 200.0);
+  EXPECT_EQ(p.reward_mode, turn_round.reward_mode);
+  EXPECT_EQ(p.w_heading, 0.25);  // README: chosen by MC win rate over SPEC's probe's 0.5
+  EXPECT_EQ(p.w_manoeuvre, 0.25);
+  EXPECT_EQ(p.w_distance, 0.0);
+  EXPECT_EQ(p.w_heading, turn_round.w_heading);
+  EXPECT_EQ(p.w_manoeuvre, turn_round.w_manoeuvre);
+  EXPECT_EQ(p.guidance_max_range_m, turn_round.guidance_max_range_m);
+  EXPECT_EQ(p.gamma, turn_round.gamma);
+  EXPECT_EQ(p.obs_dim(), 2);
 }
 
 TEST(AngleWrap, WrapsIntoHalfOpenRanges) {
@@ -253,6 +258,7 @@ TEST(VecEnv, GuidanceWinsInsideDropRadius) {
 TEST(VecEnv, PaperRewardIsWeightedFactors) {
   EnvParams p = Guidance();
   p.reward_mode = config::PAPER;
+  p.w_heading = 0.5;  // not a factor of guidance's paper shaping (Eq. 16): unused
   VecEnv env(p, 1);
   UavState s;
   s.x = 50000;
@@ -266,6 +272,28 @@ TEST(VecEnv, PaperRewardIsWeightedFactors) {
   env.Step(&a, &out);
   // Flying straight at the target: q = 1, m = 1 (no overload, no error).
   EXPECT_NEAR(out.reward[0], 0.5 * 1.0 + 0.5 * 1.0, 1e-6);
+}
+
+TEST(VecEnv, PaperRewardOfTurnRoundHasNoDistanceFactor) {
+  EnvParams p = TurnRound();
+  p.reward_mode = config::PAPER;
+  p.w_heading = 0.5;
+  p.w_manoeuvre = 0.25;
+  p.w_distance = 0.5;  // not a factor of turn round's paper shaping (Eq. 15): unused
+  VecEnv env(p, 1);
+  UavState s;
+  s.x = 50000;
+  s.z = 50000;
+  s.psi = 0.0;
+  s.target_x = 50000;
+  s.target_z = 80000;  // 90 degrees right
+  env.SetState(0, s);
+  StepOutput out;
+  const float a = 0.0f;
+  env.Step(&a, &out);
+  const double h = HeadingFactor(HeadingError(env.state(0)));
+  const double m = ManoeuvreFactor(0.0, 0.5 * kPi);
+  EXPECT_NEAR(out.reward[0], 0.5 * h + 0.25 * m, 1e-6);
 }
 
 TEST(VecEnv, PbrsRewardIsPotentialDifference) {

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <initializer_list>
 #include <limits>
@@ -79,6 +80,31 @@ TEST(SpyFormat, AcksShowIncarnationsAndPositions) {
   msg::StreamAck empty;
   EXPECT_EQ(FormatSample("acks", empty, Format::kText),
             "acks stream=0 consumer_incarnation=0 producer_incarnations=[0:] next=[0:]");
+}
+
+TEST(SpyFormat, ControlShowsTheCommandsName) {
+  msg::Control stop;
+  stop.command(msg::CONTROL_STOP);
+  stop.episodes_done(200);
+  stop.reason("episode budget reached");
+  EXPECT_EQ(FormatSample("control", stop, Format::kText),
+            "control command=CONTROL_STOP episodes_done=200 reason=\"episode budget reached\"");
+  EXPECT_EQ(FormatSample("control", stop, Format::kJson),
+            "{\"topic\":\"control\",\"command\":\"CONTROL_STOP\",\"episodes_done\":200,"
+            "\"reason\":\"episode budget reached\"}");
+  msg::Control checkpoint;
+  checkpoint.command(msg::CONTROL_CHECKPOINT);
+  EXPECT_EQ(FormatSample("control", checkpoint, Format::kText),
+            "control command=CONTROL_CHECKPOINT episodes_done=0 reason=\"\"");
+  // The wire values of the unsigned long the enum replaced.
+  EXPECT_EQ(static_cast<uint32_t>(msg::CONTROL_NONE), 0u);
+  EXPECT_EQ(static_cast<uint32_t>(msg::CONTROL_STOP), 1u);
+  EXPECT_EQ(static_cast<uint32_t>(msg::CONTROL_CHECKPOINT), 2u);
+  // A value the IDL does not define (a hostile or newer writer): its number.
+  msg::Control unknown;
+  unknown.command(static_cast<msg::ControlCommand>(7));
+  EXPECT_EQ(FormatSample("control", unknown, Format::kJson),
+            "{\"topic\":\"control\",\"command\":7,\"episodes_done\":0,\"reason\":\"\"}");
 }
 
 StatusOr<SpyOptions> Parse(std::initializer_list<const char*> args) {

@@ -246,7 +246,7 @@ int Hostile::Run() {
   if (act == "control-stop") {
     auto* writer = Writer(TopicOf("airdrop/control", new airdrop::msg::ControlPubSubType()), true);
     airdrop::msg::Control c;
-    c.command(1);
+    c.command(airdrop::msg::CONTROL_STOP);
     c.reason("hostile stop");
     uint64_t written = 0;
     while (Alive()) {

@@ -51,4 +51,3 @@ target_link_libraries(airdrop_dds_spy
 add_executable(airdrop-spy main.cc)
 target_link_libraries(airdrop-spy PRIVATE airdrop_dds_spy airdrop_options Threads::Threads)
 
-install(TARGETS airdrop-spy RUNTIME DESTINATION bin)

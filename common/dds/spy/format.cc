@@ -66,6 +66,15 @@ class LineBuilder : public FieldLine {
     return *this;
   }
 
+  // An IDL enum: its enumerator's name (a JSON string; bare in text), or the
+  // number if `name` is empty (a value this IDL does not know).
+  LineBuilder& Enum(std::string_view key, std::string_view name, std::uint32_t value) {
+    if (name.empty()) return Scalar(key, value);
+    Key(key);
+    line_ += format_ == Format::kJson ? JsonQuote(name) : std::string(name);
+    return *this;
+  }
+
   template <typename Element>
   LineBuilder& Array(std::string_view key, const std::vector<Element>& values) {
     Key(key);
@@ -117,6 +126,18 @@ void FieldLine::Key(std::string_view key) {
     line_ += key;
     line_ += '=';
   }
+}
+
+std::string_view ControlCommandName(msg::ControlCommand command) {
+  switch (command) {
+    case msg::CONTROL_NONE:
+      return "CONTROL_NONE";
+    case msg::CONTROL_STOP:
+      return "CONTROL_STOP";
+    case msg::CONTROL_CHECKPOINT:
+      return "CONTROL_CHECKPOINT";
+  }
+  return {};  // a number from a newer (or hostile) writer
 }
 
 std::string JsonQuote(std::string_view text) {
@@ -228,7 +249,7 @@ std::string FormatSample(std::string_view topic, const msg::EpisodeResult& s, Fo
 
 std::string FormatSample(std::string_view topic, const msg::Control& s, Format format) {
   return LineBuilder(topic, format)
-      .Scalar("command", s.command())
+      .Enum("command", ControlCommandName(s.command()), static_cast<std::uint32_t>(s.command()))
       .Scalar("episodes_done", s.episodes_done())
       .String("reason", s.reason())
       .Finish();

@@ -5,6 +5,8 @@
 // Text: `<topic> field=value ... array=[<len>: v0 v1 v2 v3 ...]`
 // JSON: `{"topic":"<topic>","field":value,...,"array":{"len":N,"first":[...]}}`
 //       (non-finite floats become null; strings are JSON-escaped).
+// An enum field shows its IDL name (`command=CONTROL_STOP`, JSON
+// `"command":"CONTROL_STOP"`), or its number if the IDL has no such value.
 #pragma once
 
 #include <cstddef>
@@ -30,6 +32,10 @@ std::string FormatSample(std::string_view topic, const msg::EpisodeResult& sampl
 std::string FormatSample(std::string_view topic, const msg::Control& sample, Format format);
 std::string FormatSample(std::string_view topic, const msg::ProcessStatus& sample, Format format);
 std::string FormatSample(std::string_view topic, const msg::StreamAck& sample, Format format);
+
+// The IDL name of `command` ("CONTROL_STOP"), or "" for a value the IDL
+// does not define: the spy prints those as numbers.
+std::string_view ControlCommandName(msg::ControlCommand command);
 
 // `text` as a JSON string literal, quotes included.
 std::string JsonQuote(std::string_view text);

@@ -1,8 +1,14 @@
-#include "actor/rollout.h"
+#include "common/rollout.h"
 
 #include <algorithm>
+#include <utility>
 
 namespace airdrop {
+
+OuOptions NoiseOptionsFromConfig(const config::RunConfig& cfg, double sigma_scale) {
+  const auto& n = cfg.noise();
+  return OuOptions{n.kappa(), n.mu(), n.sigma() * sigma_scale, n.dt()};
+}
 
 RolloutWorker::RolloutWorker(const EnvParams& params, int num_envs, const OuOptions& noise,
                              uint64_t seed, uint64_t actor_index, Mlp policy)

@@ -1,7 +1,8 @@
 // Rollout: steps a vector of UAV environments with the current actor network
 // plus per-environment OU noise (Eq. 33-34), collects transitions and
 // finished-episode records, and restarts finished episodes. The same code
-// drives the in-process trainer and the airdrop-actor process.
+// drives the in-process trainer (learner/local_trainer.h) and the
+// airdrop-actor process (actor/actor_app.h).
 //
 // Training episodes of actor `actor_index` draw their initial conditions from
 // the stream (seed, actor_index << 40 | n), n = that actor's episode count, so
@@ -10,11 +11,13 @@
 // Thread-safety: none; one thread owns a RolloutWorker.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
 #include "common/mlp.h"
 #include "common/ou_noise.h"
+#include "common/proto/config.pb.h"
 #include "common/uav_env.h"
 
 namespace airdrop {
@@ -50,6 +53,10 @@ struct EpisodeRecord {
   Outcome outcome = Outcome::kNone;
   double total_reward = 0;
 };
+
+// The OU noise of the run `cfg` describes (noise.*), its sigma multiplied by
+// `sigma_scale` (an actor's --noise-scale).
+OuOptions NoiseOptionsFromConfig(const config::RunConfig& cfg, double sigma_scale = 1.0);
 
 class RolloutWorker {
  public:

@@ -1,0 +1,147 @@
+// Defaults of the run configuration: the task-dependent table and
+// ResolveDefaults() / DefaultConfig() (common/config.h). Schema defaults
+// live in common/proto/config.proto as [default = ...].
+#include <cstdint>
+#include <vector>
+
+#include "common/config.h"
+#include "common/config_reflect.h"
+#include "common/config_validate.h"
+
+namespace airdrop::config {
+namespace {
+
+struct TaskDefaults {
+  int32_t max_steps;
+  int32_t episodes;
+  int32_t learn_every;
+  int32_t batch_size;
+  int32_t capacity;
+  std::vector<int32_t> actor_hidden;
+  std::vector<int32_t> critic_hidden;
+  RewardMode reward_mode;
+  double w_heading;
+  double w_distance;
+  double w_manoeuvre;
+  int32_t validate_every;
+  bool twin_critics;
+};
+
+// ===========================================================================
+// Task-dependent defaults: the ONE place to change them. These are the fields
+// that config.proto leaves without a [default]. TASK_UNSPECIFIED gets the
+// turn-round column (Validate() rejects it anyway).
+//
+// Derived for both tasks, in ResolveDefaults():
+//   replay.min_size = replay.batch_size,
+//   replay.samples_per_insert_tolerance = 16 * replay.batch_size (Step 6: with
+//   2 batches of lead the cluster's processes took turns waiting on each
+//   other; 16 lets the learner ask for several minibatches per message and
+//   the actors run a few episodes' steps ahead, and the ratio over the run
+//   stays exact),
+//   with reward.mode=paper, 0 for a weight whose factor the task's paper
+//   shaping does not have (SPEC 3: turn round w_h h + w_m m, guidance
+//   w_d q + w_m m), whatever the column below says.
+//
+// The reward rows follow SPEC 3: the mode and weights with the best
+// Monte-Carlo win rate. For turn round, Phi = 0.25 h + 0.25 m beat SPEC's
+// probe's 0.5 h + 0.5 m over 40 in-process seeds (98.5 % against 95.6 %
+// mean, no seed below 95 % against 4; deploy/seed_sweep.sh, README).
+// ===========================================================================
+TaskDefaults TaskDefaultsFor(Task task) {
+  const auto pick = [task](auto turn_round, auto guidance) {
+    return task == GUIDANCE ? guidance : turn_round;
+  };
+  using Sizes = std::vector<int32_t>;
+  // clang-format off
+  return {
+      //                    turn round      guidance                source
+      .max_steps     = pick(300,            1000),                  // SPEC 2: loss after T steps
+      .episodes      = pick(1000,           6000),                  // M, SPEC 4 / Tables 2, 6
+      .learn_every   = pick(32,             64),                    // K, SPEC 4 / Tables 2, 6
+      .batch_size    = pick(32,             64),                    // k, SPEC 4 / Tables 2, 6
+      .capacity      = pick(5000,           10000),                 // D, SPEC 4 / Tables 2, 6
+      .actor_hidden  = pick(Sizes{32, 64},  Sizes{32, 64, 64}),     // SPEC 4 / Tables 4, 8
+      .critic_hidden = pick(Sizes{32, 64},  Sizes{32, 64, 64, 64}), // SPEC 4 / Tables 3, 7
+      .reward_mode   = pick(PBRS,           PBRS),                  // SPEC 3: chosen by MC win rate (README)
+      .w_heading     = pick(0.25,           0.5),                   // w_h, SPEC 3; README
+      .w_distance    = pick(0.0,            0.5),                   // w_d, SPEC 3
+      .w_manoeuvre   = pick(0.25,           0.5),                   // w_m, SPEC 3; README
+      .validate_every = pick(50,           100),                   // keep_best_policy (README)
+      .twin_critics  = pick(false,          true),                  // README, "Stable guidance"
+  };
+  // clang-format on
+}
+
+}  // namespace
+
+RunConfig DefaultConfig(Task task) {
+  RunConfig cfg;
+  cfg.set_task(task);
+  ResolveDefaults(&cfg);
+  return cfg;
+}
+
+void ResolveDefaults(RunConfig* cfg) {
+  const TaskDefaults d = TaskDefaultsFor(cfg->task());
+
+  EnvConfig* env = cfg->mutable_env();
+  if (!env->has_max_steps()) {
+    env->set_max_steps(d.max_steps);
+  }
+
+  ScheduleConfig* schedule = cfg->mutable_schedule();
+  if (!schedule->has_episodes()) {
+    schedule->set_episodes(d.episodes);
+  }
+  if (!schedule->has_validate_every_episodes()) {
+    schedule->set_validate_every_episodes(d.validate_every);
+  }
+
+  ReplayConfig* replay = cfg->mutable_replay();
+  if (!replay->has_learn_every()) {
+    replay->set_learn_every(d.learn_every);
+  }
+  if (!replay->has_batch_size()) {
+    replay->set_batch_size(d.batch_size);
+  }
+  if (!replay->has_capacity()) {
+    replay->set_capacity(d.capacity);
+  }
+  if (!replay->has_min_size()) {
+    replay->set_min_size(replay->batch_size());
+  }
+  if (!replay->has_samples_per_insert_tolerance()) {
+    replay->set_samples_per_insert_tolerance(16.0 * replay->batch_size());
+  }
+
+  AgentConfig* agent = cfg->mutable_agent();
+  if (!agent->has_twin_critics()) {
+    agent->set_twin_critics(d.twin_critics);
+  }
+  if (agent->actor_hidden_size() == 0) {
+    agent->mutable_actor_hidden()->Add(d.actor_hidden.begin(), d.actor_hidden.end());
+  }
+  if (agent->critic_hidden_size() == 0) {
+    agent->mutable_critic_hidden()->Add(d.critic_hidden.begin(), d.critic_hidden.end());
+  }
+
+  RewardConfig* reward = cfg->mutable_reward();
+  if (!reward->has_mode()) {
+    reward->set_mode(d.reward_mode);
+  }
+  const bool paper = reward->mode() == PAPER;
+  if (!reward->has_w_heading()) {
+    reward->set_w_heading(paper && !PaperModeUsesHeading(cfg->task()) ? 0.0 : d.w_heading);
+  }
+  if (!reward->has_w_distance()) {
+    reward->set_w_distance(paper && !PaperModeUsesDistance(cfg->task()) ? 0.0 : d.w_distance);
+  }
+  if (!reward->has_w_manoeuvre()) {
+    reward->set_w_manoeuvre(d.w_manoeuvre);
+  }
+
+  reflect::FillSchemaDefaults(cfg);
+}
+
+}  // namespace airdrop::config

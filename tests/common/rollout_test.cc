@@ -1,0 +1,124 @@
+// common/rollout.h: the rollout loop the actors and the in-process trainer
+// share (no network).
+#include "common/rollout.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "common/config.h"
+#include "common/networks.h"
+
+namespace airdrop {
+namespace {
+
+config::RunConfig TurnRound() {
+  auto cfg = config::BuildConfig("", config::TURN_ROUND, {});
+  EXPECT_TRUE(cfg.ok()) << cfg.status().message();
+  return cfg.ok() ? *cfg : config::RunConfig();
+}
+
+RolloutWorker Worker(const config::RunConfig& cfg, int envs, uint64_t actor_index) {
+  return RolloutWorker(EnvParams::FromConfig(cfg), envs, NoiseOptionsFromConfig(cfg), cfg.seed(),
+                       actor_index, MakeInitialActor(cfg));
+}
+
+// Steps until `episodes` episodes finished; returns everything produced.
+void Roll(RolloutWorker& worker, size_t episodes, TransitionBuffer* buffer,
+          std::vector<EpisodeRecord>* finished) {
+  for (int step = 0; step < 1000000 && finished->size() < episodes; ++step) {
+    worker.Step(buffer, finished);
+  }
+  ASSERT_GE(finished->size(), episodes);
+}
+
+TEST(Rollout, NoiseOptionsComeFromTheConfiguration) {
+  const config::RunConfig cfg = TurnRound();
+  const OuOptions o = NoiseOptionsFromConfig(cfg, 2.0);
+  EXPECT_EQ(o.kappa, cfg.noise().kappa());
+  EXPECT_EQ(o.mu, cfg.noise().mu());
+  EXPECT_EQ(o.sigma, 2.0 * cfg.noise().sigma());
+  EXPECT_EQ(o.dt, cfg.noise().dt());
+  EXPECT_EQ(NoiseOptionsFromConfig(cfg).sigma, cfg.noise().sigma());
+}
+
+TEST(Rollout, StepAppendsOneTransitionPerEnvironmentInTheWireLayout) {
+  const config::RunConfig cfg = TurnRound();
+  RolloutWorker worker = Worker(cfg, 4, 0);
+  TransitionBuffer buffer;
+  std::vector<EpisodeRecord> finished;
+  worker.Step(&buffer, &finished);
+  worker.Step(&buffer, &finished);
+  const size_t dim = static_cast<size_t>(worker.obs_dim());
+  EXPECT_EQ(buffer.state_dim, worker.obs_dim());
+  EXPECT_EQ(buffer.size(), 8u);
+  EXPECT_EQ(buffer.states.size(), 8 * dim);
+  EXPECT_EQ(buffer.next_states.size(), 8 * dim);
+  EXPECT_EQ(buffer.actions.size(), 8u);
+  EXPECT_EQ(buffer.terminals.size(), 8u);
+  EXPECT_EQ(worker.env_steps(), 8u);
+  for (float a : buffer.actions) {
+    EXPECT_GE(a, -1.0f);
+    EXPECT_LE(a, 1.0f);
+  }
+  // The first step's next states are the second step's states (no episode
+  // of turn round ends after one step).
+  ASSERT_TRUE(finished.empty());
+  for (size_t i = 0; i < 4 * dim; ++i) EXPECT_EQ(buffer.next_states[i], buffer.states[4 * dim + i]);
+  buffer.EraseFront(4);
+  EXPECT_EQ(buffer.size(), 4u);
+  EXPECT_EQ(buffer.states.size(), 4 * dim);
+}
+
+TEST(Rollout, SameSeedSameTransitionsOtherActorOtherEpisodes) {
+  const config::RunConfig cfg = TurnRound();
+  RolloutWorker a = Worker(cfg, 2, 0), b = Worker(cfg, 2, 0), other = Worker(cfg, 2, 1);
+  TransitionBuffer ta, tb, to;
+  std::vector<EpisodeRecord> fa, fb, fo;
+  Roll(a, 3, &ta, &fa);
+  Roll(b, 3, &tb, &fb);
+  EXPECT_EQ(ta.states, tb.states);
+  EXPECT_EQ(ta.actions, tb.actions);
+  EXPECT_EQ(ta.rewards, tb.rewards);
+  ASSERT_EQ(fa.size(), fb.size());
+  for (size_t i = 0; i < fa.size(); ++i) {
+    EXPECT_EQ(fa[i].actor_episode, fb[i].actor_episode);
+    EXPECT_EQ(fa[i].steps, fb[i].steps);
+    EXPECT_EQ(fa[i].total_reward, fb[i].total_reward);
+  }
+  // Another actor index: other initial conditions and other noise.
+  RolloutWorker first = Worker(cfg, 2, 0);
+  TransitionBuffer tf;
+  std::vector<EpisodeRecord> ff;
+  first.Step(&tf, &ff);
+  other.Step(&to, &fo);
+  EXPECT_NE(tf.states, to.states);
+  EXPECT_NE(tf.actions, to.actions);
+}
+
+TEST(Rollout, FinishedEpisodesAreNumberedAndRestarted) {
+  const config::RunConfig cfg = TurnRound();
+  RolloutWorker worker = Worker(cfg, 3, 0);
+  TransitionBuffer buffer;
+  std::vector<EpisodeRecord> finished;
+  Roll(worker, 5, &buffer, &finished);
+  std::vector<bool> seen(worker.episodes_started(), false);
+  double steps = 0;
+  for (const EpisodeRecord& e : finished) {
+    ASSERT_LT(e.actor_episode, seen.size());
+    EXPECT_FALSE(seen[e.actor_episode]) << "episode " << e.actor_episode << " twice";
+    seen[e.actor_episode] = true;
+    EXPECT_GE(e.steps, 1);
+    EXPECT_NE(e.outcome, Outcome::kNone);
+    EXPECT_TRUE(std::isfinite(e.total_reward));
+    steps += e.steps;
+  }
+  // Every finished episode was replaced: 3 running, all the others done.
+  EXPECT_EQ(worker.episodes_started(), finished.size() + 3);
+  EXPECT_LE(steps, static_cast<double>(worker.env_steps()));
+}
+
+}  // namespace
+}  // namespace airdrop
