@@ -41,7 +41,10 @@ if(AIRDROP_NATIVE)
 endif()
 add_library(airdrop_options INTERFACE)
 target_compile_features(airdrop_options INTERFACE cxx_std_20)
-target_compile_options(airdrop_options INTERFACE $<$<CONFIG:Release,RelWithDebInfo>:-O3>)
+# Optimisation for Release and RelWithDebInfo. The sanitizer presets use -O1:
+# their builds take half as long and their reports keep exact stacks.
+set(AIRDROP_OPTIMIZE "-O3" CACHE STRING "Optimisation flag for Release and RelWithDebInfo builds")
+target_compile_options(airdrop_options INTERFACE $<$<CONFIG:Release,RelWithDebInfo>:${AIRDROP_OPTIMIZE}>)
 target_link_libraries(airdrop_options INTERFACE airdrop_arch airdrop_warnings airdrop_sanitizers)
 
 if(AIRDROP_BUILD_TESTS OR AIRDROP_BUILD_BENCHMARKS)

@@ -137,7 +137,7 @@ class ActorApp::Session {
   msg::Control control_msg_;
   msg::StreamAck ack_msg_;
   msg::ProcessStatus status_msg_;
-  ParticipantKey sender_;
+  ParticipantKey sender_{};
 
   std::deque<msg::TransitionBatch> unacked_;
   uint64_t acked_ = 0, replay_incarnation_ = 0;
@@ -292,8 +292,9 @@ void ActorApp::Session::ApplyWeights() {
                                            weights_msg_.params().size())
           : Status::Error("task " + std::to_string(weights_msg_.task()) + " is not this actor's");
   if (s.ok()) {
-    if (summary_.weight_updates_applied() == 0)
+    if (summary_.weight_updates_applied() == 0) {
       summary_.set_weight_version_first(weights_msg_.version());
+    }
     weight_version_ = weights_msg_.version();
     learner_incarnation_ = weights_msg_.learner_incarnation();
     summary_.set_weight_version_last(weight_version_);
@@ -468,8 +469,9 @@ void ActorApp::Session::AwaitAcknowledgments() {
     if (!unacked_.empty() &&
         Clock::now() - std::max(last_ack_progress_, last_resend) > std::chrono::milliseconds(500)) {
       const std::vector<msg::TransitionBatch> again(unacked_.begin(), unacked_.end());
-      for (const msg::TransitionBatch& old : again)
+      for (const msg::TransitionBatch& old : again) {
         (void)transitions_.Write(old);  // KEEP_LAST: never blocks
+      }
       last_resend = Clock::now();
     }
   }

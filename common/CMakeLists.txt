@@ -44,6 +44,7 @@ add_library(airdrop_common STATIC
   evaluation.cc
   file_io.cc
   checkpoint_file.cc
+  pause_clock.cc
   peer_tracker.cc
   shutdown.cc
 )

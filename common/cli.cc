@@ -177,8 +177,9 @@ void RunFlags::Register(FlagParser* parser) {
   parser->AddValue("set", "FIELD=VALUE",
                    "override one configuration field, e.g. agent.actor_lr=3e-4 (repeatable)",
                    [this](const std::string& v) {
-                     if (v.find('=') == std::string::npos)
+                     if (v.find('=') == std::string::npos) {
                        return Status::Error("expected FIELD=VALUE");
+                     }
                      overrides_.push_back(v);
                      return Status::Ok();
                    });
@@ -329,13 +330,15 @@ StatusOr<config::RunConfig> RunFlags::Build() const {
 }
 
 StatusOr<config::RunConfig> RunFlags::ApplyToSaved(const config::RunConfig& saved) const {
-  if (!config_file_.empty())
+  if (!config_file_.empty()) {
     return Status::Error("--config " + config_file_ +
                          ": a saved policy carries its own configuration; change evaluation "
                          "fields with --set");
-  if (task_ != config::TASK_UNSPECIFIED && task_ != saved.task())
+  }
+  if (task_ != config::TASK_UNSPECIFIED && task_ != saved.task()) {
     return Status::Error("--task " + config::TaskName(task_) + ": the policy was trained for " +
                          config::TaskName(saved.task()));
+  }
   config::RunConfig cfg = saved;
   for (const std::string& assignment : overrides_) {
     std::string field = assignment.substr(0, assignment.find('='));
@@ -355,9 +358,10 @@ StatusOr<config::RunConfig> RunFlags::ApplyToSaved(const config::RunConfig& save
                                 ? " (the number of test episodes is --eval-episodes)"
                                 : ""));
     }
-    if (section == "task")
+    if (section == "task") {
       return Status::Error("--set " + assignment + ": the policy was trained for " +
                            config::TaskName(saved.task()));
+    }
     if (Status s = config::ApplyOverride(&cfg, assignment); !s.ok()) return s;
   }
   if (Status s = config::Validate(cfg); !s.ok()) return s;

@@ -40,7 +40,7 @@ bool FileExists(const std::string& path);
 // the error names the file and the OS error.
 class AppendFile {
  public:
-  static constexpr size_t kDefaultFlushThreshold = 64 * 1024;
+  static constexpr size_t kDefaultFlushThreshold = size_t{64} * 1024;
 
   AppendFile() = default;
   // Creates `path`, or empties an existing one.

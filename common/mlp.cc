@@ -48,6 +48,7 @@ Mlp::Mlp(int input_dim, const std::vector<LayerSpec>& layers, int max_batch, Rng
 Mlp Mlp::Make(int input_dim, const std::vector<int>& hidden, Activation hidden_activation,
               int output_dim, Activation output_activation, int max_batch, Rng& rng) {
   std::vector<LayerSpec> specs;
+  specs.reserve(hidden.size() + 1);
   for (int h : hidden) specs.push_back({h, hidden_activation});
   specs.push_back({output_dim, output_activation});
   return Mlp(input_dim, specs, max_batch, rng);

@@ -4,7 +4,7 @@
 
 namespace airdrop {
 
-PeerTracker::PeerTracker(std::vector<std::string> required_roles, PeerTrackerOptions options,
+PeerTracker::PeerTracker(const std::vector<std::string>& required_roles, PeerTrackerOptions options,
                          double now)
     : options_(options) {
   for (const std::string& role : required_roles) {
@@ -57,8 +57,9 @@ std::vector<PeerTracker::Event> PeerTracker::Update(double now) {
       char detail[160];
       std::snprintf(detail, sizeof(detail), "%s after %.1f s", heard_process.c_str(),
                     now - role.missing_since);
-      if (role.reported_missing)
+      if (role.reported_missing) {
         events.push_back({Event::Kind::kBack, name, detail, !role.ever_alive});
+      }
       role.reported_missing = false;
       role.ever_alive = true;
     } else if (!alive && role.alive) {

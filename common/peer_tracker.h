@@ -46,7 +46,8 @@ class PeerTracker {
   };
 
   // `now` starts every role's missing clock (nothing is heard yet).
-  PeerTracker(std::vector<std::string> required_roles, PeerTrackerOptions options, double now);
+  PeerTracker(const std::vector<std::string>& required_roles, PeerTrackerOptions options,
+              double now);
 
   // Records a heartbeat. Roles not required are remembered too (for
   // Incarnation()), but never reported missing.

@@ -31,8 +31,9 @@ StatusOr<model::ProcessSummary> SummaryFromJson(const std::string& json) {
 }
 
 std::string SummaryFileName(const model::ProcessSummary& summary) {
-  if (summary.role() == "actor")
+  if (summary.role() == "actor") {
     return summary.process() + "." + IncarnationHex(summary.incarnation()) + ".json";
+  }
   return summary.role() + ".json";
 }
 

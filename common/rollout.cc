@@ -45,7 +45,8 @@ void RolloutWorker::Step(TransitionBuffer* out, std::vector<EpisodeRecord>* fini
     auto mu = policy_.Forward(obs.middleCols(c, len));
     for (int j = 0; j < len; ++j) {
       const double a = static_cast<double>(mu(0, j)) + noise_.Sample(c + j);
-      actions_[static_cast<size_t>(c + j)] = static_cast<float>(std::clamp(a, -1.0, 1.0));
+      actions_[static_cast<size_t>(c) + static_cast<size_t>(j)] =
+          static_cast<float>(std::clamp(a, -1.0, 1.0));
     }
   }
   env_.Step(actions_.data(), &step_);

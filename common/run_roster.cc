@@ -104,8 +104,9 @@ RunRoster::Identity RunRoster::LookupLocked(const ParticipantKey& key) const {
   if (it == entries_.end()) return {};
   const RunClaims& c = it->second.claims;
   if (c.run_id != run_id_ || c.process.empty()) return {Verdict::kForeign, c};
-  if (it->second.departed)
+  if (it->second.departed) {
     return {it->second.held_at_departure ? Verdict::kMember : Verdict::kImpostor, c};
+  }
   const auto h = holders_.find(c.process);
   return {h != holders_.end() && h->second == key ? Verdict::kMember : Verdict::kImpostor, c};
 }

@@ -83,8 +83,9 @@ UavState Propagate(const UavState& s, double ns, const EnvParams& p) {
   const double chord = p.speed * p.step_s * sinc;
   const double mean_heading = s.psi + half;
   UavState n = s;
-  n.x = s.x + chord * std::cos(mean_heading);
-  n.z = s.z + chord * std::sin(mean_heading);
+  // + 0.0 when there is no wind: bit for bit the step without wind.
+  n.x = s.x + chord * std::cos(mean_heading) + s.wind_x * p.step_s;
+  n.z = s.z + chord * std::sin(mean_heading) + s.wind_z * p.step_s;
   n.psi = WrapTwoPi(s.psi + sweep);
   n.ns = ns;
   return n;

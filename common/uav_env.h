@@ -77,6 +77,12 @@ struct UavState {
   double psi = 0;       // azimuth, [0, 2pi)
   double ns = 0;        // overload applied in the last step, g
   double target_x = 0, target_z = 0;
+  // The wind's velocity (m/s; the air mass moves towards +x North, +z East)
+  // and, for the drop task, the required run-in heading (SPEC 6). Zero wind
+  // (the default, and the guidance and turn-round tasks unless configured)
+  // leaves every step exactly as without it.
+  double wind_x = 0, wind_z = 0;
+  double psi_run = 0;
   int steps = 0;
 };
 
@@ -84,8 +90,10 @@ struct UavState {
 enum class Outcome : uint8_t { kNone = 0, kWin = 1, kOutOfBounds = 2, kTimeout = 3 };
 
 // Exact integration of one step at constant overload (SPEC 1): the UAV moves
-// along a circular arc (a straight line when ns == 0). Positive ns turns
-// clockwise. Returns the new state (steps is not touched).
+// along a circular arc (a straight line when ns == 0) relative to the air,
+// and drifts with the wind by (wind_x, wind_z) * T (SPEC 6; psi is the air
+// heading). Positive ns turns clockwise. Returns the new state (steps and
+// the wind are not touched).
 UavState Propagate(const UavState& s, double ns, const EnvParams& p);
 
 // Distance from (x, z) along azimuth `psi` to the airspace boundary (0 if outside).

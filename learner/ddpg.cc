@@ -110,8 +110,9 @@ Status Ddpg::ValidateBatch(const TrainingBatch& b) const {
 void Ddpg::ClipAndStep(Mlp* net, Adam* optimiser) const {
   if (options_.grad_clip_norm > 0.0f) {
     const double norm = std::sqrt(net->GradSquaredNorm());
-    if (norm > options_.grad_clip_norm)
+    if (norm > options_.grad_clip_norm) {
       net->ScaleGrads(static_cast<float>(options_.grad_clip_norm / norm));
+    }
   }
   optimiser->Step(net);
 }

@@ -59,8 +59,9 @@ StatusOr<std::string> RestartsJson(const std::string& spec) {
   std::string item;
   while (std::getline(in, item, ',')) {
     const size_t eq = item.find('=');
-    if (eq == std::string::npos || eq == 0)
+    if (eq == std::string::npos || eq == 0) {
       return Status::Error("--restarts: '" + item + "' is not NAME=COUNT");
+    }
     auto n = airdrop::cli::ParseInt(item.substr(eq + 1), 0, 1000000);
     if (!n.ok()) return Status::Error("--restarts: " + item + ": " + n.status().message());
     if (!json.empty()) json.append(", ");
@@ -105,8 +106,9 @@ Status WriteRunReport(const Options& o, const airdrop::config::RunConfig& cfg,
     auto s = airdrop::ReadSummaryJson(entry.path().string());
     if (!s.ok()) return s.status();
     for (const auto& [reason, n] : s->ignored_by_reason()) ignored[s->role() + ": " + reason] += n;
-    for (const auto& [reason, n] : s->rejected_by_reason())
+    for (const auto& [reason, n] : s->rejected_by_reason()) {
       rejected[s->role() + ": " + reason] += n;
+    }
     cpu_seconds[s->role()] += s->cpu_user_seconds() + s->cpu_system_seconds();
     if (s->role() == "learner") update_seconds = s->update_seconds();
     if (s->role() == "actor") {
@@ -225,8 +227,9 @@ int main(int argc, char** argv) {
   parser.AddValue("baseline", "proportional",
                   "evaluate the reference controller instead (needs --task)",
                   [&](const std::string& v) {
-                    if (v != "proportional")
+                    if (v != "proportional") {
                       return Status::Error("the only baseline is proportional");
+                    }
                     o.baseline = v;
                     return Status::Ok();
                   });

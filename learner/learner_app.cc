@@ -116,7 +116,7 @@ class LearnerApp::Session {
   // Sample batches only from the run's replay, episodes only from its actors.
   dds::SampleGate batches_gate_;
   dds::SampleGate episodes_gate_;
-  ParticipantKey sender_;
+  ParticipantKey sender_{};
   const ValueBounds bounds_;
   const int max_steps_;
   // Per actor incarnation: the newest actor_episode seen.

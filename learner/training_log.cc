@@ -324,8 +324,9 @@ double BestPolicyKeeper::first_time_at_or_above(double rate) const {
 
 bool BestPolicyKeeper::MaybeValidate(uint64_t episodes_done, Mlp* policy, uint64_t updates,
                                      double wall_seconds) {
-  if (pending_.valid() && pending_.wait_for(std::chrono::seconds(0)) == std::future_status::ready)
+  if (pending_.valid() && pending_.wait_for(std::chrono::seconds(0)) == std::future_status::ready) {
     Settle();
+  }
   if (every_ == 0 || episodes_done < next_) {
     return false;
   }

@@ -180,10 +180,10 @@ class ReplayService::Session {
   Clock::duration CheckpointPeriod() const;
   void PublishStatus();
   // The ingest thread; `drain` stopped = drain what the actors sent, then end.
-  void Ingest(std::stop_token drain);
+  void Ingest(const std::stop_token& drain);
   void PublishAcks();
-  void Serve(std::stop_token stop);
-  void TakeControl(std::stop_token stop);
+  void Serve(const std::stop_token& stop);
+  void TakeControl(const std::stop_token& stop);
   // run()'s loop: commands, heartbeats, status, periodic checkpoints.
   void Supervise();
   int Finish();
@@ -353,7 +353,7 @@ void ReplayService::Session::PublishAcks() {
   ack_dirty_ = false;
 }
 
-void ReplayService::Session::Ingest(std::stop_token drain) {
+void ReplayService::Session::Ingest(const std::stop_token& drain) {
   dds::TransitionReader& transitions = dds_->transitions;
   // The drain starts at once, not at the end of the wait in progress.
   std::stop_callback wake(drain, [&transitions] { transitions.Wake(); });
@@ -536,7 +536,7 @@ void ReplayService::Session::Ingest(std::stop_token drain) {
   PublishAcks();
 }
 
-void ReplayService::Session::Serve(std::stop_token stop) {
+void ReplayService::Session::Serve(const std::stop_token& stop) {
   dds::SampleRequestReader& requests = dds_->requests;
   dds::SampleBatchWriter& batches = dds_->batches;
   replay::ReplayTable& table = *table_;
@@ -562,8 +562,9 @@ void ReplayService::Session::Serve(std::stop_token stop) {
       }
     }
     if (!have_request) {
-      if (requests.Wait(std::chrono::milliseconds(20)))  // woken by a request or the stop
+      if (requests.Wait(std::chrono::milliseconds(20))) {  // woken by a request or the stop
         have_request = requests.TakeNext(request, &sender);
+      }
       if (!have_request) continue;
       if (dds_->requests_gate.Admit(sender) == nullptr) {
         have_request = false;
@@ -587,8 +588,9 @@ void ReplayService::Session::Serve(std::stop_token stop) {
         replay::BetaAt(cfg_.replay().beta0(), cfg_.replay().beta_increment(), served_.load());
     uint32_t minibatches = 0;
     for (auto* v :
-         {&out.states(), &out.actions(), &out.rewards(), &out.next_states(), &out.weights()})
+         {&out.states(), &out.actions(), &out.rewards(), &out.next_states(), &out.weights()}) {
       v->clear();
+    }
     out.keys().clear();
     out.terminals().clear();
     while (minibatches < wanted &&
@@ -596,8 +598,9 @@ void ReplayService::Session::Serve(std::stop_token stop) {
             table.WaitUntilCanSample(request.batch_size(), std::chrono::nanoseconds(0)))) {
       const double minibatch_beta =
           replay::BetaAt(cfg_.replay().beta0(), cfg_.replay().beta_increment(), served_.load());
-      if (Status s = table.Sample(request.batch_size(), minibatch_beta, rng, &sampled); !s.ok())
+      if (Status s = table.Sample(request.batch_size(), minibatch_beta, rng, &sampled); !s.ok()) {
         break;
+      }
       out.keys().insert(out.keys().end(), sampled.keys.begin(), sampled.keys.end());
       out.states().insert(out.states().end(), sampled.states.begin(), sampled.states.end());
       out.actions().insert(out.actions().end(), sampled.actions.begin(), sampled.actions.end());
@@ -630,7 +633,7 @@ void ReplayService::Session::Serve(std::stop_token stop) {
   }
 }
 
-void ReplayService::Session::TakeControl(std::stop_token stop) {
+void ReplayService::Session::TakeControl(const std::stop_token& stop) {
   dds::ControlReader& control = dds_->control;
   std::stop_callback wake(stop, [&control] { control.Wake(); });
   msg::Control message;
@@ -750,9 +753,9 @@ int ReplayService::Session::Run() {
   spdlog::info("replay: run {} (DDS partition {}){}", options_.run_id,
                dds::RunPartition(options_.run_id),
                dds_->participant.secure() ? ", DDS Security on" : "");
-  ingest_ = std::jthread([this](std::stop_token drain) { Ingest(drain); });
-  serve_ = std::jthread([this](std::stop_token stop) { Serve(stop); });
-  control_ = std::jthread([this](std::stop_token stop) { TakeControl(stop); });
+  ingest_ = std::jthread([this](const std::stop_token& drain) { Ingest(drain); });
+  serve_ = std::jthread([this](const std::stop_token& stop) { Serve(stop); });
+  control_ = std::jthread([this](const std::stop_token& stop) { TakeControl(stop); });
   Supervise();
   // Serving stops and the drain starts at once; the drain ends by itself
   // (quiet for drain_idle_s, or drain_max_s).

@@ -185,14 +185,15 @@ class Participant::Listener : public fdds::DomainParticipantListener {
         claims.name = info.info.m_participantName.to_string();
         for (const auto& property : info.info.m_properties) {
           const std::string name = property.first();
-          if (name == kRunIdProperty)
+          if (name == kRunIdProperty) {
             claims.run_id = property.second();
-          else if (name == kRoleProperty)
+          } else if (name == kRoleProperty) {
             claims.role = property.second();
-          else if (name == kProcessProperty)
+          } else if (name == kProcessProperty) {
             claims.process = property.second();
-          else if (name == kIncarnationProperty)
+          } else if (name == kIncarnationProperty) {
             claims.incarnation = std::strtoull(property.second().c_str(), nullptr, 16);
+          }
         }
         line = roster_.Add(key, claims);
         if (!line.empty()) spdlog::warn("dds: {}", line);
@@ -258,8 +259,9 @@ Participant::Participant(int domain_id, std::string_view name, const Participant
     throw std::runtime_error("airdrop::dds: " + error);
   }
   partitions_ = options_.partitions;
-  if (partitions_.empty() && !options_.run_id.empty())
+  if (partitions_.empty() && !options_.run_id.empty()) {
     partitions_.push_back(RunPartition(options_.run_id));
+  }
   roster_ = std::make_unique<RunRoster>(options_.run_id);
   listener_ = std::make_unique<Listener>(*roster_);
   const std::string& qos_file = options_.qos_file;

@@ -7,13 +7,13 @@
 namespace airdrop::dds {
 
 PeerWatch::PeerWatch(Participant& participant, std::string self, uint64_t self_incarnation,
-                     std::vector<std::string> required_roles, PeerTrackerOptions options)
+                     const std::vector<std::string>& required_roles, PeerTrackerOptions options)
     : self_(std::move(self)),
       self_incarnation_(self_incarnation),
       start_(std::chrono::steady_clock::now()),
       reader_(participant, kStatus.name, kPeersProfile),
       gate_(participant, std::string(kStatus.name), {"replay", "learner", "actor"}),
-      tracker_(std::move(required_roles), options, 0.0),
+      tracker_(required_roles, options, 0.0),
       give_up_after_s_(options.give_up_after_s),
       lease_s_(participant.lease_duration_s()) {}
 
@@ -43,6 +43,9 @@ std::vector<PeerTracker::Event> PeerWatch::Poll() {
     tracker_.Observe(claims->role, claims->process, claims->incarnation, Now());
     latest_[claims->role] = sample_;
   }
+  // How long the whole process stood still since the last Poll (its clock
+  // thread stopped too), as against how long this loop did not poll.
+  const double stopped_s = pause_clock_.TakeLongestStop();
   std::vector<PeerTracker::Event> events = tracker_.Update(Now());
   for (const PeerTracker::Event& e : events) {
     switch (e.kind) {
@@ -60,7 +63,14 @@ std::vector<PeerTracker::Event> PeerWatch::Poll() {
         spdlog::info("{}: {} restarted ({}, new incarnation)", self_, e.role, e.detail);
         break;
       case PeerTracker::Event::Kind::kSelfPaused:
-        if (e.seconds > lease_s_) {
+        if (stopped_s <= lease_s_ && e.seconds > lease_s_) {
+          // The process ran (Fast DDS's threads asserted its lease); only
+          // this loop was held up. The peers kept this participant.
+          spdlog::warn(
+              "{}: this process's loop did not poll its peers {} (the process itself stood "
+              "still at most {:.1f} s, within the DDS lease of {:.0f} s: it stays)",
+              self_, e.detail, stopped_s, lease_s_);
+        } else if (e.seconds > lease_s_) {
           rejoin_needed_ = true;
           spdlog::warn(
               "{}: this process was paused {}, longer than the DDS lease ({:.0f} s): its peers "

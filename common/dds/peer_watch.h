@@ -6,6 +6,7 @@
 // the give-up time makes gave_up() true; the caller then exits non-zero.
 //
 // Thread-safety: none; one loop calls Poll() (cheap: non-blocking takes).
+// It owns one thread, its PauseClock's.
 // The Participant must outlive the PeerWatch.
 #pragma once
 
@@ -17,6 +18,7 @@
 
 #include "common/dds/messages.h"
 #include "common/dds/sample_gate.h"
+#include "common/pause_clock.h"
 #include "common/peer_tracker.h"
 
 namespace airdrop::dds {
@@ -29,7 +31,7 @@ class PeerWatch {
   // `self` names this process in log lines; `self_incarnation` lets it
   // ignore its own heartbeats.
   PeerWatch(Participant& participant, std::string self, uint64_t self_incarnation,
-            std::vector<std::string> required_roles, PeerTrackerOptions options);
+            const std::vector<std::string>& required_roles, PeerTrackerOptions options);
 
   // Takes waiting heartbeats, re-evaluates, logs what changed. Returns the
   // events (already logged) for callers that react to restarts.
@@ -46,7 +48,9 @@ class PeerWatch {
   // "no heartbeat from replay for 300 s (--peer-timeout)"
   const std::string& give_up_message() const { return give_up_message_; }
   // True once this process was itself paused (SIGSTOP, a frozen VM) for
-  // longer than the DDS lease: its peers have removed this participant, and
+  // longer than the DDS lease (its PauseClock thread stood still that long
+  // too; a loop that was only held up does not count: Fast DDS's own
+  // threads kept the lease): its peers have removed this participant, and
   // Fast DDS 2.9 does not always rediscover a participant that comes back
   // under the same identity (seen here: one side deaf for good). The process
   // should then save its state and exit with kRejoinExitCode, so that its
@@ -72,6 +76,7 @@ class PeerWatch {
   double give_up_after_s_;
   double lease_s_;
   bool rejoin_needed_ = false;
+  PauseClock pause_clock_;
 };
 
 }  // namespace airdrop::dds

@@ -59,8 +59,9 @@ int SummaryCollector::Collect(const std::string& dir, std::chrono::milliseconds 
     std::string pending;
     for (const RunClaims& member : participant_.roster().Members()) {
       if (member.role != "replay" && member.role != "actor") continue;
-      if (delivered_.count({member.process, member.incarnation}) == 0)
+      if (delivered_.count({member.process, member.incarnation}) == 0) {
         pending += " " + member.process;
+      }
     }
     if (pending.empty()) break;
     const auto now = std::chrono::steady_clock::now();

@@ -27,8 +27,9 @@ void BM_UavStep(benchmark::State& state) {
   VecEnv env(p, n);
   for (int i = 0; i < n; ++i) env.Reset(i, 1, static_cast<uint64_t>(i));
   std::vector<float> actions(static_cast<size_t>(n));
-  for (int i = 0; i < n; ++i)
+  for (int i = 0; i < n; ++i) {
     actions[static_cast<size_t>(i)] = 0.01f * static_cast<float>(i % 50) - 0.25f;
+  }
   StepOutput out;
   int64_t steps = 0;
   for (auto _ : state) {

@@ -360,8 +360,9 @@ std::string Collect(pid_t pid, int fd, int& status) {
   std::string line;
   char buffer[256];
   ssize_t n = 0;
-  while ((n = read(fd, buffer, sizeof(buffer))) > 0)
+  while ((n = read(fd, buffer, sizeof(buffer))) > 0) {
     line.append(buffer, static_cast<std::size_t>(n));
+  }
   close(fd);
   waitpid(pid, &status, 0);
   return line;
@@ -415,32 +416,33 @@ Options Parse(int argc, char** argv) {
       if (i + 1 >= argc) throw std::runtime_error(arg + " needs a value");
       return argv[++i];
     };
-    if (arg == "--samples")
+    if (arg == "--samples") {
       options.samples = std::stoull(value());
-    else if (arg == "--transitions")
+    } else if (arg == "--transitions") {
       options.transitions = static_cast<std::uint32_t>(std::stoul(value()));
-    else if (arg == "--state-dim")
+    } else if (arg == "--state-dim") {
       options.state_dim = static_cast<std::uint32_t>(std::stoul(value()));
-    else if (arg == "--profile")
+    } else if (arg == "--profile") {
       options.profile = value();
-    else if (arg == "--mode")
+    } else if (arg == "--mode") {
       options.mode = value();
-    else if (arg == "--repeat")
+    } else if (arg == "--repeat") {
       options.repeat = std::stoi(value());
-    else if (arg == "--keysize")
+    } else if (arg == "--keysize") {
       options.keysize = value();
-    else if (arg == "--security-dir")
+    } else if (arg == "--security-dir") {
       options.security_dir = value();
-    else if (arg == "--domain")
+    } else if (arg == "--domain") {
       options.domain = std::stoi(value());
-    else if (arg == "--role")
+    } else if (arg == "--role") {
       options.role = value();
-    else if (arg == "--secure")
+    } else if (arg == "--secure") {
       options.secure = value() == "1";
-    else if (arg == "--result-fd")
+    } else if (arg == "--result-fd") {
       options.result_fd = std::stoi(value());
-    else
+    } else {
       throw std::runtime_error("unknown argument " + arg);
+    }
   }
   if (options.mode != "plain" && options.mode != "secure" && options.mode != "both") {
     throw std::runtime_error("--mode must be plain, secure or both");

@@ -212,8 +212,9 @@ std::string ActorSummaryPath(const std::string& dir, int index) {
   std::error_code ec;
   for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
     const std::string name = entry.path().filename().string();
-    if (name.rfind(prefix, 0) == 0 && entry.path().extension() == ".json")
+    if (name.rfind(prefix, 0) == 0 && entry.path().extension() == ".json") {
       found = entry.path().string();
+    }
   }
   return found;
 }
@@ -449,8 +450,10 @@ struct RogueActor {
       while (status.TakeNext(st)) {
         if (st.role() == "replay") last = st;
       }
-      if (last && last->batches_rejected() == rejected && last->transitions_received() == received)
+      if (last && last->batches_rejected() == rejected &&
+          last->transitions_received() == received) {
         break;
+      }
     }
     return last;
   }
@@ -530,8 +533,9 @@ TEST_F(ClusterTest, BadTransitionsRejectedAndCounted) {
   EXPECT_EQ(s.transitions_received(), 24u);
   EXPECT_EQ(s.transitions_dropped(), 5u * 4u) << "every bad batch's 4 transitions count as dropped";
   std::string reasons;
-  for (const auto& [reason, count] : s.dropped_by_reason())
+  for (const auto& [reason, count] : s.dropped_by_reason()) {
     reasons += "[" + reason + "]=" + std::to_string(count) + " ";
+  }
   for (const char* needle : {"state_dim 3", "is nan", "is inf", "task 7", "array lengths"}) {
     bool found = false;
     for (const auto& [reason, count] : s.dropped_by_reason()) {
@@ -1056,8 +1060,9 @@ TEST_F(ClusterTest, CleanShutdownOnSigterm) {
   std::string leaked;
   for (const std::string& name : ShmEntries()) {
     if (shm_before.count(name) != 0 || name.find("fastrtps") == std::string::npos) continue;
-    if (IsPortOfDomain(name, domain.id()) || !ShmMappedByAnyProcess(name))
+    if (IsPortOfDomain(name, domain.id()) || !ShmMappedByAnyProcess(name)) {
       leaked += "  /dev/shm/" + name + "\n";
+    }
   }
   EXPECT_TRUE(leaked.empty()) << "shared memory left behind by the run:\n" << leaked;
 

@@ -300,8 +300,9 @@ std::vector<std::string> ProcessesMentioning(const std::string& needle) {
   const std::string self = std::to_string(getpid());
   while (dirent* entry = ::readdir(proc)) {
     const std::string pid = entry->d_name;
-    if (pid.empty() || pid.find_first_not_of("0123456789") != std::string::npos || pid == self)
+    if (pid.empty() || pid.find_first_not_of("0123456789") != std::string::npos || pid == self) {
       continue;
+    }
     // Zombies (state Z) have exited; only their parent's wait is missing.
     const std::string stat = ReadFile("/proc/" + pid + "/stat");
     const size_t paren = stat.rfind(')');

@@ -14,8 +14,10 @@
 // Under ASan or TSan the sanitizer owns malloc: replacing it would bypass
 // the sanitizer's allocator (ASan reports the mismatched frees). Count with
 // the sanitizers' own allocation hook instead; without a sanitizer,
-// interpose malloc and friends here.
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+// interpose malloc and friends here. (The tsan preset hides
+// __SANITIZE_THREAD__ from protobuf's headers and defines AIRDROP_TSAN
+// instead: cmake/Sanitizers.cmake.)
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__) || defined(AIRDROP_TSAN)
 #define AIRDROP_COUNT_WITH_SANITIZER_HOOKS 1
 #elif defined(__has_feature)
 #if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
@@ -40,8 +42,9 @@ namespace {
 std::atomic<bool> g_counting{false};
 std::atomic<long> g_allocations{0};
 inline void Count() {
-  if (g_counting.load(std::memory_order_relaxed))
+  if (g_counting.load(std::memory_order_relaxed)) {
     g_allocations.fetch_add(1, std::memory_order_relaxed);
+  }
 }
 }  // namespace
 

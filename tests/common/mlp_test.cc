@@ -13,8 +13,9 @@ namespace {
 double Loss(Mlp& net, const Matrix& x, const Matrix& c) {
   auto out = net.Forward(x);
   double l = 0;
-  for (Eigen::Index j = 0; j < out.cols(); ++j)
+  for (Eigen::Index j = 0; j < out.cols(); ++j) {
     for (Eigen::Index i = 0; i < out.rows(); ++i) l += static_cast<double>(c(i, j)) * out(i, j);
+  }
   return l;
 }
 
@@ -51,8 +52,9 @@ TEST_P(MlpGradient, MatchesFiniteDifferences) {
   Mlp net(c.input_dim, c.layers, 8, rng);
   Matrix x(c.input_dim, batch), coef(net.output_dim(), batch);
   for (Eigen::Index i = 0; i < x.size(); ++i) x.data()[i] = static_cast<float>(rng.Uniform(-1, 1));
-  for (Eigen::Index i = 0; i < coef.size(); ++i)
+  for (Eigen::Index i = 0; i < coef.size(); ++i) {
     coef.data()[i] = static_cast<float>(rng.Uniform(-1, 1));
+  }
 
   net.Forward(x);
   Matrix in_grad = net.Backward(coef, true, true);
@@ -117,8 +119,9 @@ TEST(Mlp, CopyIsDeepAndSoftUpdateInterpolates) {
   const auto pa = a.FlatParams(), pb = b.FlatParams();
   a.SoftUpdateFrom(b, 0.25f);
   const auto mixed = a.FlatParams();
-  for (size_t i = 0; i < mixed.size(); ++i)
+  for (size_t i = 0; i < mixed.size(); ++i) {
     EXPECT_NEAR(mixed[i], 0.25f * pb[i] + 0.75f * pa[i], 1e-6f);
+  }
   a.CopyParamsFrom(b);
   EXPECT_EQ(a.FlatParams(), b.FlatParams());
 }

@@ -11,6 +11,17 @@
 namespace airdrop {
 namespace {
 
+// At the centre, heading north, the target 30 km due east: 90 degrees right.
+UavState HeadingNorthTargetToTheRight() {
+  UavState s;
+  s.x = 50000;
+  s.z = 50000;
+  s.psi = 0.0;
+  s.target_x = 50000;
+  s.target_z = 80000;
+  return s;
+}
+
 // The configuration's defaults of each task: EnvParams has none of its own.
 EnvParams TurnRound() { return EnvParams::FromConfig(config::DefaultConfig(config::TURN_ROUND)); }
 EnvParams Guidance() { return EnvParams::FromConfig(config::DefaultConfig(config::GUIDANCE)); }
@@ -281,12 +292,7 @@ TEST(VecEnv, PaperRewardOfTurnRoundHasNoDistanceFactor) {
   p.w_manoeuvre = 0.25;
   p.w_distance = 0.5;  // not a factor of turn round's paper shaping (Eq. 15): unused
   VecEnv env(p, 1);
-  UavState s;
-  s.x = 50000;
-  s.z = 50000;
-  s.psi = 0.0;
-  s.target_x = 50000;
-  s.target_z = 80000;  // 90 degrees right
+  const UavState s = HeadingNorthTargetToTheRight();
   env.SetState(0, s);
   StepOutput out;
   const float a = 0.0f;
@@ -300,12 +306,7 @@ TEST(VecEnv, PbrsRewardIsPotentialDifference) {
   EnvParams p = TurnRound();
   p.reward_mode = config::PBRS;
   VecEnv env(p, 1);
-  UavState s;
-  s.x = 50000;
-  s.z = 50000;
-  s.psi = 0.0;
-  s.target_x = 50000;
-  s.target_z = 80000;  // 90 degrees right
+  const UavState s = HeadingNorthTargetToTheRight();
   env.SetState(0, s);
   auto phi = [&](const UavState& u) {
     const double d = HeadingError(u);
@@ -411,20 +412,24 @@ TEST(ValueBounds, HoldEverythingTheModelProduces) {
         uint64_t episode = 0, steps = 0;
         for (int i = 0; i < 16; ++i) env.Reset(i, 11, episode++);
         for (int t = 0; t < 3000; ++t) {
-          for (float& a : actions)
+          for (float& a : actions) {
             a = static_cast<float>(t % 3 == 0 ? (rng.Uniform() < 0.5 ? -1.0 : 1.0)
                                               : rng.Uniform(-1, 1));
+          }
           env.Step(actions.data(), &out);
           for (int i = 0; i < 16; ++i) {
             if (out.outcome[static_cast<size_t>(i)] == Outcome::kNone &&
-                out.done[static_cast<size_t>(i)])
+                out.done[static_cast<size_t>(i)]) {
               continue;
+            }
             ++steps;
             const float r = out.reward[static_cast<size_t>(i)];
             ASSERT_GE(r, b.reward_lo) << "task " << p.task << " mode " << mode;
             ASSERT_LE(r, b.reward_hi) << "task " << p.task << " mode " << mode;
             for (int c = 0; c < p.obs_dim(); ++c) {
-              const float v = out.next_obs[static_cast<size_t>(i * p.obs_dim() + c)];
+              const float v =
+                  out.next_obs[(static_cast<size_t>(i) * static_cast<size_t>(p.obs_dim())) +
+                               static_cast<size_t>(c)];
               ASSERT_GE(v, b.obs_lo[static_cast<size_t>(c)]) << "component " << c;
               ASSERT_LE(v, b.obs_hi[static_cast<size_t>(c)]) << "component " << c;
             }

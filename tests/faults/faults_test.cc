@@ -132,8 +132,9 @@ std::string LogTails(const std::string& dir, int lines = 10) {
       if (!entry.is_regular_file()) continue;
       const std::string name = entry.path().filename().string();
       if (name.ends_with(".csv") || name.ends_with(".pb") || name.ends_with(".prev") ||
-          name == "filler")
+          name == "filler") {
         continue;
+      }
       std::vector<std::string> all = Lines(ReadFile(entry.path().string()));
       o << "---- " << entry.path().string() << "\n";
       for (size_t i = all.size() > static_cast<size_t>(lines) ? all.size() - lines : 0;
@@ -203,8 +204,9 @@ long FirstProgress(const std::string& text) {
       const size_t at = line.find(tag);
       long n = -1;
       if (at != std::string::npos &&
-          std::sscanf(line.c_str() + at + std::strlen(tag), "%ld/", &n) == 1)
+          std::sscanf(line.c_str() + at + std::strlen(tag), "%ld/", &n) == 1) {
         return n;
+      }
     }
   }
   return -1;
@@ -235,8 +237,9 @@ bool WaitForProgress(
 std::string MetricsProblems(const std::string& path, int budget) {
   if (!FileExists(path)) return path + " does not exist";
   const std::vector<std::string> lines = Lines(ReadFile(path));
-  if (lines.empty() || !lines[0].starts_with("episode,"))
+  if (lines.empty() || !lines[0].starts_with("episode,")) {
     return path + ": no header starting with \"episode,\"";
+  }
   std::map<long, int> seen;
   std::string problems;
   for (size_t i = 1; i < lines.size(); ++i) {
@@ -256,8 +259,9 @@ std::string MetricsProblems(const std::string& path, int budget) {
       if (outside <= 3) examples += " outside: " + std::to_string(episode) + ";";
     } else if (count > 1) {
       ++duplicates;
-      if (duplicates <= 3)
+      if (duplicates <= 3) {
         examples += " episode " + std::to_string(episode) + " x" + std::to_string(count) + ";";
+      }
     }
   }
   for (long e = 0; e < budget; ++e) {
@@ -321,8 +325,9 @@ void ExpectAccounted(const google::protobuf::Struct& report, const std::string& 
   double by_reason = 0;
   if (const google::protobuf::Value* reasons = Find(report, "dropped_by_reason");
       reasons != nullptr && reasons->has_struct_value()) {
-    for (const auto& [reason, count] : reasons->struct_value().fields())
+    for (const auto& [reason, count] : reasons->struct_value().fields()) {
       by_reason += count.number_value();
+    }
   }
   EXPECT_EQ(by_reason, dropped) << "dropped transitions without a reason\n" << context;
 }
@@ -363,8 +368,9 @@ std::optional<double> FirstLineAfter(const std::string& path, const std::string&
     if (!Contains(line, needle)) continue;
     const auto t = SpdlogTime(line);
     // spdlog's stamp has millisecond resolution: allow one.
-    if (t && *t >= since - milliseconds(1))
+    if (t && *t >= since - milliseconds(1)) {
       return std::chrono::duration<double>(*t - since).count();
+    }
   }
   return std::nullopt;
 }
@@ -403,8 +409,9 @@ std::set<std::string> ShmUsedBy(const std::string& pid) {
       const ssize_t n = ::readlink(link.c_str(), target, sizeof(target) - 1);
       if (n <= 0) continue;
       const std::string t(target, static_cast<size_t>(n));
-      if (t.starts_with(prefix))
+      if (t.starts_with(prefix)) {
         names.insert(t.substr(prefix.size(), t.find(' ', prefix.size()) - prefix.size()));
+      }
     }
     ::closedir(d);
   }
@@ -442,13 +449,15 @@ std::string CheckpointProblems(const std::string& path) {
   const std::string bytes = ReadFile(path);
   if (bytes.empty()) return path + " is empty";
   model::CheckpointFile envelope;
-  if (!envelope.ParseFromString(bytes))
+  if (!envelope.ParseFromString(bytes)) {
     return path + " does not parse (" + std::to_string(bytes.size()) + " bytes)";
+  }
   if (envelope.magic() != kCheckpointMagic) return path + " has a wrong magic";
   if (envelope.format_version() == 0) return path + " has no format version";
   if (!envelope.has_payload() || envelope.payload().empty()) return path + " has no payload";
-  if (Crc32c(envelope.payload()) != envelope.payload_crc32c())
+  if (Crc32c(envelope.payload()) != envelope.payload_crc32c()) {
     return path + ": payload checksum mismatch";
+  }
   return "";
 }
 
@@ -605,8 +614,9 @@ class FaultsTest : public ::testing::Test {
   // started, as a power cut would) and waits until nothing of it is left.
   ::testing::AssertionResult KillEverything(Child& run, const std::string& out) {
     run.SignalGroup(SIGKILL);
-    if (!run.Wait(seconds(10)))
+    if (!run.Wait(seconds(10))) {
       return ::testing::AssertionFailure() << "run_local.sh survived SIGKILL";
+    }
     if (!WaitUntil([&] { return ProcessesMentioning(out).empty(); }, seconds(10))) {
       return ::testing::AssertionFailure() << "processes of the run survived the group SIGKILL:\n"
                                            << Listing(ProcessesMentioning(out));
@@ -1067,8 +1077,9 @@ TEST_F(FaultsTest, DiskFullLeavesNoBrokenCheckpoint) {
   // A log line names a file of the run and the OS error.
   std::string found;
   std::vector<std::string> sources = {Path("run_local.err"), Path("run_local.out")};
-  for (const auto& entry : std::filesystem::directory_iterator(logs))
+  for (const auto& entry : std::filesystem::directory_iterator(logs)) {
     sources.push_back(entry.path().string());
+  }
   for (const std::string& source : sources) {
     for (const std::string& line : Lines(ReadFile(source))) {
       if (found.empty() && Contains(line, "No space left on device") && Contains(line, out + "/")) {

@@ -453,8 +453,9 @@ int main(int argc, char** argv) {
       memset(samples, 0, sizeof samples); /* the next take loans afresh */
     }
   }
-  if (rc == 0)
+  if (rc == 0) {
     fprintf(stderr, PROGRAM ": done: %ld sample(s) in %.2f s\n", received, Seconds() - start);
+  }
 
 done:
   dds_delete(participant);

@@ -347,20 +347,21 @@ int main(int argc, char** argv) {
       if (i + 1 >= argc) Usage((a + " needs a value").c_str());
       return argv[++i];
     };
-    if (a == "--domain")
+    if (a == "--domain") {
       o.domain = std::atoi(value().c_str());
-    else if (a == "--act")
+    } else if (a == "--act") {
       o.act = value();
-    else if (a == "--partition")
+    } else if (a == "--partition") {
       o.partition = value();
-    else if (a == "--as")
+    } else if (a == "--as") {
       o.as = value();
-    else if (a == "--duration")
+    } else if (a == "--duration") {
       o.duration_s = std::atof(value().c_str());
-    else if (a == "--task")
+    } else if (a == "--task") {
       o.task = std::atoi(value().c_str());
-    else
+    } else {
       Usage(("unknown flag " + a).c_str());
+    }
   }
   if (o.domain < 0 || o.act.empty()) Usage("--domain and --act are required");
   Hostile h(o);

@@ -2,13 +2,12 @@
 // stall, stop, poison or steer a run". Each test starts airdrop-hostile
 // (tests/isolation/hostile_main.cc: raw Fast DDS, its own unbounded copy of
 // the wire types) on the domain of a guidance cluster (2 actors) started by
-// `deploy/run_local.sh --no-build` with a known run id and
+// `deploy/run_local.sh --no-build` with a known run id,
 // schedule.keep_best_policy=false (a poisoned final policy cannot hide
-// behind an earlier one), and checks that the run finishes its budget with
-// its normal win rate, that the forged data was not used, and that
-// report.json counts what was ignored or rejected, with its reason. The
-// hostile participant joins the run's own partition (it knows the run id)
-// or "*" (every partition); that is the worst case short of --secure.
+// behind an earlier one) and a budget of 2000 episodes, and checks that the run finishes its budget
+// with its normal win rate, that the forged data was not used, and that report.json counts what was
+// ignored or rejected, with its reason. The hostile participant joins the run's own partition (it
+// knows the run id) or "*" (every partition); that is the worst case short of --secure.
 //
 // One test per row of issue 9's table, plus secure mode end to end:
 //  1. StuckReaderCannotStallTheRun: reliable KEEP_ALL readers that never
@@ -55,14 +54,20 @@ double CountMatching(const google::protobuf::Struct& report, const std::string& 
   if (it == report.fields().end()) return -1;
   double sum = 0;
   for (const auto& [key, value] : it->second.struct_value().fields()) {
-    if (keys)
+    if (keys) {
       *keys += key + "=" + std::to_string(static_cast<long long>(value.number_value())) + "; ";
+    }
     bool all = true;
     for (const std::string& n : needles) all = all && key.find(n) != std::string::npos;
     if (all) sum += value.number_value();
   }
   return sum;
 }
+
+// A third of guidance's default budget of 6000 episodes: the final policy
+// is at its ~98.7 % long before (validation first reaches 96.8 % after 200
+// episodes, README), and every hostile act below runs from the start.
+constexpr const char* kEpisodes = "schedule.episodes=2000";
 
 class IsolationTest : public ::testing::Test {
  protected:
@@ -84,7 +89,8 @@ class IsolationTest : public ::testing::Test {
               "--task",    "guidance",        "--actors",
               "2",         "--domain",        domain_.str(),
               "--run-id",  run_id_,           "--out",
-              Path("run"), "--set",           "schedule.keep_best_policy=false"};
+              Path("run"), "--set",           "schedule.keep_best_policy=false",
+              "--set",     kEpisodes};
     o.argv.insert(o.argv.end(), extra.begin(), extra.end());
     o.env["AIRDROP_BIN"] = Paths::BinaryDir();
     SkipFigures(&o, Path("no-figures"));
@@ -169,7 +175,8 @@ class IsolationTest : public ::testing::Test {
 TEST_F(IsolationTest, StuckReaderCannotStallTheRun) {
   auto hostile = StartHostile("stuck-reader", {"--partition", "*"});
   // Not stalled, but slowed (Fast DDS keeps repairing what the stuck reader
-  // NACKs; README, "Security and isolation"): 190-240 s against ~30 s.
+  // NACKs; README, "Security and isolation"): 190-240 s against ~30 s for
+  // the default budget.
   const auto report = RunToReport({}, 540s);
   ExpectNormalRun(report);
   hostile->Stop(3s);
@@ -201,8 +208,9 @@ TEST_F(IsolationTest, ForeignWeightsAreIgnored) {
   for (int i = 0; i < 2; ++i) {
     for (const auto& e : std::filesystem::directory_iterator(Path("run"))) {
       const std::string f = e.path().filename().string();
-      if (f.rfind("actor-" + std::to_string(i) + ".", 0) != 0 || e.path().extension() != ".json")
+      if (f.rfind("actor-" + std::to_string(i) + ".", 0) != 0 || e.path().extension() != ".json") {
         continue;
+      }
       const model::ProcessSummary s = ReadSummary(e.path().string());
       EXPECT_LT(s.weight_version_last(), 1000000000000ull) << f << " ran the forged weights";
       EXPECT_GT(s.weight_updates_applied(), 0u) << f;
@@ -282,8 +290,9 @@ TEST_F(IsolationTest, HugeBatchIsRefused) {
       std::ifstream status("/proc/" + pid + "/status");
       std::string line;
       while (std::getline(status, line)) {
-        if (line.rfind("VmHWM:", 0) == 0)
+        if (line.rfind("VmHWM:", 0) == 0) {
           peak_kb = std::max<uint64_t>(peak_kb, std::stoull(line.substr(6)));
+        }
       }
     }
     std::this_thread::sleep_for(100ms);

@@ -12,7 +12,7 @@
 namespace airdrop {
 namespace {
 
-config::RunConfig TurnRoundConfig(std::vector<std::string> overrides) {
+config::RunConfig TurnRoundConfig(const std::vector<std::string>& overrides) {
   auto cfg = config::BuildConfig("", config::TURN_ROUND, overrides);
   EXPECT_TRUE(cfg.ok()) << cfg.status().message();
   return *cfg;

@@ -115,8 +115,9 @@ class EmulatedHosts {
 
  private:
   void Remove() {
-    for (int h = 1; h <= 3; ++h)
+    for (int h = 1; h <= 3; ++h) {
       (void)Sh("ip netns del " + Namespace(h));  // takes its veth end and rules along
+    }
     (void)Sh("ip link del " + bridge_);
   }
 

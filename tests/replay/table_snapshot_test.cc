@@ -157,7 +157,7 @@ TEST(TableSnapshotTest, RestoreWithMismatchedOptionsNamesTheField) {
   const ReplayTableSnapshot snapshot = original->Snapshot();
   struct Case {
     ReplayTableOptions options;
-    const char* field;
+    const char* field = nullptr;
   };
   ReplayTableOptions wider = MakeOptions(10, 0.5);
   wider.state_dim = 4;

@@ -35,8 +35,9 @@ int main(int argc, char** argv) {
     std::printf("airdrop-spy %s\n", airdrop::cli::Version());
     return 0;
   }
-  if (parsed->log_level >= 0)
+  if (parsed->log_level >= 0) {
     spdlog::set_level(static_cast<spdlog::level::level_enum>(parsed->log_level));
+  }
   // Before any DDS entity: a missing identity file is a usage error, not a crash.
   if (const airdrop::Status security = airdrop::dds::spy::CheckSecurityFiles(*parsed);
       !security.ok()) {

@@ -290,7 +290,8 @@ std::vector<std::string> StatisticsTable::Report(const Namer& namer, Format form
     if (kind == EntityKind::kParticipant) continue;  // its counts go on its participant line
     const std::string topic = namer.TopicOf(guid);
     const std::string guid_text = FormatGuid(guid);
-    const auto counts = [&](Counter c) { return entity.counts[idx(c)]; };
+    const auto& entity_counts = entity.counts;  // a lambda may not capture a structured binding
+    const auto counts = [&](Counter c) { return entity_counts[idx(c)]; };
     std::string what = kind == EntityKind::kWriter   ? "writer"
                        : kind == EntityKind::kReader ? "reader"
                                                      : "entity";
