@@ -183,7 +183,7 @@ void RunFlags::Register(FlagParser* parser) {
                      overrides_.push_back(v);
                      return Status::Ok();
                    });
-  parser->AddValue("task", "turn_round|guidance", "the task (default turn_round)",
+  parser->AddValue("task", "turn_round|guidance|drop", "the task (default turn_round)",
                    [this](const std::string& v) {
                      auto t = config::ParseTask(v);
                      if (!t.ok()) return t.status();

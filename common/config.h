@@ -8,8 +8,8 @@
 // and reports, and a printed configuration reloads to the same run.
 //
 // Defaults come in two kinds:
-//   - schema defaults ([default = ...] in config.proto), the same for both tasks;
-//   - task defaults (episode length, schedule, replay sizes, networks, reward),
+//   - schema defaults ([default = ...] in config.proto), the same for every task;
+//   - task defaults (episode length, wind, schedule, replay sizes, networks, reward),
 //     kept in one table in config_defaults.cc and applied by ResolveDefaults().
 // Only UNSET fields are filled, so anything given in the file or an override
 // wins. Resolving pins every field: changing the task of an already resolved
@@ -104,11 +104,11 @@ std::string ToText(const RunConfig& cfg);
 // (proto3 JSON mapping).
 std::string ToJson(const RunConfig& cfg);
 
-// "turn_round" / "guidance"; "unspecified" for TASK_UNSPECIFIED (and for a
-// number outside the enum).
+// "turn_round" / "guidance" / "drop"; "unspecified" for TASK_UNSPECIFIED
+// (and for a number outside the enum).
 std::string TaskName(Task task);
-// Accepts "turn_round" / "guidance" in any case; fails on anything else,
-// including "task_unspecified".
+// Accepts "turn_round" / "guidance" / "drop" in any case; fails on anything
+// else, including "task_unspecified", naming the accepted ones.
 StatusOr<Task> ParseTask(std::string_view name);
 
 // "paper" / "pbrs"; "unspecified" for REWARD_MODE_UNSPECIFIED.

@@ -13,6 +13,8 @@ namespace {
 
 struct TaskDefaults {
   int32_t max_steps;
+  double wind_min_mps;
+  double wind_max_mps;
   int32_t episodes;
   int32_t learn_every;
   int32_t batch_size;
@@ -32,7 +34,7 @@ struct TaskDefaults {
 // that config.proto leaves without a [default]. TASK_UNSPECIFIED gets the
 // turn-round column (Validate() rejects it anyway).
 //
-// Derived for both tasks, in ResolveDefaults():
+// Derived for every task, in ResolveDefaults():
 //   replay.min_size = replay.batch_size,
 //   replay.samples_per_insert_tolerance = 16 * replay.batch_size (Step 6: with
 //   2 batches of lead the cluster's processes took turns waiting on each
@@ -47,28 +49,43 @@ struct TaskDefaults {
 // Monte-Carlo win rate. For turn round, Phi = 0.25 h + 0.25 m beat SPEC's
 // probe's 0.5 h + 0.5 m over 40 in-process seeds (98.5 % against 95.6 %
 // mean, no seed below 95 % against 4; deploy/seed_sweep.sh, README).
+//
+// Drop (SPEC 6) is PROVISIONAL until measured: guidance's column, which
+// trains guidance reliably, changed only where drop's episodes obviously
+// need it. Its episodes run up to 1500 steps against guidance's 1000 (the
+// run-in constraint adds turns to the path), so the replay holds 1.5x as
+// many transitions, about the same number of whole episodes as guidance's
+// 10000. The episode budget stays 6000: longer episodes already bring
+// proportionally more environment steps and updates. The reward weights
+// are guidance's, applied to drop's aim point (uav_env.h, DropAimPoint).
 // ===========================================================================
 TaskDefaults TaskDefaultsFor(Task task) {
-  const auto pick = [task](auto turn_round, auto guidance) {
-    return task == GUIDANCE ? guidance : turn_round;
+  const auto pick = [task](auto turn_round, auto guidance, auto drop) {
+    return task == DROP ? drop : task == GUIDANCE ? guidance : turn_round;
   };
   using Sizes = std::vector<int32_t>;
   // clang-format off
+  // Sources: SPEC 2 and 6 (max_steps, wind), SPEC 4 / Tables 2, 6
+  // (episodes M, learn_every K, batch k, capacity D), Tables 3, 4, 7, 8
+  // (networks), SPEC 3 and README (reward: chosen by MC win rate), README
+  // (validate_every for keep_best_policy; twin_critics, "Stable guidance").
   return {
-      //                    turn round      guidance                source
-      .max_steps     = pick(300,            1000),                  // SPEC 2: loss after T steps
-      .episodes      = pick(1000,           6000),                  // M, SPEC 4 / Tables 2, 6
-      .learn_every   = pick(32,             64),                    // K, SPEC 4 / Tables 2, 6
-      .batch_size    = pick(32,             64),                    // k, SPEC 4 / Tables 2, 6
-      .capacity      = pick(5000,           10000),                 // D, SPEC 4 / Tables 2, 6
-      .actor_hidden  = pick(Sizes{32, 64},  Sizes{32, 64, 64}),     // SPEC 4 / Tables 4, 8
-      .critic_hidden = pick(Sizes{32, 64},  Sizes{32, 64, 64, 64}), // SPEC 4 / Tables 3, 7
-      .reward_mode   = pick(PBRS,           PBRS),                  // SPEC 3: chosen by MC win rate (README)
-      .w_heading     = pick(0.25,           0.5),                   // w_h, SPEC 3; README
-      .w_distance    = pick(0.0,            0.5),                   // w_d, SPEC 3
-      .w_manoeuvre   = pick(0.25,           0.5),                   // w_m, SPEC 3; README
-      .validate_every = pick(50,           100),                   // keep_best_policy (README)
-      .twin_critics  = pick(false,          true),                  // README, "Stable guidance"
+      //                     turn round     guidance               drop
+      .max_steps      = pick(300,           1000,                  1500),
+      .wind_min_mps   = pick(0.0,           0.0,                   0.0),
+      .wind_max_mps   = pick(0.0,           0.0,                   15.0),
+      .episodes       = pick(1000,          6000,                  6000),
+      .learn_every    = pick(32,            64,                    64),
+      .batch_size     = pick(32,            64,                    64),
+      .capacity       = pick(5000,          10000,                 15000),
+      .actor_hidden   = pick(Sizes{32, 64}, Sizes{32, 64, 64},     Sizes{32, 64, 64}),
+      .critic_hidden  = pick(Sizes{32, 64}, Sizes{32, 64, 64, 64}, Sizes{32, 64, 64, 64}),
+      .reward_mode    = pick(PBRS,          PBRS,                  PBRS),
+      .w_heading      = pick(0.25,          0.5,                   0.5),
+      .w_distance     = pick(0.0,           0.5,                   0.5),
+      .w_manoeuvre    = pick(0.25,          0.5,                   0.5),
+      .validate_every = pick(50,            100,                   100),
+      .twin_critics   = pick(false,         true,                  true),
   };
   // clang-format on
 }
@@ -88,6 +105,12 @@ void ResolveDefaults(RunConfig* cfg) {
   EnvConfig* env = cfg->mutable_env();
   if (!env->has_max_steps()) {
     env->set_max_steps(d.max_steps);
+  }
+  if (!env->has_wind_min_mps()) {
+    env->set_wind_min_mps(d.wind_min_mps);
+  }
+  if (!env->has_wind_max_mps()) {
+    env->set_wind_max_mps(d.wind_max_mps);
   }
 
   ScheduleConfig* schedule = cfg->mutable_schedule();

@@ -141,8 +141,14 @@ StatusOr<int> ParseEnumValueName(const pb::EnumDescriptor* type, std::string_vie
     }
     expected.push_back(strings::ToLower(value->name()));
   }
+  // "a or b", "a, b or c".
+  std::string list = expected.empty() ? "" : expected.back();
+  if (expected.size() > 1) {
+    expected.pop_back();
+    list = strings::Join(expected, ", ") + " or " + list;
+  }
   return Status::Error("unknown " + std::string(what) + " " + strings::Quote(name) + " (expected " +
-                       strings::Join(expected, " or ") + ")");
+                       list + ")");
 }
 
 }  // namespace airdrop::config::reflect

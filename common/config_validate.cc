@@ -116,13 +116,50 @@ void CheckHidden(std::string_view name, const google::protobuf::RepeatedField<in
   }
 }
 
+// SPEC 6: a speed range in [0, speed), gusts a stable OU process, and the
+// strongest wind (mean plus the largest gust, sqrt(2) x the per-component
+// clip) below the UAV's airspeed, so it always makes headway over the ground
+// and its ground track is defined.
+void CheckWind(const EnvConfig& env, Problems* p) {
+  p->AtLeast("env.wind_min_mps", env.wind_min_mps(), 0.0);
+  if (env.wind_max_mps() < env.wind_min_mps()) {
+    p->Add("env.wind_max_mps must be >= env.wind_min_mps (got " + Format(env.wind_max_mps()) +
+           " < " + Format(env.wind_min_mps()) + ")");
+  }
+  p->OpenClosed("env.wind_gust_kappa", env.wind_gust_kappa(), 0.0, 1.0);
+  p->AtLeast("env.wind_gust_sigma_mps", env.wind_gust_sigma_mps(), 0.0);
+  p->AtLeast("env.wind_gust_max_mps", env.wind_gust_max_mps(), 0.0);
+  const double gust = env.wind_gusts() ? std::sqrt(2.0) * env.wind_gust_max_mps() : 0.0;
+  const double strongest = env.wind_max_mps() + gust;
+  if (std::isfinite(strongest) && env.speed_mps() > 0.0 && strongest >= env.speed_mps()) {
+    if (env.wind_gusts()) {
+      p->Add(
+          "env.wind_max_mps + sqrt(2) * env.wind_gust_max_mps must be < env.speed_mps, or the "
+          "wind can stop the UAV over the ground (got " +
+          Format(env.wind_max_mps()) + " + sqrt(2) * " + Format(env.wind_gust_max_mps()) + " = " +
+          Format(strongest) + " >= " + Format(env.speed_mps()) + ")");
+    } else {
+      p->Add(
+          "env.wind_max_mps must be < env.speed_mps, or the wind can stop the UAV over the "
+          "ground (got " +
+          Format(env.wind_max_mps()) + " >= " + Format(env.speed_mps()) + ")");
+    }
+  }
+}
+
 }  // namespace
 
-bool PaperModeUsesHeading(Task task) { return task != GUIDANCE; }
+bool PaperModeUsesHeading(Task task) { return task == TURN_ROUND || task == TASK_UNSPECIFIED; }
 bool PaperModeUsesDistance(Task task) { return task == GUIDANCE; }
 
 int ObservationDim(Task task, bool observe_edges) {
-  return (task == GUIDANCE ? 3 : 2) + (observe_edges ? 3 : 0);
+  int dim = 2;  // turn round: delta_psi, N_s (SPEC 2)
+  if (task == GUIDANCE) {
+    dim = 3;  // d_LOS, delta_psi, N_s (SPEC 2)
+  } else if (task == DROP) {
+    dim = 7;  // guidance's, run-in angles and the wind (SPEC 6; uav_env.h)
+  }
+  return dim + (observe_edges ? 3 : 0);
 }
 
 Status ValidateEnv(const EnvConfig& env) {
@@ -156,6 +193,8 @@ Status ValidateEnv(const EnvConfig& env) {
     }
   }
   p.AtLeast("env.max_steps", env.max_steps(), 1);
+  CheckWind(env, &p);
+  p.OpenClosed("env.run_in_tolerance_deg", env.run_in_tolerance_deg(), 0.0, 180.0);
   return p.Result();
 }
 
@@ -171,7 +210,15 @@ Status ValidateReward(const RewardConfig& reward, Task task) {
   p.Closed("reward.w_manoeuvre", reward.w_manoeuvre(), 0.0, 1e3);
   p.Closed("reward.w_smoothness", reward.w_smoothness(), 0.0, 1e3);
   p.Closed("reward.out_of_bounds_penalty", reward.out_of_bounds_penalty(), 0.0, 1e3);
-  if (reward.mode() == PAPER && task != TASK_UNSPECIFIED) {
+  p.Closed("reward.run_in_leg_m", reward.run_in_leg_m(), 0.0, 1e6);
+  if (reward.mode() == PAPER && task == DROP) {
+    // SPEC 3's paper shaping (Eqs. 15-16) knows nothing of a run-in heading:
+    // added every step it would pay for flying at the drop position from any
+    // side, and for never finishing (README).
+    p.Add(
+        "reward.mode=paper is not defined for drop, whose run-in heading the paper's shaping does "
+        "not know: use reward.mode=pbrs");
+  } else if (reward.mode() == PAPER && task != TASK_UNSPECIFIED) {
     // SPEC 3: the paper's shaping of each task has its own two factors.
     const std::string in_paper_mode =
         " must be 0 for " + TaskName(task) + " with reward.mode=paper";
@@ -326,7 +373,8 @@ Status ValidateEval(const EvalConfig& eval) {
 Status Validate(const RunConfig& cfg) {
   std::vector<std::string> problems;
   if (cfg.task() == TASK_UNSPECIFIED) {
-    problems.push_back("task must be turn_round or guidance (got " + TaskName(cfg.task()) + ")");
+    problems.push_back("task must be turn_round, guidance or drop (got " + TaskName(cfg.task()) +
+                       ")");
   }
   for (const Status& section :
        {ValidateEnv(cfg.env()), ValidateReward(cfg.reward(), cfg.task()),

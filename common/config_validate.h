@@ -22,14 +22,18 @@
 namespace airdrop::config {
 
 // SPEC 1-2: physical quantities positive, ranges consistent and samplable
-// in the airspace, max_steps >= 1.
+// in the airspace, max_steps >= 1. SPEC 6: the wind speed range in [0, v)
+// with min <= max, the strongest wind (with gusts: max + sqrt(2) x the gust
+// clip) below the airspeed v, gust kappa in (0, 1], sigma and clip >= 0,
+// the run-in tolerance in (0, 180] degrees.
 Status ValidateEnv(const EnvConfig& env);
 
-// SPEC 3: a mode set, weights and terminal rewards in [0, 1000]. With
-// reward.mode=paper, each task's shaping uses its own factors only (turn
-// round: Eq. 15, F = w_h h + w_m m; guidance: Eq. 16, F = w_d q + w_m m), so a
-// weight its task does not use must be 0 (PaperModeUsesHeading/Distance).
-// `task` TASK_UNSPECIFIED skips that check.
+// SPEC 3: a mode set, weights and terminal rewards in [0, 1000], the drop
+// run-in leg in [0, 1e6] m. With reward.mode=paper, each task's shaping uses
+// its own factors only (turn round: Eq. 15, F = w_h h + w_m m; guidance:
+// Eq. 16, F = w_d q + w_m m), so a weight its task does not use must be 0
+// (PaperModeUsesHeading/Distance); drop has no paper shaping and refuses
+// the mode. `task` TASK_UNSPECIFIED skips those checks.
 Status ValidateReward(const RewardConfig& reward, Task task);
 
 // SPEC 4 networks and optimiser: learning rates in (0, 1], gamma in [0, 1],
@@ -59,12 +63,13 @@ Status ValidateEval(const EvalConfig& eval);
 
 // Whether reward.mode=paper adds the heading factor h (turn round, Eq. 15)
 // and the distance factor q (guidance, Eq. 16) for `task`; the manoeuvre
-// factor m is in both. TASK_UNSPECIFIED is taken as turn round.
+// factor m is in both. TASK_UNSPECIFIED is taken as turn round; drop, which
+// has no paper mode, uses neither.
 bool PaperModeUsesHeading(Task task);
 bool PaperModeUsesDistance(Task task);
 
-// dim(S) of `task` (SPEC 2: 2 for turn round, 3 for guidance), plus the
-// three edge rays with env.observe_edges.
+// dim(S) of `task` (SPEC 2: 2 for turn round, 3 for guidance; SPEC 6: 7 for
+// drop, uav_env.h), plus the three edge rays with env.observe_edges.
 int ObservationDim(Task task, bool observe_edges);
 
 }  // namespace airdrop::config

@@ -22,11 +22,26 @@ std::string EvalResult::ToJson() const {
   std::snprintf(buf, sizeof(buf),
                 "{\"episodes\": %lld, \"wins\": %lld, \"win_rate\": %.6f, \"ci95\": [%.6f, %.6f], "
                 "\"out_of_bounds\": %lld, \"timeouts\": %lld, \"mean_steps_to_win\": %.3f, "
-                "\"mean_reward\": %.6f, \"mean_abs_action_change\": %.5f}",
+                "\"mean_reward\": %.6f, \"mean_abs_action_change\": %.5f",
                 static_cast<long long>(episodes), static_cast<long long>(wins), win_rate, ci95.lo,
                 ci95.hi, static_cast<long long>(out_of_bounds), static_cast<long long>(timeouts),
                 mean_steps_to_win, mean_reward, mean_abs_action_change);
-  return buf;
+  std::string json = buf;
+  if (!wind_bands.empty()) {
+    json += ", \"wind_bands\": [";
+    for (size_t i = 0; i < wind_bands.size(); ++i) {
+      const WindBand& band = wind_bands[i];
+      std::snprintf(buf, sizeof(buf),
+                    "%s{\"lo_mps\": %g, \"hi_mps\": %g, \"episodes\": %lld, \"wins\": %lld, "
+                    "\"win_rate\": %.6f, \"mean_steps_to_win\": %.3f}",
+                    i > 0 ? ", " : "", band.lo_mps, band.hi_mps,
+                    static_cast<long long>(band.episodes), static_cast<long long>(band.wins),
+                    band.win_rate, band.mean_steps_to_win);
+      json += buf;
+    }
+    json += "]";
+  }
+  return json + "}";
 }
 
 EvalResult Evaluate(const EnvParams& params, const EvalOptions& options,
@@ -40,6 +55,18 @@ EvalResult Evaluate(const EnvParams& params, const EvalOptions& options,
   std::vector<double> slot_reward(static_cast<size_t>(width), 0.0);
   std::vector<int> slot_trace(static_cast<size_t>(width), -1);
   EvalResult result;
+  // SPEC 6: bands of kWindBandMps up to the strongest mean wind.
+  const int bands = params.wind_max_mps > 0.0
+                        ? static_cast<int>(std::ceil(params.wind_max_mps / kWindBandMps))
+                        : 0;
+  for (int k = 0; k < bands; ++k) {
+    WindBand band;
+    band.lo_mps = kWindBandMps * k;
+    band.hi_mps = std::min(params.wind_max_mps, kWindBandMps * (k + 1));
+    result.wind_bands.push_back(band);
+  }
+  std::vector<int> slot_band(static_cast<size_t>(width), 0);
+  std::vector<double> band_steps(static_cast<size_t>(bands), 0.0);
   result.traces.resize(
       static_cast<size_t>(std::max(0, std::min(options.trace_episodes, options.episodes))));
 
@@ -50,6 +77,12 @@ EvalResult Evaluate(const EnvParams& params, const EvalOptions& options,
     env.Reset(slot, options.seed, static_cast<uint64_t>(e));
     slot_episode[static_cast<size_t>(slot)] = e;
     slot_reward[static_cast<size_t>(slot)] = 0.0;
+    if (bands > 0) {
+      const UavState& s = env.state(slot);
+      const double speed = std::hypot(s.wind_mean_x, s.wind_mean_z);
+      slot_band[static_cast<size_t>(slot)] =
+          std::clamp(static_cast<int>(speed / kWindBandMps), 0, bands - 1);
+    }
     slot_trace[static_cast<size_t>(slot)] =
         e < static_cast<int64_t>(result.traces.size()) ? static_cast<int>(e) : -1;
     if (slot_trace[static_cast<size_t>(slot)] >= 0) {
@@ -93,6 +126,14 @@ EvalResult Evaluate(const EnvParams& params, const EvalOptions& options,
       if (out.done[si]) {
         ++result.episodes;
         total_reward += slot_reward[si];
+        if (bands > 0) {
+          WindBand& band = result.wind_bands[static_cast<size_t>(slot_band[si])];
+          ++band.episodes;
+          if (out.outcome[si] == Outcome::kWin) {
+            ++band.wins;
+            band_steps[static_cast<size_t>(slot_band[si])] += env.state(i).steps;
+          }
+        }
         switch (out.outcome[si]) {
           case Outcome::kWin:
             ++result.wins;
@@ -119,6 +160,13 @@ EvalResult Evaluate(const EnvParams& params, const EvalOptions& options,
   result.mean_reward = result.episodes ? total_reward / static_cast<double>(result.episodes) : 0.0;
   result.mean_abs_action_change =
       action_steps ? action_change / static_cast<double>(action_steps) : 0.0;
+  for (int k = 0; k < bands; ++k) {
+    WindBand& band = result.wind_bands[static_cast<size_t>(k)];
+    band.win_rate =
+        band.episodes ? static_cast<double>(band.wins) / static_cast<double>(band.episodes) : 0.0;
+    band.mean_steps_to_win =
+        band.wins ? band_steps[static_cast<size_t>(k)] / static_cast<double>(band.wins) : 0.0;
+  }
   return result;
 }
 
@@ -136,7 +184,8 @@ BatchPolicy MlpPolicy(Mlp* actor) {
 
 BatchPolicy ProportionalPolicy(const EnvParams& params) {
   const double gain = params.speed / (params.gravity * params.step_s);
-  const int heading_row = params.task == config::GUIDANCE ? 1 : 0;
+  // delta_psi / pi: row 1 after d_LOS for guidance and drop (uav_env.h).
+  const int heading_row = params.task == config::GUIDANCE || params.task == config::DROP ? 1 : 0;
   const double ny_max = params.ny_max;
   return [gain, heading_row, ny_max](const ConstMatrixMap& obs, float* actions) {
     for (Eigen::Index j = 0; j < obs.cols(); ++j) {

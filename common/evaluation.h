@@ -1,5 +1,6 @@
 // Monte-Carlo evaluation (SPEC 5): run a deterministic policy for N episodes
-// on evaluation seeds, count wins and report a 95 % Wilson interval.
+// on evaluation seeds, count wins and report a 95 % Wilson interval (and,
+// with wind, the win rate by wind-speed band, SPEC 6).
 // Episode i always starts from VecEnv::InitialState(params, seed, i), so two
 // policies evaluated with the same seed fly the same episodes.
 // Thread-safety: free functions; the policy object is used by one thread.
@@ -31,6 +32,19 @@ struct EpisodeTrace {
   std::vector<float> rewards;
 };
 
+// The episodes of one wind-speed band (SPEC 6): mean wind speed in
+// [lo_mps, hi_mps), the last band closed at env.wind_max_mps.
+struct WindBand {
+  double lo_mps = 0, hi_mps = 0;
+  int64_t episodes = 0;
+  int64_t wins = 0;
+  double win_rate = 0;
+  double mean_steps_to_win = 0;
+};
+
+// The width of Evaluate()'s wind bands (SPEC 6: 0-5, 5-10, 10-15 m/s).
+inline constexpr double kWindBandMps = 5.0;
+
 struct EvalResult {
   int64_t episodes = 0;
   int64_t wins = 0;
@@ -43,8 +57,11 @@ struct EvalResult {
   // Mean |a_t - a_{t-1}| over all steps: 0 for a smooth policy, up to 2 for
   // bang-bang chattering.
   double mean_abs_action_change = 0;
+  // With wind (env.wind_max_mps > 0): wins by the episode's mean wind
+  // speed, in bands of kWindBandMps from 0 to wind_max_mps; empty without.
+  std::vector<WindBand> wind_bands;
   std::vector<EpisodeTrace> traces;  // the first `trace_episodes` episodes
-  std::string ToJson() const;        // without traces
+  std::string ToJson() const;        // without traces; wind_bands only if any
 };
 
 struct EvalOptions {

@@ -18,6 +18,28 @@ const config::RunConfig& DefaultTurnRoundConfig() {
   return cfg;
 }
 
+// The gust stream of an episode is derived from its (seed, episode) stream
+// with this id, so it never overlaps the initial-condition stream.
+constexpr uint64_t kGustStream = 0x6057ULL;
+
+// DropAimPoint: how fast the aim point slides back behind the drop
+// position with the UAV's offset from the run-in line and its distance past
+// the drop position. Of 2, 3 and 4, 3 flew best for the controller that
+// steers its track straight at the aim point (93.5 % of 1000 episodes of
+// seed 4242 with run_in_leg_m = 8 km; README, "The drop task").
+constexpr double kAimSlope = 3.0;
+
+// The tightest turn: radius v^2 / (g Ny_max), 1.36 km by default (SPEC 6).
+double MinTurnRadius(const EnvParams& p) { return p.speed * p.speed / (p.gravity * p.ny_max); }
+
+// Phi of turn round and guidance (SPEC 3), from the heading error and range
+// of the state and its last overload.
+double TargetPotential(const EnvParams& p, double delta_psi, double range, double ns) {
+  return p.w_heading * HeadingFactor(delta_psi) +
+         p.w_manoeuvre * ManoeuvreFactor(ns / p.ny_max, delta_psi) +
+         p.w_distance * (1.0 - range / p.guidance_max_range_m);
+}
+
 }  // namespace
 
 double WrapTwoPi(double angle) {
@@ -58,6 +80,13 @@ EnvParams::EnvParams(const config::RunConfig& cfg)
       guidance_min_range_m(cfg.env().guidance_min_range_m()),
       guidance_max_range_m(cfg.env().guidance_max_range_m()),
       max_steps(cfg.env().max_steps()),
+      wind_min_mps(cfg.env().wind_min_mps()),
+      wind_max_mps(cfg.env().wind_max_mps()),
+      wind_gusts(cfg.env().wind_gusts()),
+      gust_kappa(cfg.env().wind_gust_kappa()),
+      gust_sigma_mps(cfg.env().wind_gust_sigma_mps()),
+      gust_max_mps(cfg.env().wind_gust_max_mps()),
+      run_in_tolerance_rad(cfg.env().run_in_tolerance_deg() * kPi / 180.0),
       reward_mode(cfg.reward().mode()),
       win_reward(cfg.reward().win_reward()),
       w_heading(cfg.reward().w_heading()),
@@ -65,6 +94,7 @@ EnvParams::EnvParams(const config::RunConfig& cfg)
       w_manoeuvre(cfg.reward().w_manoeuvre()),
       w_smoothness(cfg.reward().w_smoothness()),
       out_of_bounds_penalty(cfg.reward().out_of_bounds_penalty()),
+      run_in_leg_m(cfg.reward().run_in_leg_m()),
       observe_edges(cfg.env().observe_edges()),
       edge_ray_range_m(cfg.env().edge_ray_range_m()),
       gamma(cfg.agent().gamma()) {}
@@ -108,6 +138,49 @@ double HeadingError(const UavState& s) {
 
 double RangeToTarget(const UavState& s) { return std::hypot(s.target_x - s.x, s.target_z - s.z); }
 
+double GroundTrack(const UavState& s, const EnvParams& p) {
+  return Azimuth(p.speed * std::cos(s.psi) + s.wind_x, p.speed * std::sin(s.psi) + s.wind_z);
+}
+
+bool IsDropWin(const UavState& s, const EnvParams& p) {
+  return RangeToTarget(s) <= p.drop_radius_m &&
+         std::abs(WrapPi(GroundTrack(s, p) - s.psi_run)) <= p.run_in_tolerance_rad;
+}
+
+double WindSpeedBound(const EnvParams& p) {
+  return p.wind_max_mps + (p.wind_gusts ? std::sqrt(2.0) * p.gust_max_mps : 0.0);
+}
+
+DropAim DropAimPoint(const UavState& s, const EnvParams& p) {
+  const double run_x = std::cos(s.psi_run), run_z = std::sin(s.psi_run);
+  const double to_drop_x = s.target_x - s.x, to_drop_z = s.target_z - s.z;
+  const double behind = to_drop_x * run_x + to_drop_z * run_z;            // b
+  const double offset = std::abs(to_drop_z * run_x - to_drop_x * run_z);  // |e|
+  const double back =
+      std::clamp(std::max({behind - MinTurnRadius(p), kAimSlope * offset, -kAimSlope * behind}),
+                 0.0, p.run_in_leg_m);
+  DropAim aim;
+  aim.x = s.target_x - back * run_x;
+  aim.z = s.target_z - back * run_z;
+  aim.path_m = std::hypot(aim.x - s.x, aim.z - s.z) + back;
+  return aim;
+}
+
+double ShapingPotential(const UavState& s, const EnvParams& p) {
+  if (p.task != config::DROP) {
+    return TargetPotential(p, HeadingError(s), RangeToTarget(s), s.ns);
+  }
+  // Drop: guidance's three factors, for the aim point instead of the drop
+  // position, so that each stays in [0, 1] (the distance term in
+  // [1 - (diagonal + 2 run_in_leg_m) / D_max, 1]) and guidance's measured
+  // weights keep their meaning.
+  const DropAim aim = DropAimPoint(s, p);
+  const double aim_error = WrapPi(Azimuth(aim.x - s.x, aim.z - s.z) - GroundTrack(s, p));
+  return p.w_heading * HeadingFactor(aim_error) +
+         p.w_manoeuvre * ManoeuvreFactor(s.ns / p.ny_max, aim_error) +
+         p.w_distance * (1.0 - aim.path_m / p.guidance_max_range_m);
+}
+
 double HeadingFactor(double delta_psi) {  // Eq. 15, first term
   return std::clamp((kPi - std::abs(delta_psi)) / kPi, 0.0, 1.0);
 }
@@ -129,27 +202,38 @@ ValueBounds ValueBoundsOf(const EnvParams& p) {
     b.obs_lo.push_back(static_cast<float>(lo) - kMargin);
     b.obs_hi.push_back(static_cast<float>(hi) + kMargin);
   };
-  // The farthest the UAV can be from a target inside the airspace.
-  const double max_range = p.airspace_m * std::sqrt(2.0);
-  if (p.task == config::GUIDANCE) add(0.0, max_range / p.guidance_max_range_m);
+  // The farthest the UAV can be from a target inside the airspace: the
+  // diagonal, plus the one step (at most (v + |W|) T) with which it leaves.
+  const double max_range = p.airspace_m * std::sqrt(2.0) + (p.speed + WindSpeedBound(p)) * p.step_s;
+  const bool guidance = p.task == config::GUIDANCE;
+  const bool drop = p.task == config::DROP;
+  if (guidance || drop) add(0.0, max_range / p.guidance_max_range_m);
   add(-1.0, 1.0);  // delta_psi / pi
   add(-1.0, 1.0);  // ns / ny_max
+  if (drop) {
+    add(-1.0, 1.0);  // wrap(psi_run - psi) / pi
+    add(-1.0, 1.0);  // wrap(psi_run - psi_LOS) / pi
+    const double wind = WindSpeedBound(p) / p.speed;
+    add(-wind, wind);  // wind along the heading / v
+    add(-wind, wind);  // wind across the heading / v
+  }
   if (p.observe_edges) {
     for (int i = 0; i < 3; ++i) add(0.0, 1.0);
   }
-  // Shaping: each factor is in [0, 1] (the pbrs distance term in
-  // [1 - max_range / guidance_max_range, 1]).
+  // Shaping: each factor is in [0, 1] but the pbrs distance term, which is
+  // in [1 - longest / guidance_max_range, 1]: the range to the target, or
+  // drop's suggested path (at most the range plus twice run_in_leg_m).
   auto term = [](double w, double lo, double hi, double* sum_lo, double* sum_hi) {
     *sum_lo += std::min(w * lo, w * hi);
     *sum_hi += std::max(w * lo, w * hi);
   };
   double lo = 0, hi = 0;
-  const bool guidance = p.task == config::GUIDANCE;
   if (p.reward_mode == config::PBRS) {
+    const double longest = max_range + (drop ? 2.0 * p.run_in_leg_m : 0.0);
     double phi_lo = 0, phi_hi = 0;
     term(p.w_heading, 0, 1, &phi_lo, &phi_hi);
     term(p.w_manoeuvre, 0, 1, &phi_lo, &phi_hi);
-    term(p.w_distance, 1.0 - max_range / p.guidance_max_range_m, 1, &phi_lo, &phi_hi);
+    term(p.w_distance, 1.0 - longest / p.guidance_max_range_m, 1, &phi_lo, &phi_hi);
     // gamma * phi' - phi, phi' = 0 at a terminal state.
     lo = p.gamma * std::min(phi_lo, 0.0) - phi_hi;
     hi = p.gamma * std::max(phi_hi, 0.0) - phi_lo;
@@ -174,6 +258,10 @@ VecEnv::VecEnv(const EnvParams& params, int num_envs)
       range_(static_cast<size_t>(num_envs), 0.0),
       over_(static_cast<size_t>(num_envs), 1) {
   AIRDROP_CHECK(num_envs >= 1);
+  // Drop has no paper shaping (config_validate.cc refuses the mode).
+  AIRDROP_CHECK(!(params_.task == config::DROP && params_.reward_mode == config::PAPER));
+  // One gust stream per slot, seeded by each Reset / SetState.
+  gust_rngs_.resize(static_cast<size_t>(num_envs));
 }
 
 UavState VecEnv::InitialState(const EnvParams& p, uint64_t seed, uint64_t episode_id) {
@@ -183,7 +271,8 @@ UavState VecEnv::InitialState(const EnvParams& p, uint64_t seed, uint64_t episod
   s.z = rng.Uniform(0.0, p.airspace_m);
   s.psi = rng.Uniform(0.0, kTwoPi);
   s.ns = 0.0;
-  const bool guidance = p.task == config::GUIDANCE;
+  // SPEC 6: drop starts as guidance does.
+  const bool guidance = p.task == config::GUIDANCE || p.task == config::DROP;
   const double lo = guidance ? p.guidance_min_range_m : p.turn_round_min_target_m;
   const double hi = guidance ? p.guidance_max_range_m : 1e300;
   // Rejection sampling keeps the target uniform over the admissible region.
@@ -196,15 +285,27 @@ UavState VecEnv::InitialState(const EnvParams& p, uint64_t seed, uint64_t episod
       AIRDROP_CHECK(false && "no admissible target position: check env ranges");
     }
   }
+  // After the target, and only when there can be wind, so that the draws
+  // above (and SPEC 2's episodes without wind) are as they were.
+  if (p.wind_max_mps > 0.0) {
+    const double speed = rng.Uniform(p.wind_min_mps, p.wind_max_mps);
+    const double towards = rng.Uniform(0.0, kTwoPi);
+    s.wind_mean_x = speed * std::cos(towards);
+    s.wind_mean_z = speed * std::sin(towards);
+    s.wind_x = s.wind_mean_x;  // gusts start at 0
+    s.wind_z = s.wind_mean_z;
+  }
+  if (p.task == config::DROP) s.psi_run = rng.Uniform(0.0, kTwoPi);
   s.steps = 0;
   return s;
 }
 
 void VecEnv::Reset(int i, uint64_t seed, uint64_t episode_id) {
-  SetState(i, InitialState(params_, seed, episode_id));
+  SetState(i, InitialState(params_, seed, episode_id), DeriveSeed(seed, episode_id));
 }
 
-void VecEnv::SetState(int i, const UavState& state) {
+void VecEnv::SetState(int i, const UavState& state, uint64_t gust_seed) {
+  gust_rngs_[static_cast<size_t>(i)] = Rng(gust_seed, kGustStream);
   states_[static_cast<size_t>(i)] = state;
   delta_psi_[static_cast<size_t>(i)] = HeadingError(state);
   range_[static_cast<size_t>(i)] = RangeToTarget(state);
@@ -218,6 +319,18 @@ void VecEnv::WriteObservation(const UavState& s, double delta_psi, double range,
     obs[1] = static_cast<float>(delta_psi / kPi);
     obs[2] = static_cast<float>(ns / params_.ny_max);
     obs += 3;
+  } else if (params_.task == config::DROP) {
+    // SPEC 6, the layout of uav_env.h (Observe).
+    const double psi_los = Azimuth(s.target_x - s.x, s.target_z - s.z);
+    const double cos_psi = std::cos(s.psi), sin_psi = std::sin(s.psi);
+    obs[0] = static_cast<float>(range / params_.guidance_max_range_m);
+    obs[1] = static_cast<float>(delta_psi / kPi);
+    obs[2] = static_cast<float>(ns / params_.ny_max);
+    obs[3] = static_cast<float>(WrapPi(s.psi_run - s.psi) / kPi);
+    obs[4] = static_cast<float>(WrapPi(s.psi_run - psi_los) / kPi);
+    obs[5] = static_cast<float>((s.wind_x * cos_psi + s.wind_z * sin_psi) / params_.speed);
+    obs[6] = static_cast<float>((-s.wind_x * sin_psi + s.wind_z * cos_psi) / params_.speed);
+    obs += 7;
   } else {
     obs[0] = static_cast<float>(delta_psi / kPi);
     obs[1] = static_cast<float>(ns / params_.ny_max);
@@ -242,11 +355,23 @@ void VecEnv::Observe(float* obs) const {
   for (int i = 0; i < num_envs(); ++i) ObserveOne(i, obs + static_cast<ptrdiff_t>(i) * dim);
 }
 
-double VecEnv::Potential(double delta_psi, double range, double ns) const {
-  // Phi for pbrs, built from the same factors as F (SPEC 3).
-  return params_.w_heading * HeadingFactor(delta_psi) +
-         params_.w_manoeuvre * ManoeuvreFactor(ns / params_.ny_max, delta_psi) +
-         params_.w_distance * (1.0 - range / params_.guidance_max_range_m);
+double VecEnv::Potential(const UavState& s, double delta_psi, double range) const {
+  // Phi for pbrs, built from the same factors as F (SPEC 3); turn round and
+  // guidance reuse the step's heading error and range.
+  return params_.task == config::DROP ? ShapingPotential(s, params_)
+                                      : TargetPotential(params_, delta_psi, range, s.ns);
+}
+
+void VecEnv::AdvanceGusts(UavState* s, Rng* rng) const {
+  // SPEC 6's OU process per component, dt = one step, mean 0:
+  // g <- g - kappa g + sigma N(0, 1); clipped so that the wind stays within
+  // WindSpeedBound (what the replay accepts).
+  const double keep = 1.0 - params_.gust_kappa;
+  const double limit = params_.gust_max_mps;
+  s->gust_x = std::clamp(keep * s->gust_x + params_.gust_sigma_mps * rng->Normal(), -limit, limit);
+  s->gust_z = std::clamp(keep * s->gust_z + params_.gust_sigma_mps * rng->Normal(), -limit, limit);
+  s->wind_x = s->wind_mean_x + s->gust_x;
+  s->wind_z = s->wind_mean_z + s->gust_z;
 }
 
 void VecEnv::Step(const float* actions, StepOutput* out) {
@@ -258,6 +383,7 @@ void VecEnv::Step(const float* actions, StepOutput* out) {
   out->done.resize(n);
   out->outcome.resize(n);
   const bool guidance = params_.task == config::GUIDANCE;
+  const bool drop = params_.task == config::DROP;
   const double step_length = params_.speed * params_.step_s;
   for (size_t i = 0; i < n; ++i) {
     if (over_[i]) {  // finished and not reset: left as it is
@@ -277,11 +403,13 @@ void VecEnv::Step(const float* actions, StepOutput* out) {
     const double delta_psi_before = delta_psi_[i];
     const double range_before = range_[i];
     const double phi_before =
-        params_.reward_mode == config::PBRS ? Potential(delta_psi_before, range_before, s.ns) : 0.0;
+        params_.reward_mode == config::PBRS ? Potential(s, delta_psi_before, range_before) : 0.0;
 
     const UavState next = [&] {
       UavState t = Propagate(s, a * params_.ny_max, params_);
       t.steps = s.steps + 1;
+      // The state holds the wind of the step it starts.
+      if (params_.wind_gusts) AdvanceGusts(&t, &gust_rngs_[i]);
       return t;
     }();
     const double delta_psi_after = HeadingError(next);
@@ -291,8 +419,9 @@ void VecEnv::Step(const float* actions, StepOutput* out) {
     const double size = params_.airspace_m;
     if (next.x < 0.0 || next.x > size || next.z < 0.0 || next.z > size) {
       outcome = Outcome::kOutOfBounds;
-    } else if (guidance ? range_after <= params_.drop_radius_m
-                        : std::abs(delta_psi_after) <= params_.win_heading_rad) {
+    } else if (drop       ? IsDropWin(next, params_)
+               : guidance ? range_after <= params_.drop_radius_m
+                          : std::abs(delta_psi_after) <= params_.win_heading_rad) {
       outcome = Outcome::kWin;
     } else if (next.steps >= params_.max_steps) {
       outcome = Outcome::kTimeout;
@@ -302,7 +431,7 @@ void VecEnv::Step(const float* actions, StepOutput* out) {
     double shaping;
     if (params_.reward_mode == config::PBRS) {
       // Phi of the absorbing terminal state is 0 (Ng et al. 1999).
-      const double phi_after = terminal ? 0.0 : Potential(delta_psi_after, range_after, next.ns);
+      const double phi_after = terminal ? 0.0 : Potential(next, delta_psi_after, range_after);
       shaping = params_.gamma * phi_after - phi_before;
     } else {
       // The paper's shaping, each task with its own factors (SPEC 3): turn

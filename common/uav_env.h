@@ -1,13 +1,16 @@
-// The UAV airdrop environment of SPEC sections 1-3: a constant-speed 3-DoF
-// point mass in a square airspace, integrated exactly over each decision step
-// (a circular arc for constant overload), with the two tasks of the paper
-// (turn round, guidance), their observations, win/loss rules and shaped
-// rewards (modes `paper` and `pbrs`).
+// The UAV airdrop environment of SPEC sections 1-3 and 6: a constant-speed
+// 3-DoF point mass in a square airspace, integrated exactly over each
+// decision step (a circular arc for constant overload) relative to an air
+// mass that may move (wind, optional gusts), with the two tasks of the paper
+// (turn round, guidance) and SPEC 6's drop (guidance with wind and a run-in
+// heading to meet), their observations, win/loss rules and shaped rewards
+// (modes `paper` and `pbrs`; drop has `pbrs` only).
 //
 // VecEnv steps many independent episodes at once, struct-of-arrays, so one
-// call amortises the per-step work. Each episode's initial condition is drawn
-// from its own random stream (seed, episode id), so an episode can be replayed
-// bit-for-bit regardless of how many environments run beside it.
+// call amortises the per-step work. Each episode's initial condition, and
+// its gusts, are drawn from its own random streams (seed, episode id), so an
+// episode can be replayed bit-for-bit regardless of how many environments
+// run beside it.
 //
 // Thread-safety: a VecEnv is a value type; distinct objects may be used from
 // distinct threads, one object must not be used concurrently.
@@ -17,6 +20,7 @@
 #include <vector>
 
 #include "common/proto/config.pb.h"
+#include "common/random.h"
 
 namespace airdrop {
 
@@ -51,9 +55,22 @@ struct EnvParams {
   double guidance_min_range_m = 0;
   double guidance_max_range_m = 0;
   int max_steps = 0;
+  // Wind (SPEC 6): mean speed per episode uniform in [wind_min_mps,
+  // wind_max_mps] (no draw at all when wind_max_mps is 0), direction uniform;
+  // optional OU gusts per component, clipped to +-gust_max_mps.
+  double wind_min_mps = 0;
+  double wind_max_mps = 0;
+  bool wind_gusts = false;
+  double gust_kappa = 0;
+  double gust_sigma_mps = 0;
+  double gust_max_mps = 0;
+  // Drop: the ground track must be within this of psi_run to win.
+  double run_in_tolerance_rad = 0;
   // Reward (SPEC section 3). In `paper` mode each task adds its own factors
   // only: turn round w_heading and w_manoeuvre (Eq. 15), guidance w_distance
-  // and w_manoeuvre (Eq. 16); `pbrs` builds Phi from all three.
+  // and w_manoeuvre (Eq. 16); `pbrs` builds Phi from all three (drop: towards
+  // its aim point, DropAimPoint, which goes at most run_in_leg_m behind the
+  // drop position).
   config::RewardMode reward_mode{};
   double win_reward = 0;
   double w_heading = 0;
@@ -61,6 +78,7 @@ struct EnvParams {
   double w_manoeuvre = 0;
   double w_smoothness = 0;
   double out_of_bounds_penalty = 0;
+  double run_in_leg_m = 0;
   bool observe_edges = false;
   double edge_ray_range_m = 0;
   double gamma = 0;  // needed by pbrs
@@ -74,14 +92,18 @@ struct EnvParams {
 // The physical state of one UAV and its target.
 struct UavState {
   double x = 0, z = 0;  // m, x North, z East
-  double psi = 0;       // azimuth, [0, 2pi)
+  double psi = 0;       // azimuth of the air heading, [0, 2pi)
   double ns = 0;        // overload applied in the last step, g
   double target_x = 0, target_z = 0;
-  // The wind's velocity (m/s; the air mass moves towards +x North, +z East)
-  // and, for the drop task, the required run-in heading (SPEC 6). Zero wind
-  // (the default, and the guidance and turn-round tasks unless configured)
-  // leaves every step exactly as without it.
+  // The wind (m/s; the air mass moves towards +x North, +z East) that the
+  // next step applies: the episode's mean wind plus the gust components
+  // (0 without gusts). Zero wind (the default, and the guidance and
+  // turn-round tasks unless configured) leaves every step exactly as
+  // without it.
   double wind_x = 0, wind_z = 0;
+  double wind_mean_x = 0, wind_mean_z = 0;
+  double gust_x = 0, gust_z = 0;
+  // Drop (SPEC 6): the required run-in heading, [0, 2pi).
   double psi_run = 0;
   int steps = 0;
 };
@@ -102,6 +124,64 @@ double RayToBoundary(double x, double z, double psi, double size);
 // Heading error delta_psi = wrap(psi_LOS - psi) in (-pi, pi] and LOS range.
 double HeadingError(const UavState& s);
 double RangeToTarget(const UavState& s);
+
+// The azimuth chi of the ground velocity (v cos psi + wind_x, v sin psi +
+// wind_z), [0, 2pi); psi itself without wind. Defined everywhere because the
+// configuration keeps the wind below the airspeed.
+double GroundTrack(const UavState& s, const EnvParams& p);
+// SPEC 6's win rule of drop: d_LOS <= drop_radius_m and
+// |wrap(chi - psi_run)| <= run_in_tolerance_rad. Baselines and evaluation
+// use this one definition.
+bool IsDropWin(const UavState& s, const EnvParams& p);
+// The largest wind speed the model can produce: wind_max_mps, plus
+// sqrt(2) x the per-component gust clip with gusts.
+double WindSpeedBound(const EnvParams& p);
+
+// The point the drop task's pbrs shaping steers the ground track at, and
+// the length of the path it suggests: straight to the aim point, then along
+// the run-in line to the drop position. A geometric heuristic for the
+// shortest way to arrive aligned (not a planner): pbrs leaves the optimal
+// policy as it is whatever the potential, and a potential close to the
+// optimal value makes the learner's residual small.
+//
+// The aim point lies on the run-in line, `back` metres behind the drop
+// position (against psi_run), with
+//   back = clamp(max(b - R, 3 |e|, -3 b), 0, run_in_leg_m),
+// b how far the UAV is behind the drop position along psi_run (negative
+// once past it), e its distance from the run-in line and R the minimum turn
+// radius v^2 / (g Ny_max) (1.36 km):
+//   - b - R: on the line the aim point runs one turn radius ahead of the
+//     UAV's projection, line-of-sight path following whose look-ahead lets
+//     the available turn rate join the line without overshoot;
+//   - 3 |e|: off the line it is never closer to the drop position than
+//     three times the offset, so the UAV joins the line well before the
+//     drop position instead of cutting in at a steep angle (a pass across
+//     the line near the drop position cannot win);
+//   - -3 b: past the drop position it moves behind it, so the shaping asks
+//     for another run-in rather than for the drop position against psi_run;
+//   - run_in_leg_m: far away it is the entry of the run-in leg (8 km, about
+//     six turn radii: room to turn onto the line and settle on it).
+// Steering the ground track straight at this aim point (a controller that
+// sees the state) wins about 92 % of drop's episodes; README, "The drop
+// task".
+// Every term is continuous in the UAV's position, so the aim point moves
+// continuously and meets the UAV only at the drop position. It steers
+// starts behind the drop position straight; starts ahead of it are sent
+// round with detours the learner has to improve on.
+struct DropAim {
+  double x = 0, z = 0;  // the aim point
+  double path_m = 0;    // |UAV - aim point| + back, in [0, diagonal + 2 run_in_leg_m]
+};
+DropAim DropAimPoint(const UavState& s, const EnvParams& p);
+
+// The pbrs potential Phi(s) of the task (SPEC 3, README), 0 taken for a
+// terminal state by the caller. Turn round and guidance:
+//   w_h h(delta_psi) + w_m m(N_s / Ny_max, delta_psi) + w_d (1 - d_LOS / D_max).
+// Drop: the same three factors for the aim point of DropAimPoint, with the
+// ground track in place of the heading (the track is what the win tests):
+//   w_h h(delta_aim) + w_m m(N_s / Ny_max, delta_aim) + w_d (1 - path_m / D_max),
+//   delta_aim = wrap(azimuth(aim point - UAV) - chi).
+double ShapingPotential(const UavState& s, const EnvParams& p);
 
 // Reward factors of SPEC 3, each in [0, 1].
 double HeadingFactor(double delta_psi);                                              // h
@@ -136,14 +216,24 @@ class VecEnv {
   int obs_dim() const { return params_.obs_dim(); }
   const EnvParams& params() const { return params_; }
 
-  // Starts a new episode in slot i from the random stream (seed, episode_id).
+  // Starts a new episode in slot i from the random stream (seed, episode_id);
+  // its gusts come from a stream derived from the same pair.
   void Reset(int i, uint64_t seed, uint64_t episode_id);
-  // Starts slot i from a given state (tests, replays).
-  void SetState(int i, const UavState& state);
+  // Starts slot i from a given state (tests, replays); with gusts, they are
+  // drawn from the stream `gust_seed` names.
+  void SetState(int i, const UavState& state, uint64_t gust_seed = 0);
   const UavState& state(int i) const { return states_[static_cast<size_t>(i)]; }
   bool over(int i) const { return over_[static_cast<size_t>(i)] != 0; }
 
-  // Writes the observation of every slot (num_envs x obs_dim, row-major).
+  // Writes the observation of every slot (num_envs x obs_dim, row-major):
+  //   turn round  delta_psi / pi, N_s / Ny_max (SPEC 2)
+  //   guidance    d_LOS / D_max, delta_psi / pi, N_s / Ny_max (SPEC 2)
+  //   drop        d_LOS / D_max, delta_psi / pi, N_s / Ny_max,
+  //               wrap(psi_run - psi) / pi, wrap(psi_run - psi_LOS) / pi,
+  //               (W_x cos psi + W_z sin psi) / v   (wind along the heading),
+  //               (-W_x sin psi + W_z cos psi) / v  (across, > 0 to the right)
+  // (SPEC 6), each followed by the three edge rays with observe_edges.
+  // D_max is guidance_max_range_m; N_s the overload of the last step.
   void Observe(float* obs) const;
   void ObserveOne(int i, float* obs) const;
 
@@ -155,15 +245,24 @@ class VecEnv {
 
   uint64_t nan_actions() const { return nan_actions_; }
 
-  // The initial condition of an episode, as Reset would draw it.
+  // The initial condition of an episode, as Reset would draw it: position
+  // and heading uniform; the target as its task says (SPEC 2; drop as
+  // guidance); then, only if wind_max_mps > 0, the wind's speed and
+  // direction; then, for drop, psi_run uniform in [0, 2pi). The draws after
+  // the target leave it where it is without them, so the episode with wind
+  // starts where the same episode without wind does, and drop's episodes
+  // start where guidance's do.
   static UavState InitialState(const EnvParams& p, uint64_t seed, uint64_t episode_id);
 
  private:
-  double Potential(double delta_psi, double range, double ns) const;
+  double Potential(const UavState& s, double delta_psi, double range) const;
   void WriteObservation(const UavState& s, double delta_psi, double range, float* obs) const;
+  // One OU step of the gusts of `s` (wind_gusts), from `rng`.
+  void AdvanceGusts(UavState* s, Rng* rng) const;
 
   EnvParams params_;
   std::vector<UavState> states_;
+  std::vector<Rng> gust_rngs_;  // one stream per slot, reseeded per episode
   // Heading error and range of each slot's current state, kept so that each
   // step computes them once (they are the next step's "before" values).
   std::vector<double> delta_psi_, range_;

@@ -12,7 +12,7 @@
 # other processes took to notice (first "waiting for" / "restarted" log line
 # after the fault). Results: DIR/drill.md (default runs/fault-drill).
 #
-# Usage: deploy/fault_drill.sh [--task guidance|turn_round] [--faults a,b,...]
+# Usage: deploy/fault_drill.sh [--task guidance|turn_round|drop] [--faults a,b,...]
 #          [--out DIR] [--domain D] [--set FIELD=VALUE ...]
 set -uo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -32,7 +32,7 @@ while [[ $# -gt 0 ]]; do
 done
 "$root/deploy/install_deps.sh" && "$root/deploy/build.sh" release || exit 1
 mkdir -p "$out"
-budget=$([[ $task == guidance ]] && echo 6000 || echo 1000)  # the paper's M (SPEC 4)
+budget=$([[ $task == turn_round ]] && echo 1000 || echo 6000)  # the paper's M (SPEC 4); drop as guidance
 for s in "${sets[@]+"${sets[@]}"}"; do
   [[ "$s" =~ ^schedule\.episodes=([0-9]+)$ ]] && budget=${BASH_REMATCH[1]}
 done

@@ -7,7 +7,7 @@
 # 1000-episode Monte-Carlo test and writes DIR/report.json. Ctrl-C / SIGTERM
 # stops every process it started; --resume DIR continues such a run later.
 #
-# Usage: deploy/run_local.sh [--task turn_round|guidance] [--actors N]
+# Usage: deploy/run_local.sh [--task turn_round|guidance|drop] [--actors N]
 #          [--replay per|uniform] [--seed S] [--episodes M] [--domain D]
 #          [--out DIR] [--config FILE] [--set FIELD=VALUE ...] [--no-build]
 #          [--max-restarts N] [--peer-timeout SEC] [--run-id ID]

@@ -6,7 +6,7 @@
 #
 # Usage: deploy/run_node.sh --role replay|learner|actors|discovery --run-id ID
 #          [--actors N] [--first-index I] [--domain D] [--out DIR]
-#          [--task turn_round|guidance] [--replay per|uniform] [--seed S]
+#          [--task turn_round|guidance|drop] [--replay per|uniform] [--seed S]
 #          [--episodes M] [--config FILE] [--set FIELD=VALUE ...]
 #          [--transport shm+udp|udp] [--discovery-server HOST:PORT]
 #          [--peers HOST,...] [--statistics] [--secure] [--security-dir DIR]

@@ -7,7 +7,7 @@
 # and the mean |a_t - a_(t-1)| of the tested policy (chatter), then the
 # medians. Extra arguments go to airdrop-train (e.g. --set agent.twin_critics=true).
 #
-# Usage: deploy/seed_sweep.sh [--task turn_round|guidance] [--seeds N] [--first-seed S]
+# Usage: deploy/seed_sweep.sh [--task turn_round|guidance|drop] [--seeds N] [--first-seed S]
 #                             [--out DIR] [--no-build] [airdrop-train flags...]
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -26,7 +26,7 @@ while [[ $# -gt 0 ]]; do
 done
 [[ "$seeds" =~ ^[1-9][0-9]*$ ]] || { echo "seed_sweep.sh: --seeds must be a positive integer (got '$seeds')" >&2; exit 2; }
 [[ "$first" =~ ^[0-9]+$ ]] || { echo "seed_sweep.sh: --first-seed must be a non-negative integer (got '$first')" >&2; exit 2; }
-[[ $task == turn_round || $task == guidance ]] || { echo "seed_sweep.sh: --task must be turn_round or guidance (got '$task')" >&2; exit 2; }
+[[ $task == turn_round || $task == guidance || $task == drop ]] || { echo "seed_sweep.sh: --task must be turn_round, guidance or drop (got '$task')" >&2; exit 2; }
 if (( build )); then
   "$root/deploy/install_deps.sh"
   "$root/deploy/build.sh" release

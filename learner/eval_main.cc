@@ -34,10 +34,15 @@ struct Options {
   std::string restarts;  // "learner=1,actor-0=2" (run_local.sh's supervisor)
 };
 
-Status WriteTraces(const std::string& path, const airdrop::EvalResult& r) {
+// One row per state; the last four columns (the wind the next step applies,
+// the run-in heading and the ground track) are SPEC 6's: 0, 0, 0 and psi_deg
+// without wind.
+Status WriteTraces(const std::string& path, const airdrop::EvalResult& r,
+                   const airdrop::EnvParams& params) {
   std::ofstream f(path);
   if (!f) return Status::Error("cannot write " + path);
-  f << "episode,step,x,z,psi_deg,ns,target_x,target_z,action,reward,outcome,last,psi_los_deg\n";
+  f << "episode,step,x,z,psi_deg,ns,target_x,target_z,action,reward,outcome,last,psi_los_deg,"
+       "wind_x,wind_z,psi_run_deg,track_deg\n";
   for (const auto& t : r.traces) {
     for (size_t i = 0; i < t.states.size(); ++i) {
       const auto& s = t.states[i];
@@ -46,7 +51,9 @@ Status WriteTraces(const std::string& path, const airdrop::EvalResult& r) {
         << s.ns << ',' << s.target_x << ',' << s.target_z << ','
         << (i > 0 ? t.actions[i - 1] : 0.0f) << ',' << (i > 0 ? t.rewards[i - 1] : 0.0f) << ','
         << static_cast<int>(t.outcome) << ',' << (i + 1 == t.states.size() ? 1 : 0) << ','
-        << airdrop::Azimuth(s.target_x - s.x, s.target_z - s.z) * rad_to_deg << '\n';
+        << airdrop::Azimuth(s.target_x - s.x, s.target_z - s.z) * rad_to_deg << ',' << s.wind_x
+        << ',' << s.wind_z << ',' << s.psi_run * rad_to_deg << ','
+        << airdrop::GroundTrack(s, params) * rad_to_deg << '\n';
     }
   }
   return Status::Ok();
@@ -337,7 +344,7 @@ int main(int argc, char** argv) {
       params, eo,
       o.baseline.empty() ? airdrop::MlpPolicy(&actor) : airdrop::ProportionalPolicy(params));
   if (!o.trace_csv.empty()) {
-    if (Status s = WriteTraces(o.trace_csv, r); !s.ok()) {
+    if (Status s = WriteTraces(o.trace_csv, r, params); !s.ok()) {
       std::fprintf(stderr, "airdrop-eval: %s\n", s.message().c_str());
       return 1;
     }
@@ -360,6 +367,12 @@ int main(int argc, char** argv) {
         static_cast<long long>(r.wins), static_cast<long long>(r.episodes), 100 * r.win_rate,
         100 * r.ci95.lo, 100 * r.ci95.hi, static_cast<long long>(r.out_of_bounds),
         static_cast<long long>(r.timeouts), r.mean_steps_to_win);
+    for (const airdrop::WindBand& band : r.wind_bands) {
+      std::printf("  wind %g-%g m/s: %lld/%lld wins = %.1f%%, mean %.1f steps to win\n",
+                  band.lo_mps, band.hi_mps, static_cast<long long>(band.wins),
+                  static_cast<long long>(band.episodes), 100 * band.win_rate,
+                  band.mean_steps_to_win);
+    }
   }
   return 0;
 }

@@ -49,7 +49,7 @@ cluster_flag() {
 }
 
 cluster_check() {
-  [[ "$task" == turn_round || "$task" == guidance ]] || cluster_die "--task must be turn_round or guidance, got '$task'"
+  [[ "$task" == turn_round || "$task" == guidance || "$task" == drop ]] || cluster_die "--task must be turn_round, guidance or drop, got '$task'"
   [[ "$replay" == per || "$replay" == uniform ]] || cluster_die "--replay must be per or uniform, got '$replay'"
   [[ "$seed" =~ ^[0-9]+$ ]] || cluster_die "--seed must be a non-negative integer, got '$seed'"
   [[ -z "$episodes" || "$episodes" =~ ^[1-9][0-9]*$ ]] || cluster_die "--episodes must be a positive integer, got '$episodes'"

@@ -30,7 +30,7 @@ unset multiplot
 
 # --- Monte-Carlo trajectories (paper Figs. 10/12, 17/19) ---
 set output run."/trajectories.png"
-set multiplot layout 2,4 title "Monte-Carlo test episodes (red: path, green: start, blue: ".(task eq "guidance" ? "drop position and 200 m drop radius" : "target area, dashed: line of sight at the end").", arrow: final heading)"
+set multiplot layout 2,4 title "Monte-Carlo test episodes (red: path, green: start, blue: ".(task eq "guidance" || task eq "drop" ? "drop position and 200 m drop radius" : "target area, dashed: line of sight at the end").", arrow: final heading)"
 set size ratio -1
 unset xlabel
 unset ylabel

@@ -5,6 +5,7 @@ function(airdrop_unit_test name)
 endfunction()
 
 airdrop_unit_test(uav_env_test uav_env_test.cc)
+airdrop_unit_test(drop_env_test drop_env_test.cc)
 airdrop_unit_test(mlp_test mlp_test.cc)
 airdrop_unit_test(rollout_test rollout_test.cc)
 airdrop_unit_test(stop_state_test stop_state_test.cc)

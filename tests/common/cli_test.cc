@@ -77,9 +77,43 @@ TEST(Cli, SavedPolicyTakesEvaluationOverrides) {
   EXPECT_DOUBLE_EQ(cfg->reward().w_distance(), 0.75);
 }
 
+// SPEC 6: a guidance policy can be tested in wind (its observation has none).
+TEST(Cli, SavedGuidancePolicyCanBeTestedInWind) {
+  auto cfg = SavedWith({"--set", "env.wind_max_mps=15", "--set", "env.wind_gusts=true"});
+  ASSERT_TRUE(cfg.ok()) << cfg.status().message();
+  EXPECT_EQ(cfg->env().wind_max_mps(), 15.0);
+  EXPECT_TRUE(cfg->env().wind_gusts());
+  auto too_strong = SavedWith({"--set", "env.wind_max_mps=250"});
+  ASSERT_FALSE(too_strong.ok());
+  EXPECT_NE(too_strong.status().message().find("env.wind_max_mps must be < env.speed_mps"),
+            std::string::npos)
+      << too_strong.status().message();
+}
+
+TEST(Cli, TaskFlagTakesEveryTask) {
+  for (const char* name : {"turn_round", "guidance", "drop"}) {
+    FlagParser parser("prog", "a test");
+    RunFlags run;
+    run.Register(&parser);
+    ASSERT_EQ(ParseArgs(parser, {"prog", "--task", name}), -1) << name;
+    auto cfg = run.Build();
+    ASSERT_TRUE(cfg.ok()) << cfg.status().message();
+    EXPECT_EQ(config::TaskName(cfg->task()), name);
+  }
+  FlagParser parser("prog", "a test");
+  RunFlags run;
+  run.Register(&parser);
+  EXPECT_NE(parser.Usage().find("turn_round|guidance|drop"), std::string::npos);
+  testing::internal::CaptureStderr();
+  EXPECT_EQ(ParseArgs(parser, {"prog", "--task", "landing"}), 2);
+  EXPECT_NE(testing::internal::GetCapturedStderr().find("expected turn_round, guidance or drop"),
+            std::string::npos);
+}
+
 TEST(Cli, SavedPolicyRefusesAnotherTaskAndTrainingOnlyFlags) {
   const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
       {{"--task", "turn_round"}, "trained for guidance"},
+      {{"--task", "drop"}, "trained for guidance"},
       {{"--set", "task=turn_round"}, "trained for guidance"},
       {{"--seed", "3"}, "--eval-seed"},
       {{"--episodes", "10"}, "--eval-episodes"},

@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include "common/config_validate.h"
+
 namespace airdrop::config {
 namespace {
 
@@ -76,7 +78,7 @@ void ExpectFullySet(const google::protobuf::Message& message, const std::string&
 // Defaults.
 
 TEST(ConfigDefaults, SharedValuesMatchSpec) {
-  for (const Task task : {TURN_ROUND, GUIDANCE}) {
+  for (const Task task : {TURN_ROUND, GUIDANCE, DROP}) {
     const RunConfig cfg = DefaultConfig(task);
     EXPECT_EQ(cfg.task(), task);
     EXPECT_EQ(cfg.env().airspace_size_m(), 100000.0);
@@ -94,7 +96,7 @@ TEST(ConfigDefaults, SharedValuesMatchSpec) {
     EXPECT_EQ(cfg.agent().critic_lr(), 1e-3);
     EXPECT_EQ(cfg.agent().gamma(), 0.99);
     EXPECT_EQ(cfg.agent().tau(), 0.005);
-    EXPECT_EQ(cfg.agent().twin_critics(), task == GUIDANCE);  // README, "Stable guidance"
+    EXPECT_EQ(cfg.agent().twin_critics(), task != TURN_ROUND);  // README, "Stable guidance"
     EXPECT_EQ(cfg.agent().policy_delay(), 1);
     EXPECT_EQ(cfg.agent().target_noise(), 0.0);
     EXPECT_EQ(cfg.agent().grad_clip_norm(), 0.0);
@@ -110,6 +112,15 @@ TEST(ConfigDefaults, SharedValuesMatchSpec) {
     EXPECT_EQ(cfg.replay().priority_eps(), 1e-4);
     EXPECT_EQ(cfg.eval().episodes(), 1000);
     EXPECT_EQ(cfg.schedule().envs_per_actor(), 1);
+    // SPEC 6: gusts off, OU kappa 0.1 and sigma 1 m/s when on; 10 degrees.
+    EXPECT_FALSE(cfg.env().wind_gusts());
+    EXPECT_EQ(cfg.env().wind_gust_kappa(), 0.1);
+    EXPECT_EQ(cfg.env().wind_gust_sigma_mps(), 1.0);
+    EXPECT_EQ(cfg.env().wind_gust_max_mps(), 10.0);
+    EXPECT_EQ(cfg.env().run_in_tolerance_deg(), 10.0);
+    EXPECT_EQ(cfg.reward().run_in_leg_m(), 8000.0);
+    EXPECT_EQ(cfg.env().wind_min_mps(), 0.0);
+    EXPECT_EQ(cfg.env().wind_max_mps(), task == DROP ? 15.0 : 0.0);  // no wind in SPEC 2
   }
 }
 
@@ -147,8 +158,32 @@ TEST(ConfigDefaults, GuidanceTaskValuesMatchSpec) {
   EXPECT_EQ(cfg.reward().w_heading(), 0.5);
 }
 
+// SPEC 6, provisional training defaults: guidance's, with a replay for the
+// 1.5x longer episodes.
+TEST(ConfigDefaults, DropTaskValues) {
+  const RunConfig cfg = DefaultConfig(DROP);
+  EXPECT_EQ(cfg.env().max_steps(), 1500);
+  EXPECT_EQ(cfg.env().guidance_min_range_m(), 5000.0);  // starts as guidance
+  EXPECT_EQ(cfg.env().guidance_max_range_m(), 60000.0);
+  EXPECT_EQ(cfg.env().drop_radius_m(), 200.0);
+  EXPECT_EQ(cfg.schedule().episodes(), 6000);
+  EXPECT_EQ(cfg.schedule().validate_every_episodes(), 100);
+  EXPECT_EQ(cfg.replay().learn_every(), 64);
+  EXPECT_EQ(cfg.replay().batch_size(), 64);
+  EXPECT_EQ(cfg.replay().capacity(), 15000);
+  EXPECT_EQ(Sizes(cfg.agent().actor_hidden()), (std::vector<int32_t>{32, 64, 64}));
+  EXPECT_EQ(Sizes(cfg.agent().critic_hidden()), (std::vector<int32_t>{32, 64, 64, 64}));
+  EXPECT_TRUE(cfg.agent().twin_critics());
+  EXPECT_EQ(cfg.reward().mode(), PBRS);
+  EXPECT_EQ(cfg.reward().w_heading(), 0.5);
+  EXPECT_EQ(cfg.reward().w_distance(), 0.5);
+  EXPECT_EQ(cfg.reward().w_manoeuvre(), 0.5);
+  EXPECT_EQ(ObservationDim(DROP, false), 7);
+  EXPECT_EQ(ObservationDim(DROP, true), 10);
+}
+
 TEST(ConfigDefaults, EveryFieldIsSetAndValid) {
-  for (const Task task : {TURN_ROUND, GUIDANCE}) {
+  for (const Task task : {TURN_ROUND, GUIDANCE, DROP}) {
     const RunConfig cfg = DefaultConfig(task);
     ExpectFullySet(cfg, "");
     const Status status = Validate(cfg);
@@ -182,7 +217,7 @@ TEST(ConfigDefaults, ResolveKeepsSetFieldsAndDerivesFromBatchSize) {
 TEST(ConfigDefaults, UnspecifiedTaskFailsValidation) {
   const Status status = Validate(DefaultConfig(TASK_UNSPECIFIED));
   ASSERT_FALSE(status.ok());
-  EXPECT_TRUE(Contains(status.message(), "task must be turn_round or guidance"));
+  EXPECT_TRUE(Contains(status.message(), "task must be turn_round, guidance or drop"));
 }
 
 // ---------------------------------------------------------------------------
@@ -251,7 +286,7 @@ TEST(ConfigFile, ValuesOutsideTheirTypeAreNamed) {
       {"replay { prioritized: 2 }", "1:23: bad value \"2\" for replay.prioritized (bool)"},
       {"agent { critic_hidden: [64, 6.5] }",
        "1:29: bad value \"6.5\" for agent.critic_hidden (list of int32)"},
-      {"task: 7", "1:7: bad value \"7\" for task (enum Task: TURN_ROUND, GUIDANCE)"},
+      {"task: 7", "1:7: bad value \"7\" for task (enum Task: TURN_ROUND, GUIDANCE, DROP)"},
       {"reward { mode: pbrs }",
        "1:16: bad value \"pbrs\" for reward.mode (enum RewardMode: PAPER, PBRS)"},
       {"agent { actor_lr: \"0.1\" }", "1:19: bad value \"\"0.1\"\" for agent.actor_lr (double)"},
@@ -540,7 +575,7 @@ TEST(ConfigOverride, BadValueIsNamedWithFieldAndType) {
   EXPECT_EQ(ApplyOverride(&cfg, "replay.prioritized=maybe").message(),
             "bad value \"maybe\" for replay.prioritized (bool)");
   EXPECT_EQ(ApplyOverride(&cfg, "task=landing").message(),
-            "bad value \"landing\" for task (enum Task: TURN_ROUND, GUIDANCE)");
+            "bad value \"landing\" for task (enum Task: TURN_ROUND, GUIDANCE, DROP)");
   EXPECT_EQ(ApplyOverride(&cfg, "agent.critic_hidden=64,6x").message(),
             "bad value \"6x\" for agent.critic_hidden (list of int32)");
   EXPECT_EQ(ApplyOverride(&cfg, "agent.actor_lr=").message(),
@@ -608,7 +643,25 @@ TEST(ConfigValidate, EachOutOfRangeValueIsNamed) {
        "schedule.envs_per_actor must be in [1, 65536] (got 65537)"},
       {TURN_ROUND, "eval.episodes=0", "eval.episodes must be >= 1 (got 0)"},
       {TURN_ROUND, "task=task_unspecified",
-       "task must be turn_round or guidance (got unspecified)"},
+       "task must be turn_round, guidance or drop (got unspecified)"},
+      // SPEC 6: wind, gusts and the run-in.
+      {DROP, "env.wind_min_mps=-1", "env.wind_min_mps must be >= 0 (got -1)"},
+      {DROP, "env.wind_min_mps=16", "env.wind_max_mps must be >= env.wind_min_mps (got 15 < 16)"},
+      {GUIDANCE, "env.wind_max_mps=200",
+       "env.wind_max_mps must be < env.speed_mps, or the wind can stop the UAV over the ground "
+       "(got 200 >= 200)"},
+      {DROP, "env.wind_max_mps=inf", "env.wind_max_mps must be finite (got inf)"},
+      {DROP, "env.wind_gust_kappa=0", "env.wind_gust_kappa must be in (0, 1] (got 0)"},
+      {DROP, "env.wind_gust_kappa=1.5", "env.wind_gust_kappa must be in (0, 1] (got 1.5)"},
+      {DROP, "env.wind_gust_sigma_mps=-0.5", "env.wind_gust_sigma_mps must be >= 0 (got -0.5)"},
+      {DROP, "env.wind_gust_max_mps=-1", "env.wind_gust_max_mps must be >= 0 (got -1)"},
+      {DROP, "env.run_in_tolerance_deg=0", "env.run_in_tolerance_deg must be in (0, 180] (got 0)"},
+      {DROP, "env.run_in_tolerance_deg=190",
+       "env.run_in_tolerance_deg must be in (0, 180] (got 190)"},
+      {DROP, "reward.run_in_leg_m=-1", "reward.run_in_leg_m must be in [0, 1e+06] (got -1)"},
+      {DROP, "reward.mode=paper",
+       "reward.mode=paper is not defined for drop, whose run-in heading the paper's shaping does "
+       "not know: use reward.mode=pbrs"},
   };
   for (const Case& c : cases) {
     const std::string message = ValidationError(c.task, {c.assignment});
@@ -665,6 +718,25 @@ TEST(ConfigValidate, PaperModeRejectsAWeightTheTaskDoesNotUse) {
   EXPECT_TRUE(BuildConfig("", TURN_ROUND, {"reward.w_distance=0.1"}).ok());
 }
 
+// Gusts count into the strongest wind only when they are on.
+TEST(ConfigValidate, StrongestWindWithGustsStaysBelowTheAirspeed) {
+  EXPECT_TRUE(BuildConfig("", DROP, {"env.wind_gust_max_mps=150"}).ok());  // gusts off
+  const StatusOr<RunConfig> gusty =
+      BuildConfig("", DROP, {"env.wind_gusts=true", "env.wind_gust_max_mps=150"});
+  ASSERT_FALSE(gusty.ok());
+  EXPECT_TRUE(Contains(gusty.status().message(),
+                       "env.wind_max_mps + sqrt(2) * env.wind_gust_max_mps must be < "
+                       "env.speed_mps, or the wind can stop the UAV over the ground (got 15 + "
+                       "sqrt(2) * 150 = "));
+  EXPECT_TRUE(BuildConfig("", DROP, {"env.wind_gusts=true"}).ok());
+  // Wind for guidance (a robustness test of a guidance policy).
+  const StatusOr<RunConfig> windy = BuildConfig("", GUIDANCE, {"env.wind_max_mps=12"});
+  ASSERT_TRUE(windy.ok()) << windy.status().message();
+  EXPECT_EQ(windy->env().wind_max_mps(), 12.0);
+  EXPECT_EQ(windy->env().wind_min_mps(), 0.0);
+  EXPECT_EQ(ObservationDim(GUIDANCE, false), 3);  // its observation has no wind
+}
+
 TEST(ConfigValidate, BoundaryValuesAreAccepted) {
   const std::vector<std::string> boundaries = {"replay.alpha=0",
                                                "replay.alpha=1",
@@ -681,13 +753,20 @@ TEST(ConfigValidate, BoundaryValuesAreAccepted) {
     const StatusOr<RunConfig> cfg = BuildConfig("", TURN_ROUND, {assignment});
     EXPECT_TRUE(cfg.ok()) << assignment << ": " << cfg.status().message();
   }
+  for (const char* assignment :
+       {"env.wind_min_mps=15", "env.wind_max_mps=199.9", "env.wind_gust_kappa=1",
+        "env.wind_gust_sigma_mps=0", "env.wind_gust_max_mps=0", "env.run_in_tolerance_deg=180",
+        "reward.run_in_leg_m=0"}) {
+    const StatusOr<RunConfig> cfg = BuildConfig("", DROP, {assignment});
+    EXPECT_TRUE(cfg.ok()) << assignment << ": " << cfg.status().message();
+  }
 }
 
 // ---------------------------------------------------------------------------
 // Printing and building.
 
 TEST(ConfigText, RoundTripsThroughLoadConfigFile) {
-  for (const Task task : {TURN_ROUND, GUIDANCE}) {
+  for (const Task task : {TURN_ROUND, GUIDANCE, DROP}) {
     RunConfig cfg = DefaultConfig(task);
     cfg.mutable_agent()->set_actor_lr(0.1);  // Not exactly representable.
     cfg.mutable_noise()->set_mu(-1e-300);
@@ -735,6 +814,9 @@ TEST(ConfigBuild, TaskOverrideSelectsTaskDefaults) {
   ASSERT_TRUE(guidance.ok()) << guidance.status().message();
   EXPECT_EQ(guidance->replay().capacity(), 10000);
   EXPECT_TRUE(MessageDifferencer::Equals(guidance.value(), DefaultConfig(GUIDANCE)));
+  const StatusOr<RunConfig> drop = BuildConfig("", TURN_ROUND, {"task=DROP"});
+  ASSERT_TRUE(drop.ok()) << drop.status().message();
+  EXPECT_TRUE(MessageDifferencer::Equals(drop.value(), DefaultConfig(DROP)));
 }
 
 TEST(ConfigBuild, ReportsFileOverrideAndValidationErrors) {
@@ -756,18 +838,20 @@ TEST(ConfigBuild, ReportsFileOverrideAndValidationErrors) {
 }
 
 TEST(ConfigNames, TaskAndRewardModeNamesRoundTrip) {
-  for (const Task task : {TURN_ROUND, GUIDANCE}) {
+  for (const Task task : {TURN_ROUND, GUIDANCE, DROP}) {
     const StatusOr<Task> parsed = ParseTask(TaskName(task));
     ASSERT_TRUE(parsed.ok());
     EXPECT_EQ(parsed.value(), task);
   }
   EXPECT_EQ(TaskName(TURN_ROUND), "turn_round");
   EXPECT_EQ(TaskName(GUIDANCE), "guidance");
+  EXPECT_EQ(TaskName(DROP), "drop");
+  EXPECT_TRUE(ParseTask("Drop").ok());
   EXPECT_EQ(TaskName(TASK_UNSPECIFIED), "unspecified");
   EXPECT_TRUE(ParseTask("TURN_ROUND").ok());
   EXPECT_FALSE(ParseTask("task_unspecified").ok());
   EXPECT_EQ(ParseTask("landing").status().message(),
-            "unknown task \"landing\" (expected turn_round or guidance)");
+            "unknown task \"landing\" (expected turn_round, guidance or drop)");
 
   EXPECT_EQ(RewardModeName(PAPER), "paper");
   EXPECT_EQ(RewardModeName(PBRS), "pbrs");
@@ -775,6 +859,8 @@ TEST(ConfigNames, TaskAndRewardModeNamesRoundTrip) {
   ASSERT_TRUE(mode.ok());
   EXPECT_EQ(*mode, PBRS);
   EXPECT_FALSE(ParseRewardMode("shaped").ok());
+  EXPECT_EQ(ParseRewardMode("shaped").status().message(),
+            "unknown reward mode \"shaped\" (expected paper or pbrs)");
 }
 
 }  // namespace

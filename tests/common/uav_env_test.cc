@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <utility>
 #include <vector>
 
 #include "common/config.h"
@@ -25,6 +26,7 @@ UavState HeadingNorthTargetToTheRight() {
 // The configuration's defaults of each task: EnvParams has none of its own.
 EnvParams TurnRound() { return EnvParams::FromConfig(config::DefaultConfig(config::TURN_ROUND)); }
 EnvParams Guidance() { return EnvParams::FromConfig(config::DefaultConfig(config::GUIDANCE)); }
+EnvParams Drop() { return EnvParams::FromConfig(config::DefaultConfig(config::DROP)); }
 
 TEST(EnvParams, DefaultsAreTheConfigurationsTurnRoundDefaults) {
   const EnvParams p;
@@ -185,6 +187,106 @@ TEST(VecEnv, DeterministicForSeedAndIndependentOfWidth) {
     ASSERT_EQ(one.state(0).x, many.state(3).x);
   }
   EXPECT_NE(VecEnv::InitialState(p, 9, 3).x, VecEnv::InitialState(p, 10, 3).x);
+}
+
+// The drop task (SPEC 6) left turn round and guidance as they were. The
+// values below were printed by the model before wind and drop were added
+// (same seeds, same actions); the episodes are bit-identical (checked with a
+// hash of every observation, reward and state over 4000 steps of 16
+// environments, both reward modes, edge rays on and off), and the
+// tolerances only allow for another compiler's rounding.
+TEST(VecEnv, TurnRoundAndGuidanceAreTheModelBeforeWind) {
+  struct Start {
+    uint64_t episode;
+    double x, z, psi, target_x, target_z;
+  };
+  const Start turn_round[] = {{0, 43715.513847243325, 38808.790972313378, 1.6259015387043685,
+                               5153.8091929996699, 73570.889295678804},
+                              {1, 78798.363736209416, 57872.787889071507, 0.99114461623522454,
+                               21030.463617112226, 67755.849482472011},
+                              {7, 80881.872194498923, 90776.938036218897, 2.4816422486492846,
+                               95152.669698317375, 8275.981287649347}};
+  const Start guidance[] = {{0, 43715.513847243325, 38808.790972313378, 1.6259015387043685,
+                             5153.8091929996699, 73570.889295678804},
+                            {1, 78798.363736209416, 57872.787889071507, 0.99114461623522454,
+                             87404.759214784339, 53947.230059498652},
+                            {7, 80881.872194498923, 90776.938036218897, 2.4816422486492846,
+                             79063.63242366226, 57172.624609675397}};
+  for (const auto& [p, starts] :
+       {std::pair{TurnRound(), turn_round}, std::pair{Guidance(), guidance}}) {
+    for (int k = 0; k < 3; ++k) {
+      const Start& e = starts[k];
+      const UavState s = VecEnv::InitialState(p, 42, e.episode);
+      EXPECT_NEAR(s.x, e.x, 1e-6);
+      EXPECT_NEAR(s.z, e.z, 1e-6);
+      EXPECT_NEAR(s.psi, e.psi, 1e-12);
+      EXPECT_NEAR(s.target_x, e.target_x, 1e-6);
+      EXPECT_NEAR(s.target_z, e.target_z, 1e-6);
+      EXPECT_EQ(s.wind_x, 0.0);
+      EXPECT_EQ(s.wind_z, 0.0);
+    }
+  }
+  struct Run {
+    EnvParams p;
+    int steps = 0;
+    double x = 0, z = 0, psi = 0, total_reward = 0;
+    Outcome outcome = Outcome::kNone;
+  };
+  for (const Run& run : {Run{TurnRound(), 15, 54896.728669264885, 57492.258644229682,
+                             4.8144208708063285, 0.4970840192399919, Outcome::kWin},
+                         Run{Guidance(), 200, 63186.57198798356, 46413.857727903509,
+                             5.1889965939751859, -1.896683854785806, Outcome::kNone}}) {
+    VecEnv env(run.p, 1);
+    env.Reset(0, 42, 3);
+    StepOutput out;
+    double total = 0;
+    int steps = 0;
+    for (int t = 0; t < 200; ++t) {
+      const float a = std::sin(0.07f * static_cast<float>(t));
+      env.Step(&a, &out);
+      total += out.reward[0];
+      ++steps;
+      if (out.done[0]) break;
+    }
+    EXPECT_EQ(steps, run.steps);
+    EXPECT_NEAR(env.state(0).x, run.x, 1e-5);
+    EXPECT_NEAR(env.state(0).z, run.z, 1e-5);
+    EXPECT_NEAR(env.state(0).psi, run.psi, 1e-9);
+    EXPECT_NEAR(total, run.total_reward, 1e-5);
+    EXPECT_EQ(out.outcome[0], run.outcome);
+  }
+}
+
+// Setting the wind explicitly to none (and the gust parameters, gusts off)
+// flies exactly the default episodes.
+TEST(VecEnv, ExplicitlyNoWindIsTheDefault) {
+  for (const config::Task task : {config::TURN_ROUND, config::GUIDANCE}) {
+    const StatusOr<config::RunConfig> calm = config::BuildConfig(
+        "", task,
+        {"env.wind_min_mps=0", "env.wind_max_mps=0", "env.wind_gusts=false",
+         "env.wind_gust_sigma_mps=3", "env.wind_gust_kappa=0.5", "env.run_in_tolerance_deg=5"});
+    ASSERT_TRUE(calm.ok()) << calm.status().message();
+    const EnvParams a = EnvParams::FromConfig(config::DefaultConfig(task));
+    const EnvParams b = EnvParams::FromConfig(*calm);
+    VecEnv env_a(a, 4), env_b(b, 4);
+    for (int i = 0; i < 4; ++i) {
+      env_a.Reset(i, 5, static_cast<uint64_t>(i));
+      env_b.Reset(i, 5, static_cast<uint64_t>(i));
+    }
+    StepOutput out_a, out_b;
+    std::vector<float> actions(4);
+    for (int t = 0; t < 500; ++t) {
+      for (int i = 0; i < 4; ++i) {
+        actions[static_cast<size_t>(i)] = std::sin(0.03f * static_cast<float>(t * (i + 1)));
+      }
+      env_a.Step(actions.data(), &out_a);
+      env_b.Step(actions.data(), &out_b);
+      ASSERT_EQ(out_a.reward, out_b.reward) << "step " << t;
+      ASSERT_EQ(out_a.next_obs, out_b.next_obs) << "step " << t;
+      ASSERT_EQ(out_a.done, out_b.done) << "step " << t;
+      for (int i = 0; i < 4; ++i) ASSERT_EQ(env_a.state(i).x, env_b.state(i).x);
+    }
+  }
 }
 
 TEST(VecEnv, TurnRoundWinsWhenHeadingWithinOneDegree) {
@@ -393,11 +495,21 @@ TEST(VecEnv, OutOfBoundsPenaltyIsTheTerminalReward) {
 }
 
 // ValueBoundsOf (what the replay accepts) holds every observation and
-// reward the model produces: random bang-bang and smooth actions, both
-// tasks, both reward modes, edge rays on and off, terminal rewards included.
+// reward the model produces: random bang-bang and smooth actions, every
+// task (drop also with gusts, once with a clip that binds), both reward
+// modes (drop has pbrs only), edge rays on and off, terminal rewards
+// included.
 TEST(ValueBounds, HoldEverythingTheModelProduces) {
-  for (EnvParams p : {TurnRound(), Guidance()}) {
+  EnvParams drop_gusts = Drop();
+  drop_gusts.wind_gusts = true;
+  EnvParams drop_clipped = drop_gusts;
+  drop_clipped.gust_max_mps = 2.0;
+  EnvParams windy_guidance = Guidance();
+  windy_guidance.wind_max_mps = 20.0;
+  windy_guidance.wind_gusts = true;
+  for (EnvParams p : {TurnRound(), Guidance(), windy_guidance, Drop(), drop_gusts, drop_clipped}) {
     for (config::RewardMode mode : {config::PAPER, config::PBRS}) {
+      if (p.task == config::DROP && mode == config::PAPER) continue;
       for (bool edges : {false, true}) {
         p.reward_mode = mode;
         p.observe_edges = edges;
@@ -439,6 +551,12 @@ TEST(ValueBounds, HoldEverythingTheModelProduces) {
         EXPECT_GT(steps, 40000u);
         // Tight enough to matter: 5 per step is outside for the defaults.
         EXPECT_LT(b.reward_hi, 5.0);
+        if (p.task == config::DROP) {
+          // The wind rows: the strongest wind the model can produce.
+          const float wind = static_cast<float>(WindSpeedBound(p) / p.speed);
+          EXPECT_NEAR(b.obs_hi[5], wind, 2e-4f);
+          EXPECT_NEAR(b.obs_lo[6], -wind, 2e-4f);
+        }
       }
     }
   }
