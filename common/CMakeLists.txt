@@ -42,6 +42,8 @@ add_library(airdrop_common STATIC
   adam.cc
   rollout.cc
   evaluation.cc
+  dubins.cc
+  drop_planner.cc
   file_io.cc
   checkpoint_file.cc
   pause_clock.cc

@@ -20,5 +20,7 @@ target_link_libraries(mlp_alloc_test PRIVATE airdrop_learner)
 airdrop_unit_test(file_io_test file_io_test.cc)
 airdrop_unit_test(checkpoint_file_test checkpoint_file_test.cc)
 airdrop_unit_test(optimizer_state_test optimizer_state_test.cc)
+airdrop_unit_test(dubins_test dubins_test.cc)
+airdrop_unit_test(drop_planner_test drop_planner_test.cc)
 
 include(${CMAKE_CURRENT_SOURCE_DIR}/config_tests.cmake OPTIONAL)
