@@ -76,10 +76,6 @@ double CrabHeading(double track, double wind_x, double wind_z, double speed) {
   return WrapTwoPi(track - std::asin(std::clamp(across / speed, -1.0, 1.0)));
 }
 
-double GroundTrack(double psi, double wind_x, double wind_z, double speed) {
-  return Azimuth(speed * std::cos(psi) + wind_x, speed * std::sin(psi) + wind_z);
-}
-
 MovingGoalPlan PlanMovingGoal(const Pose& start, double goal_x, double goal_z, double track,
                               double wind_x, double wind_z, double speed, double radius) {
   const Pose goal_air = {goal_x, goal_z, CrabHeading(track, wind_x, wind_z, speed)};

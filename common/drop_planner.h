@@ -32,9 +32,8 @@ namespace airdrop {
 // (m/s, towards North and East) at airspeed `speed`: the heading turned into
 // the cross wind by asin(W_across / v). A cross wind of v or more is clipped
 // (no heading holds the track then).
+// (GroundTrack, in common/uav_env.h, is its inverse.)
 double CrabHeading(double track, double wind_x, double wind_z, double speed);
-// The azimuth of the ground velocity of a UAV heading `psi` in that wind.
-double GroundTrack(double psi, double wind_x, double wind_z, double speed);
 
 // A Dubins path in the air frame to a goal point fixed on the ground.
 struct MovingGoalPlan {

@@ -138,8 +138,12 @@ double HeadingError(const UavState& s) {
 
 double RangeToTarget(const UavState& s) { return std::hypot(s.target_x - s.x, s.target_z - s.z); }
 
+double GroundTrack(double psi, double wind_x, double wind_z, double speed) {
+  return Azimuth(speed * std::cos(psi) + wind_x, speed * std::sin(psi) + wind_z);
+}
+
 double GroundTrack(const UavState& s, const EnvParams& p) {
-  return Azimuth(p.speed * std::cos(s.psi) + s.wind_x, p.speed * std::sin(s.psi) + s.wind_z);
+  return GroundTrack(s.psi, s.wind_x, s.wind_z, p.speed);
 }
 
 bool IsDropWin(const UavState& s, const EnvParams& p) {

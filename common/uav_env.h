@@ -129,6 +129,9 @@ double RangeToTarget(const UavState& s);
 // wind_z), [0, 2pi); psi itself without wind. Defined everywhere because the
 // configuration keeps the wind below the airspeed.
 double GroundTrack(const UavState& s, const EnvParams& p);
+// The same for air heading `psi` in the wind (wind_x, wind_z) at airspeed
+// `speed` (the planner's form: common/drop_planner.h).
+double GroundTrack(double psi, double wind_x, double wind_z, double speed);
 // SPEC 6's win rule of drop: d_LOS <= drop_radius_m and
 // |wrap(chi - psi_run)| <= run_in_tolerance_rad. Baselines and evaluation
 // use this one definition.

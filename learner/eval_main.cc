@@ -13,6 +13,7 @@
 
 #include "common/cli.h"
 #include "common/config.h"
+#include "common/drop_planner.h"
 #include "common/evaluation.h"
 #include "common/incarnation.h"
 #include "common/process_summary.h"
@@ -231,15 +232,17 @@ int main(int argc, char** argv) {
                     o.policy = v;
                     return Status::Ok();
                   });
-  parser.AddValue("baseline", "proportional",
-                  "evaluate the reference controller instead (needs --task)",
-                  [&](const std::string& v) {
-                    if (v != "proportional") {
-                      return Status::Error("the only baseline is proportional");
-                    }
-                    o.baseline = v;
-                    return Status::Ok();
-                  });
+  parser.AddValue(
+      "baseline", "proportional|dubins",
+      "evaluate a reference controller instead (needs --task): the proportional "
+      "heading controller (SPEC 5), or for drop the Dubins planner (SPEC 6)",
+      [&](const std::string& v) {
+        if (v != "proportional" && v != "dubins") {
+          return Status::Error("unknown baseline '" + v + "' (expected proportional or dubins)");
+        }
+        o.baseline = v;
+        return Status::Ok();
+      });
   parser.AddValue("eval-episodes", "N", "test episodes (default eval.episodes = 1000)",
                   [&](const std::string& v) {
                     auto n = airdrop::cli::ParseInt(v, 1, 100000000);
@@ -288,7 +291,8 @@ int main(int argc, char** argv) {
   if (!parser.Parse(argc, argv, &code)) return code;
   if (o.policy.empty() == o.baseline.empty()) {
     std::fprintf(stderr,
-                 "airdrop-eval: give exactly one of --policy FILE or --baseline proportional\n");
+                 "airdrop-eval: give exactly one of --policy FILE or --baseline "
+                 "proportional|dubins\n");
     return 2;
   }
 
@@ -333,6 +337,16 @@ int main(int argc, char** argv) {
       return 2;
     }
     cfg = *built;
+    if (o.baseline == "dubins") {
+      if (cfg.task() != airdrop::config::DROP) {
+        std::fprintf(stderr,
+                     "airdrop-eval: --baseline dubins plans to the run-in heading, which only "
+                     "--task drop has (task is %s)\n",
+                     airdrop::config::TaskName(cfg.task()).c_str());
+        return 2;
+      }
+      source = "Dubins planner";
+    }
   }
   if (run.check_config()) return airdrop::cli::PrintCheckedConfig(cfg, "airdrop-eval");
   const airdrop::EnvParams params = airdrop::EnvParams::FromConfig(cfg);
@@ -340,9 +354,11 @@ int main(int argc, char** argv) {
   eo.episodes = o.episodes > 0 ? o.episodes : cfg.eval().episodes();
   eo.seed = o.seed >= 0 ? static_cast<uint64_t>(o.seed) : cfg.eval().seed();
   eo.trace_episodes = std::max(o.traces, o.trace_csv.empty() ? 0 : 8);
-  const airdrop::EvalResult r = airdrop::Evaluate(
-      params, eo,
-      o.baseline.empty() ? airdrop::MlpPolicy(&actor) : airdrop::ProportionalPolicy(params));
+  const airdrop::EvalResult r =
+      airdrop::Evaluate(params, eo,
+                        o.baseline.empty()       ? airdrop::MlpPolicy(&actor)
+                        : o.baseline == "dubins" ? airdrop::DubinsDropPolicy(params)
+                                                 : airdrop::ProportionalPolicy(params));
   if (!o.trace_csv.empty()) {
     if (Status s = WriteTraces(o.trace_csv, r, params); !s.ok()) {
       std::fprintf(stderr, "airdrop-eval: %s\n", s.message().c_str());

@@ -357,5 +357,56 @@ TEST(DropClosedLoop, InWindsBeyondTheTasksTheWindCorrectionCarriesThePlanner) {
   EXPECT_LE(c.time_ratio, 1.05);
 }
 
+// The test simulator above and the model's drop task (common/uav_env.cc)
+// are written independently: they must agree on the observation and the
+// win rule, or the closed-loop figures above say nothing about the model.
+TEST(DropSimulatorAgreesWithTheModel, SameObservationRowsAndWinRule) {
+  const EnvParams p = EnvParams::FromConfig(config::DefaultConfig(config::DROP));
+  ASSERT_GE(p.obs_dim(), kDropPlannerObservationRows);
+  VecEnv env(p, 1);
+  std::vector<float> model(static_cast<size_t>(p.obs_dim()));
+  std::array<float, kDropPlannerObservationRows> sim{};
+  Rng rng(4242, 0);
+  int wins = 0;
+  for (int i = 0; i < 2000; ++i) {
+    UavState s = VecEnv::InitialState(p, 4242, static_cast<uint64_t>(i));
+    s.ns = rng.Uniform(-p.ny_max, p.ny_max);
+    if (i % 2 == 0) {  // half of them near the drop point, to exercise the win rule
+      s.x = s.target_x + rng.Uniform(-300.0, 300.0);
+      s.z = s.target_z + rng.Uniform(-300.0, 300.0);
+      s.psi = WrapTwoPi(s.psi_run + rng.Uniform(-0.4, 0.4));
+    }
+    env.SetState(0, s);
+    env.ObserveOne(0, model.data());
+    WriteDropObservation(s, p, sim.data());
+    for (int r = 0; r < kDropPlannerObservationRows; ++r) {
+      ASSERT_NEAR(model[static_cast<size_t>(r)], sim[static_cast<size_t>(r)], 1e-6)
+          << "row " << r << ", state " << i;
+    }
+    DropScenario sc;
+    sc.params = p;
+    const bool won = IsDropWin(s, p);
+    EXPECT_EQ(won, DropWon(s, sc)) << "state " << i;
+    wins += won ? 1 : 0;
+  }
+  EXPECT_GT(wins, 50) << "the near states must include wins";
+}
+
+// In the model's own drop task (Evaluate, SPEC 6's evaluation), on the same
+// episodes: the planner far above the proportional controller.
+TEST(DubinsDropPolicyInTheModel, WinsFarMoreThanTheProportionalController) {
+  const EnvParams p = EnvParams::FromConfig(config::DefaultConfig(config::DROP));
+  EvalOptions o;
+  o.episodes = 400;
+  o.seed = 515000;  // neither the evaluation (990000) nor the validation seed
+  const EvalResult dubins = Evaluate(p, o, DubinsDropPolicy(p));
+  const EvalResult proportional = Evaluate(p, o, ProportionalPolicy(p));
+  std::printf("[drop model] Dubins %.1f %% (%.1f steps to win), proportional %.1f %%\n",
+              100 * dubins.win_rate, dubins.mean_steps_to_win, 100 * proportional.win_rate);
+  EXPECT_GE(dubins.win_rate, 0.93);
+  EXPECT_EQ(dubins.timeouts, 0) << "the planner's losses are the airspace's edges";
+  EXPECT_LT(proportional.win_rate, 0.5 * dubins.win_rate);
+}
+
 }  // namespace
 }  // namespace airdrop
