@@ -154,14 +154,16 @@ void ResolveDefaults(RunConfig* cfg) {
     reward->set_mode(d.reward_mode);
   }
   const bool paper = reward->mode() == PAPER;
+  const bool progress = reward->mode() == PROGRESS;  // w_d only
   if (!reward->has_w_heading()) {
-    reward->set_w_heading(paper && !PaperModeUsesHeading(cfg->task()) ? 0.0 : d.w_heading);
+    reward->set_w_heading(progress || (paper && !PaperModeUsesHeading(cfg->task())) ? 0.0
+                                                                                    : d.w_heading);
   }
   if (!reward->has_w_distance()) {
     reward->set_w_distance(paper && !PaperModeUsesDistance(cfg->task()) ? 0.0 : d.w_distance);
   }
   if (!reward->has_w_manoeuvre()) {
-    reward->set_w_manoeuvre(d.w_manoeuvre);
+    reward->set_w_manoeuvre(progress ? 0.0 : d.w_manoeuvre);
   }
 
   reflect::FillSchemaDefaults(cfg);

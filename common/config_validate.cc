@@ -202,7 +202,17 @@ Status ValidateReward(const RewardConfig& reward, Task task) {
   Problems p;
   p.Finite(reward, "reward");
   if (reward.mode() == REWARD_MODE_UNSPECIFIED) {
-    p.Add("reward.mode must be paper or pbrs (got " + RewardModeName(reward.mode()) + ")");
+    p.Add("reward.mode must be paper, pbrs or progress (got " + RewardModeName(reward.mode()) +
+          ")");
+  }
+  if (reward.mode() == PROGRESS && task != DROP && task != TASK_UNSPECIFIED) {
+    p.Add("reward.mode=progress is defined for drop only (its path is the Dubins planner's), not " +
+          TaskName(task));
+  }
+  if (reward.mode() == PROGRESS && (reward.w_heading() != 0.0 || reward.w_manoeuvre() != 0.0)) {
+    p.Add("reward.mode=progress has the one term w_d (P(s) - P(s')) / (v T): reward.w_heading and "
+          "reward.w_manoeuvre must be 0 (got " +
+          Format(reward.w_heading()) + ", " + Format(reward.w_manoeuvre()) + ")");
   }
   p.Closed("reward.win_reward", reward.win_reward(), 0.0, 1e3);
   p.Closed("reward.w_heading", reward.w_heading(), 0.0, 1e3);
@@ -211,6 +221,10 @@ Status ValidateReward(const RewardConfig& reward, Task task) {
   p.Closed("reward.w_smoothness", reward.w_smoothness(), 0.0, 1e3);
   p.Closed("reward.out_of_bounds_penalty", reward.out_of_bounds_penalty(), 0.0, 1e3);
   p.Closed("reward.run_in_leg_m", reward.run_in_leg_m(), 0.0, 1e6);
+  if (reward.planner_path() && task != DROP && task != TASK_UNSPECIFIED) {
+    p.Add("reward.planner_path is defined for drop only (the planner flies to a run-in heading), not " +
+          TaskName(task));
+  }
   if (reward.mode() == PAPER && task == DROP) {
     // SPEC 3's paper shaping (Eqs. 15-16) knows nothing of a run-in heading:
     // added every step it would pay for flying at the drop position from any

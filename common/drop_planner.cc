@@ -241,10 +241,11 @@ void DubinsDropPlanner::DirectTurn(const Pose& from, const Scene& scene, int sig
   best->cost = cost;
 }
 
-DubinsDropPlanner::Decision DubinsDropPlanner::Decide(const float* observation) const {
+DubinsDropPlanner::Scene DubinsDropPlanner::SceneOf(const float* observation, double range_scale,
+                                                    double speed) {
   // The observation fixes the drop point, the run-in heading and the wind in
   // the heading frame; row 4 is row 3 - row 1.
-  const double range = static_cast<double>(observation[0]) * range_scale_;
+  const double range = static_cast<double>(observation[0]) * range_scale;
   const double bearing = static_cast<double>(observation[1]) * kPi;
   Scene scene;
   scene.drop_x = range * std::cos(bearing);
@@ -252,11 +253,20 @@ DubinsDropPlanner::Decision DubinsDropPlanner::Decide(const float* observation) 
   scene.run = static_cast<double>(observation[3]) * kPi;
   scene.run_x = std::cos(scene.run);
   scene.run_z = std::sin(scene.run);
-  scene.wind_x = static_cast<double>(observation[5]) * speed_;
-  scene.wind_z = static_cast<double>(observation[6]) * speed_;
-  scene.run_heading_air = CrabHeading(scene.run, scene.wind_x, scene.wind_z, speed_);
-  scene.run_ground_speed = speed_ * std::cos(WrapPi(scene.run_heading_air - scene.run)) +
+  scene.wind_x = static_cast<double>(observation[5]) * speed;
+  scene.wind_z = static_cast<double>(observation[6]) * speed;
+  scene.run_heading_air = CrabHeading(scene.run, scene.wind_x, scene.wind_z, speed);
+  scene.run_ground_speed = speed * std::cos(WrapPi(scene.run_heading_air - scene.run)) +
                            scene.wind_x * scene.run_x + scene.wind_z * scene.run_z;
+  return scene;
+}
+
+double DubinsDropPlanner::TimeToGo(const float* observation) const {
+  return BestPlan(Pose{}, SceneOf(observation, range_scale_, speed_)).cost;
+}
+
+DubinsDropPlanner::Decision DubinsDropPlanner::Decide(const float* observation) const {
+  const Scene scene = SceneOf(observation, range_scale_, speed_);
   // The UAV relative to the drop point along the run-in line (negative before
   // it) and across it (positive to the right of the line).
   const double along = -(scene.drop_x * scene.run_x + scene.drop_z * scene.run_z);

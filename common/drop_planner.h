@@ -129,11 +129,19 @@ class DubinsDropPlanner {
   };
   Decision Decide(const float* observation) const;
 
+  // The planner's estimate of the time (s) to the drop point from the
+  // observation, on the run-in heading: the cost of the best plan (its
+  // flight to an aim point, the run-in leg from there, and the penalty of a
+  // short run-in). The drop task's planner shaping (reward.planner_path)
+  // takes it as the path still to fly.
+  double TimeToGo(const float* observation) const;
+
   double radius() const { return radius_; }
   const DubinsPolicyOptions& options() const { return options_; }
 
  private:
   struct Scene;
+  static Scene SceneOf(const float* observation, double range_scale, double speed);
   struct Choice {
     MovingGoalPlan plan;
     double run_in_m = 0;

@@ -6,6 +6,7 @@
 
 #include "common/config.h"
 #include "common/config_validate.h"
+#include "common/drop_planner.h"
 #include "common/random.h"
 #include "common/status.h"
 
@@ -39,6 +40,53 @@ double TargetPotential(const EnvParams& p, double delta_psi, double range, doubl
          p.w_manoeuvre * ManoeuvreFactor(ns / p.ny_max, delta_psi) +
          p.w_distance * (1.0 - range / p.guidance_max_range_m);
 }
+
+// The observation of state s (uav_env.h, Observe), with its heading error
+// and range already computed.
+void WriteObservationOf(const EnvParams& p, const UavState& s, double delta_psi, double range,
+                        float* obs) {
+  const double ns = s.ns;
+  if (p.task == config::GUIDANCE) {
+    obs[0] = static_cast<float>(range / p.guidance_max_range_m);
+    obs[1] = static_cast<float>(delta_psi / kPi);
+    obs[2] = static_cast<float>(ns / p.ny_max);
+    obs += 3;
+  } else if (p.task == config::DROP) {
+    // SPEC 6, the layout of uav_env.h (Observe).
+    const double psi_los = Azimuth(s.target_x - s.x, s.target_z - s.z);
+    const double cos_psi = std::cos(s.psi), sin_psi = std::sin(s.psi);
+    obs[0] = static_cast<float>(range / p.guidance_max_range_m);
+    obs[1] = static_cast<float>(delta_psi / kPi);
+    obs[2] = static_cast<float>(ns / p.ny_max);
+    obs[3] = static_cast<float>(WrapPi(s.psi_run - s.psi) / kPi);
+    obs[4] = static_cast<float>(WrapPi(s.psi_run - psi_los) / kPi);
+    obs[5] = static_cast<float>((s.wind_x * cos_psi + s.wind_z * sin_psi) / p.speed);
+    obs[6] = static_cast<float>((-s.wind_x * sin_psi + s.wind_z * cos_psi) / p.speed);
+    obs += 7;
+  } else {
+    obs[0] = static_cast<float>(delta_psi / kPi);
+    obs[1] = static_cast<float>(ns / p.ny_max);
+    obs += 2;
+  }
+  if (p.observe_edges) {
+    for (double offset : {0.0, -0.25 * kPi, 0.25 * kPi}) {
+      const double d = RayToBoundary(s.x, s.z, s.psi + offset, p.airspace_m);
+      obs[0] = static_cast<float>(std::min(1.0, d / p.edge_ray_range_m));
+      ++obs;
+    }
+  }
+}
+
+// The farthest the UAV can be from a target inside the airspace: the
+// diagonal, plus the one step (at most (v + |W|) T) with which it leaves.
+double MaxRange(const EnvParams& p) {
+  return p.airspace_m * std::sqrt(2.0) + (p.speed + WindSpeedBound(p)) * p.step_s;
+}
+
+// The longest path drop's distance term measures: the range plus twice the
+// run-in leg (the aim point's path is at most that; the planner's is
+// clipped to it).
+double LongestDropPath(const EnvParams& p) { return MaxRange(p) + 2.0 * p.run_in_leg_m; }
 
 }  // namespace
 
@@ -95,6 +143,7 @@ EnvParams::EnvParams(const config::RunConfig& cfg)
       w_smoothness(cfg.reward().w_smoothness()),
       out_of_bounds_penalty(cfg.reward().out_of_bounds_penalty()),
       run_in_leg_m(cfg.reward().run_in_leg_m()),
+      planner_path(cfg.reward().planner_path()),
       observe_edges(cfg.env().observe_edges()),
       edge_ray_range_m(cfg.env().edge_ray_range_m()),
       gamma(cfg.agent().gamma()) {}
@@ -170,6 +219,36 @@ DropAim DropAimPoint(const UavState& s, const EnvParams& p) {
   return aim;
 }
 
+double PlannerPath(const UavState& s, const EnvParams& p) {
+  // The planner reads the drop observation; its time to go is flown at the
+  // airspeed. Clipped to the bound of the aim point's path (ValueBoundsOf).
+  EnvParams drop = p;
+  drop.observe_edges = false;
+  float obs[kDropPlannerObservationRows];
+  WriteObservationOf(drop, s, HeadingError(s), RangeToTarget(s), obs);
+  double time = DubinsDropPlanner(p, {}).TimeToGo(obs);
+  // The planner flies to the drop point itself: a UAV a few metres off its
+  // line on short final would need a loop. Drop wins inside the drop radius
+  // on a track within the tolerance, so a straight flight on the present
+  // track into the drop radius counts too, and the path ends where a win
+  // does.
+  const double track = GroundTrack(s, p);
+  if (std::abs(WrapPi(track - s.psi_run)) <= p.run_in_tolerance_rad) {
+    const double ux = std::cos(track), uz = std::sin(track);
+    const double rx = s.target_x - s.x, rz = s.target_z - s.z;
+    const double along = rx * ux + rz * uz;
+    const double miss = std::abs(rx * uz - rz * ux);
+    if (along > 0.0 && miss < p.drop_radius_m) {
+      const double ground_speed =
+          std::hypot(p.speed * std::cos(s.psi) + s.wind_x, p.speed * std::sin(s.psi) + s.wind_z);
+      const double into_radius =
+          std::max(0.0, along - std::sqrt(p.drop_radius_m * p.drop_radius_m - miss * miss));
+      time = std::min(time, into_radius / ground_speed);
+    }
+  }
+  return std::clamp(time * p.speed, 0.0, LongestDropPath(p));
+}
+
 double ShapingPotential(const UavState& s, const EnvParams& p) {
   if (p.task != config::DROP) {
     return TargetPotential(p, HeadingError(s), RangeToTarget(s), s.ns);
@@ -180,9 +259,10 @@ double ShapingPotential(const UavState& s, const EnvParams& p) {
   // weights keep their meaning.
   const DropAim aim = DropAimPoint(s, p);
   const double aim_error = WrapPi(Azimuth(aim.x - s.x, aim.z - s.z) - GroundTrack(s, p));
+  const double path_m = p.planner_path ? PlannerPath(s, p) : aim.path_m;
   return p.w_heading * HeadingFactor(aim_error) +
          p.w_manoeuvre * ManoeuvreFactor(s.ns / p.ny_max, aim_error) +
-         p.w_distance * (1.0 - aim.path_m / p.guidance_max_range_m);
+         p.w_distance * (1.0 - path_m / p.guidance_max_range_m);
 }
 
 double HeadingFactor(double delta_psi) {  // Eq. 15, first term
@@ -206,9 +286,7 @@ ValueBounds ValueBoundsOf(const EnvParams& p) {
     b.obs_lo.push_back(static_cast<float>(lo) - kMargin);
     b.obs_hi.push_back(static_cast<float>(hi) + kMargin);
   };
-  // The farthest the UAV can be from a target inside the airspace: the
-  // diagonal, plus the one step (at most (v + |W|) T) with which it leaves.
-  const double max_range = p.airspace_m * std::sqrt(2.0) + (p.speed + WindSpeedBound(p)) * p.step_s;
+  const double max_range = MaxRange(p);
   const bool guidance = p.task == config::GUIDANCE;
   const bool drop = p.task == config::DROP;
   if (guidance || drop) add(0.0, max_range / p.guidance_max_range_m);
@@ -233,7 +311,7 @@ ValueBounds ValueBoundsOf(const EnvParams& p) {
   };
   double lo = 0, hi = 0;
   if (p.reward_mode == config::PBRS) {
-    const double longest = max_range + (drop ? 2.0 * p.run_in_leg_m : 0.0);
+    const double longest = drop ? LongestDropPath(p) : max_range;
     double phi_lo = 0, phi_hi = 0;
     term(p.w_heading, 0, 1, &phi_lo, &phi_hi);
     term(p.w_manoeuvre, 0, 1, &phi_lo, &phi_hi);
@@ -241,6 +319,10 @@ ValueBounds ValueBoundsOf(const EnvParams& p) {
     // gamma * phi' - phi, phi' = 0 at a terminal state.
     lo = p.gamma * std::min(phi_lo, 0.0) - phi_hi;
     hi = p.gamma * std::max(phi_hi, 0.0) - phi_lo;
+  } else if (p.reward_mode == config::PROGRESS) {
+    // w_d (P - P') / (v T), P in [0, longest].
+    const double most = LongestDropPath(p) / (p.speed * p.step_s);
+    term(p.w_distance, -most, most, &lo, &hi);
   } else {  // paper: each task's own factors (SPEC 3, Eqs. 15 and 16)
     term(guidance ? p.w_distance : p.w_heading, 0, 1, &lo, &hi);
     term(p.w_manoeuvre, 0, 1, &lo, &hi);
@@ -260,10 +342,12 @@ VecEnv::VecEnv(const EnvParams& params, int num_envs)
       states_(static_cast<size_t>(num_envs)),
       delta_psi_(static_cast<size_t>(num_envs), 0.0),
       range_(static_cast<size_t>(num_envs), 0.0),
+      phi_(static_cast<size_t>(num_envs), 0.0),
       over_(static_cast<size_t>(num_envs), 1) {
   AIRDROP_CHECK(num_envs >= 1);
   // Drop has no paper shaping (config_validate.cc refuses the mode).
   AIRDROP_CHECK(!(params_.task == config::DROP && params_.reward_mode == config::PAPER));
+  AIRDROP_CHECK(params_.task == config::DROP || params_.reward_mode != config::PROGRESS);
   // One gust stream per slot, seeded by each Reset / SetState.
   gust_rngs_.resize(static_cast<size_t>(num_envs));
 }
@@ -313,40 +397,15 @@ void VecEnv::SetState(int i, const UavState& state, uint64_t gust_seed) {
   states_[static_cast<size_t>(i)] = state;
   delta_psi_[static_cast<size_t>(i)] = HeadingError(state);
   range_[static_cast<size_t>(i)] = RangeToTarget(state);
+  phi_[static_cast<size_t>(i)] =
+      params_.reward_mode == config::PAPER
+          ? 0.0
+          : Potential(state, delta_psi_[static_cast<size_t>(i)], range_[static_cast<size_t>(i)]);
   over_[static_cast<size_t>(i)] = 0;
 }
 
 void VecEnv::WriteObservation(const UavState& s, double delta_psi, double range, float* obs) const {
-  const double ns = s.ns;
-  if (params_.task == config::GUIDANCE) {
-    obs[0] = static_cast<float>(range / params_.guidance_max_range_m);
-    obs[1] = static_cast<float>(delta_psi / kPi);
-    obs[2] = static_cast<float>(ns / params_.ny_max);
-    obs += 3;
-  } else if (params_.task == config::DROP) {
-    // SPEC 6, the layout of uav_env.h (Observe).
-    const double psi_los = Azimuth(s.target_x - s.x, s.target_z - s.z);
-    const double cos_psi = std::cos(s.psi), sin_psi = std::sin(s.psi);
-    obs[0] = static_cast<float>(range / params_.guidance_max_range_m);
-    obs[1] = static_cast<float>(delta_psi / kPi);
-    obs[2] = static_cast<float>(ns / params_.ny_max);
-    obs[3] = static_cast<float>(WrapPi(s.psi_run - s.psi) / kPi);
-    obs[4] = static_cast<float>(WrapPi(s.psi_run - psi_los) / kPi);
-    obs[5] = static_cast<float>((s.wind_x * cos_psi + s.wind_z * sin_psi) / params_.speed);
-    obs[6] = static_cast<float>((-s.wind_x * sin_psi + s.wind_z * cos_psi) / params_.speed);
-    obs += 7;
-  } else {
-    obs[0] = static_cast<float>(delta_psi / kPi);
-    obs[1] = static_cast<float>(ns / params_.ny_max);
-    obs += 2;
-  }
-  if (params_.observe_edges) {
-    for (double offset : {0.0, -0.25 * kPi, 0.25 * kPi}) {
-      const double d = RayToBoundary(s.x, s.z, s.psi + offset, params_.airspace_m);
-      obs[0] = static_cast<float>(std::min(1.0, d / params_.edge_ray_range_m));
-      ++obs;
-    }
-  }
+  WriteObservationOf(params_, s, delta_psi, range, obs);
 }
 
 void VecEnv::ObserveOne(int i, float* obs) const {
@@ -361,7 +420,9 @@ void VecEnv::Observe(float* obs) const {
 
 double VecEnv::Potential(const UavState& s, double delta_psi, double range) const {
   // Phi for pbrs, built from the same factors as F (SPEC 3); turn round and
-  // guidance reuse the step's heading error and range.
+  // guidance reuse the step's heading error and range. Progress: the
+  // planner's path.
+  if (params_.reward_mode == config::PROGRESS) return PlannerPath(s, params_);
   return params_.task == config::DROP ? ShapingPotential(s, params_)
                                       : TargetPotential(params_, delta_psi, range, s.ns);
 }
@@ -406,8 +467,7 @@ void VecEnv::Step(const float* actions, StepOutput* out) {
     a = std::clamp(a, -1.0, 1.0);
     const double delta_psi_before = delta_psi_[i];
     const double range_before = range_[i];
-    const double phi_before =
-        params_.reward_mode == config::PBRS ? Potential(s, delta_psi_before, range_before) : 0.0;
+    const double phi_before = phi_[i];
 
     const UavState next = [&] {
       UavState t = Propagate(s, a * params_.ny_max, params_);
@@ -437,6 +497,13 @@ void VecEnv::Step(const float* actions, StepOutput* out) {
       // Phi of the absorbing terminal state is 0 (Ng et al. 1999).
       const double phi_after = terminal ? 0.0 : Potential(next, delta_psi_after, range_after);
       shaping = params_.gamma * phi_after - phi_before;
+      phi_[i] = phi_after;
+    } else if (params_.reward_mode == config::PROGRESS) {
+      // The planner's path after the step, also where the episode ends: a
+      // win leaves little of it, leaving the airspace the rest unflown.
+      const double path_after = PlannerPath(next, params_);
+      shaping = params_.w_distance * (phi_before - path_after) / step_length;
+      phi_[i] = path_after;
     } else {
       // The paper's shaping, each task with its own factors (SPEC 3): turn
       // round Eq. 15, F = w_h h + w_m m; guidance Eq. 16, F = w_d q + w_m m.

@@ -79,6 +79,7 @@ struct EnvParams {
   double w_smoothness = 0;
   double out_of_bounds_penalty = 0;
   double run_in_leg_m = 0;
+  bool planner_path = false;  // drop, pbrs: the planner's path in the distance term
   bool observe_edges = false;
   double edge_ray_range_m = 0;
   double gamma = 0;  // needed by pbrs
@@ -186,6 +187,15 @@ DropAim DropAimPoint(const UavState& s, const EnvParams& p);
 //   delta_aim = wrap(azimuth(aim point - UAV) - chi).
 double ShapingPotential(const UavState& s, const EnvParams& p);
 
+// Drop with reward.planner_path: the path the Dubins planner
+// (common/drop_planner.h, DubinsDropPlanner::TimeToGo) still has to fly from
+// s to the drop point on the run-in heading, at the airspeed, in metres
+// (clipped to [0, diagonal + 2 run_in_leg_m]). It replaces path_m in the
+// distance term above: the planner's time to go is the best classical
+// estimate of the optimal value there is, and pbrs leaves the optimal policy
+// as it is whatever the potential.
+double PlannerPath(const UavState& s, const EnvParams& p);
+
 // Reward factors of SPEC 3, each in [0, 1].
 double HeadingFactor(double delta_psi);                                              // h
 double DistanceFactor(double range_before, double range_after, double step_length);  // q
@@ -266,9 +276,10 @@ class VecEnv {
   EnvParams params_;
   std::vector<UavState> states_;
   std::vector<Rng> gust_rngs_;  // one stream per slot, reseeded per episode
-  // Heading error and range of each slot's current state, kept so that each
-  // step computes them once (they are the next step's "before" values).
-  std::vector<double> delta_psi_, range_;
+  // Heading error, range and pbrs potential of each slot's current state,
+  // kept so that each step computes them once (they are the next step's
+  // "before" values; drop's planner potential is costly).
+  std::vector<double> delta_psi_, range_, phi_;
   std::vector<uint8_t> over_;
   uint64_t nan_actions_ = 0;
 };

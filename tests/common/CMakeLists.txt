@@ -23,5 +23,6 @@ airdrop_unit_test(checkpoint_file_test checkpoint_file_test.cc)
 airdrop_unit_test(optimizer_state_test optimizer_state_test.cc)
 airdrop_unit_test(dubins_test dubins_test.cc)
 airdrop_unit_test(drop_planner_test drop_planner_test.cc)
+airdrop_unit_test(drop_progress_test drop_progress_test.cc)
 
 include(${CMAKE_CURRENT_SOURCE_DIR}/config_tests.cmake OPTIONAL)
