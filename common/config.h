@@ -53,7 +53,7 @@ void ResolveDefaults(RunConfig* cfg);
 // problem reads "<path>:<line>:<column>: <what>", with 1-based line and byte
 // column, all of them joined by "; ", e.g.
 //   config.txt:3:3: unknown field "agent.actr_lr"
-//   config.txt:2:9: bad value "FOO" for reward.mode (enum RewardMode: PAPER, PBRS)
+//   config.txt:2:9: bad value "FOO" for reward.mode (enum RewardMode: PAPER, PBRS, PROGRESS)
 //   config.txt:2:1: seed is set twice (first on line 1)
 //   config.txt:3:1: end of file inside section "agent" (opened at config.txt:1:7): missing "}"
 // Other syntax errors carry protobuf's text-format parser's own words after

@@ -50,14 +50,20 @@ struct TaskDefaults {
 // probe's 0.5 h + 0.5 m over 40 in-process seeds (98.5 % against 95.6 %
 // mean, no seed below 95 % against 4; deploy/seed_sweep.sh, README).
 //
-// Drop (SPEC 6) is PROVISIONAL until measured: guidance's column, which
-// trains guidance reliably, changed only where drop's episodes obviously
-// need it. Its episodes run up to 1500 steps against guidance's 1000 (the
-// run-in constraint adds turns to the path), so the replay holds 1.5x as
-// many transitions, about the same number of whole episodes as guidance's
-// 10000. The episode budget stays 6000: longer episodes already bring
-// proportionally more environment steps and updates. The reward weights
-// are guidance's, applied to drop's aim point (uav_env.h, DropAimPoint).
+// Drop (SPEC 6), chosen by measurement (seed 1, in process, MC test on the
+// 1000 evaluation episodes; README, "The drop task"): guidance's networks
+// and twin critics, with
+//   - reward.mode=progress, w_d = 0.01: the progress along the Dubins
+//     planner's path each step. Guidance's pbrs shaping on an aim point
+//     reached 51 % (425 time-outs); pbrs on the planner's path 71 % with
+//     gamma 0.998 and collapsed with 0.99 (pbrs telescopes: far from the
+//     drop point the critic's true Q is nearly flat); progress 93-95 %.
+//   - learn_every 8 (guidance: 64) and a replay of 100000 transitions
+//     (about 200 episodes): with guidance's 64 and 15000 every setting
+//     collapsed and recovered again and again (validation 0-93 %); with 8
+//     or 4 the validation stays at 88-97 % after 500 episodes (16: still
+//     collapsed; 4 was no better than 8 and takes 1.4x as long).
+//   - 3000 episodes: long enough for the validation to settle.
 // ===========================================================================
 TaskDefaults TaskDefaultsFor(Task task) {
   const auto pick = [task](auto turn_round, auto guidance, auto drop) {
@@ -74,16 +80,16 @@ TaskDefaults TaskDefaultsFor(Task task) {
       .max_steps      = pick(300,           1000,                  1500),
       .wind_min_mps   = pick(0.0,           0.0,                   0.0),
       .wind_max_mps   = pick(0.0,           0.0,                   15.0),
-      .episodes       = pick(1000,          6000,                  6000),
-      .learn_every    = pick(32,            64,                    64),
+      .episodes       = pick(1000,          6000,                  3000),
+      .learn_every    = pick(32,            64,                    8),
       .batch_size     = pick(32,            64,                    64),
-      .capacity       = pick(5000,          10000,                 15000),
+      .capacity       = pick(5000,          10000,                 100000),
       .actor_hidden   = pick(Sizes{32, 64}, Sizes{32, 64, 64},     Sizes{32, 64, 64}),
       .critic_hidden  = pick(Sizes{32, 64}, Sizes{32, 64, 64, 64}, Sizes{32, 64, 64, 64}),
-      .reward_mode    = pick(PBRS,          PBRS,                  PBRS),
-      .w_heading      = pick(0.25,          0.5,                   0.5),
-      .w_distance     = pick(0.0,           0.5,                   0.5),
-      .w_manoeuvre    = pick(0.25,          0.5,                   0.5),
+      .reward_mode    = pick(PBRS,          PBRS,                  PROGRESS),
+      .w_heading      = pick(0.25,          0.5,                   0.0),
+      .w_distance     = pick(0.0,           0.5,                   0.01),
+      .w_manoeuvre    = pick(0.25,          0.5,                   0.0),
       .validate_every = pick(50,            100,                   100),
       .twin_critics   = pick(false,         true,                  true),
   };

@@ -158,26 +158,27 @@ TEST(ConfigDefaults, GuidanceTaskValuesMatchSpec) {
   EXPECT_EQ(cfg.reward().w_heading(), 0.5);
 }
 
-// SPEC 6, provisional training defaults: guidance's, with a replay for the
-// 1.5x longer episodes.
+// SPEC 6: guidance's networks; progress along the planner's path; more
+// updates per step and a larger replay (config_defaults.cc).
 TEST(ConfigDefaults, DropTaskValues) {
   const RunConfig cfg = DefaultConfig(DROP);
   EXPECT_EQ(cfg.env().max_steps(), 1500);
   EXPECT_EQ(cfg.env().guidance_min_range_m(), 5000.0);  // starts as guidance
   EXPECT_EQ(cfg.env().guidance_max_range_m(), 60000.0);
   EXPECT_EQ(cfg.env().drop_radius_m(), 200.0);
-  EXPECT_EQ(cfg.schedule().episodes(), 6000);
+  EXPECT_EQ(cfg.schedule().episodes(), 3000);
   EXPECT_EQ(cfg.schedule().validate_every_episodes(), 100);
-  EXPECT_EQ(cfg.replay().learn_every(), 64);
+  EXPECT_EQ(cfg.replay().learn_every(), 8);
   EXPECT_EQ(cfg.replay().batch_size(), 64);
-  EXPECT_EQ(cfg.replay().capacity(), 15000);
+  EXPECT_EQ(cfg.replay().capacity(), 100000);
   EXPECT_EQ(Sizes(cfg.agent().actor_hidden()), (std::vector<int32_t>{32, 64, 64}));
   EXPECT_EQ(Sizes(cfg.agent().critic_hidden()), (std::vector<int32_t>{32, 64, 64, 64}));
   EXPECT_TRUE(cfg.agent().twin_critics());
-  EXPECT_EQ(cfg.reward().mode(), PBRS);
-  EXPECT_EQ(cfg.reward().w_heading(), 0.5);
-  EXPECT_EQ(cfg.reward().w_distance(), 0.5);
-  EXPECT_EQ(cfg.reward().w_manoeuvre(), 0.5);
+  EXPECT_EQ(cfg.reward().mode(), PROGRESS);
+  EXPECT_EQ(cfg.reward().w_heading(), 0.0);
+  EXPECT_EQ(cfg.reward().w_distance(), 0.01);
+  EXPECT_EQ(cfg.reward().w_manoeuvre(), 0.0);
+  EXPECT_FALSE(cfg.reward().planner_path());
   EXPECT_EQ(ObservationDim(DROP, false), 7);
   EXPECT_EQ(ObservationDim(DROP, true), 10);
 }
@@ -262,7 +263,7 @@ TEST(ConfigFile, BadEnumValueIsNamedOnItsOwnLine) {
   const StatusOr<RunConfig> cfg = LoadConfigFile(path);
   ASSERT_FALSE(cfg.ok());
   EXPECT_EQ(cfg.status().message(),
-            path + ":2:9: bad value \"PBSR\" for reward.mode (enum RewardMode: PAPER, PBRS)");
+            path + ":2:9: bad value \"PBSR\" for reward.mode (enum RewardMode: PAPER, PBRS, PROGRESS)");
 }
 
 TEST(ConfigFile, MalformedValueNamesFileLineColumnFieldAndType) {
@@ -288,7 +289,7 @@ TEST(ConfigFile, ValuesOutsideTheirTypeAreNamed) {
        "1:29: bad value \"6.5\" for agent.critic_hidden (list of int32)"},
       {"task: 7", "1:7: bad value \"7\" for task (enum Task: TURN_ROUND, GUIDANCE, DROP)"},
       {"reward { mode: pbrs }",
-       "1:16: bad value \"pbrs\" for reward.mode (enum RewardMode: PAPER, PBRS)"},
+       "1:16: bad value \"pbrs\" for reward.mode (enum RewardMode: PAPER, PBRS, PROGRESS)"},
       {"agent { actor_lr: \"0.1\" }", "1:19: bad value \"\"0.1\"\" for agent.actor_lr (double)"},
   };
   for (const Case& c : cases) {
@@ -603,7 +604,7 @@ TEST(ConfigValidate, EachOutOfRangeValueIsNamed) {
        "env.turn_round_min_target_m must be < the airspace"},
       {TURN_ROUND, "env.max_steps=0", "env.max_steps must be >= 1 (got 0)"},
       {TURN_ROUND, "reward.w_heading=-0.5", "reward.w_heading must be in [0, 1000] (got -0.5)"},
-      {TURN_ROUND, "reward.mode=reward_mode_unspecified", "reward.mode must be paper or pbrs"},
+      {TURN_ROUND, "reward.mode=reward_mode_unspecified", "reward.mode must be paper, pbrs or progress"},
       {TURN_ROUND, "replay.alpha=-0.1", "replay.alpha must be in [0, 1] (got -0.1)"},
       {GUIDANCE, "replay.alpha=1.5", "replay.alpha must be in [0, 1] (got 1.5)"},
       {TURN_ROUND, "replay.samples_per_insert_tolerance=0.5",
@@ -860,7 +861,7 @@ TEST(ConfigNames, TaskAndRewardModeNamesRoundTrip) {
   EXPECT_EQ(*mode, PBRS);
   EXPECT_FALSE(ParseRewardMode("shaped").ok());
   EXPECT_EQ(ParseRewardMode("shaped").status().message(),
-            "unknown reward mode \"shaped\" (expected paper or pbrs)");
+            "unknown reward mode \"shaped\" (expected paper, pbrs or progress)");
 }
 
 }  // namespace

@@ -17,7 +17,19 @@ namespace {
 
 constexpr double kDeg = kPi / 180.0;
 
-EnvParams Drop() { return EnvParams::FromConfig(config::DefaultConfig(config::DROP)); }
+// Drop with its pbrs shaping on the aim point (reward.mode=pbrs, guidance's
+// weights), which the potential's tests below are about; the default
+// progress reward is tested in drop_progress_test.cc.
+EnvParams Drop() {
+  config::RunConfig cfg;
+  cfg.set_task(config::DROP);
+  cfg.mutable_reward()->set_mode(config::PBRS);
+  cfg.mutable_reward()->set_w_heading(0.5);
+  cfg.mutable_reward()->set_w_distance(0.5);
+  cfg.mutable_reward()->set_w_manoeuvre(0.5);
+  config::ResolveDefaults(&cfg);
+  return EnvParams::FromConfig(cfg);
+}
 EnvParams Guidance() { return EnvParams::FromConfig(config::DefaultConfig(config::GUIDANCE)); }
 
 EnvParams DropWithGusts() {
