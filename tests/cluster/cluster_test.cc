@@ -281,6 +281,45 @@ TEST_F(ClusterTest, ShortClusterRunEndToEnd) {
   std::printf("[cluster] run_local 2 actors 400 episodes: %.1f s\n", r.seconds);
 }
 
+// The drop task (SPEC 6) on the cluster: the actors fly in wind with the
+// planner's progress reward, the replay accepts the 7-row observations and
+// their bounds, and the report has the win rate by wind band.
+TEST_F(ClusterTest, DropRunsOnTheClusterWithWindBands) {
+  DomainLease domain;
+  const std::string out = Path("run");
+  const RunResult r = RunToCompletion(
+      RunLocal({"--task", "drop", "--actors", "2", "--episodes", "200", "--domain", domain.str(),
+                "--out", out, "--set", "eval.episodes=150"},
+               "run_local"),
+      seconds(240));
+  ASSERT_TRUE(r.exit_code.has_value()) << "run_local.sh did not finish in 240 s\n" << LogTails(out);
+  ASSERT_EQ(*r.exit_code, 0) << r.output << r.errors << LogTails(out);
+  const google::protobuf::Struct report = ReadJson(out + "/report.json");
+  ASSERT_NE(Find(report, "task"), nullptr);
+  EXPECT_EQ(Find(report, "task")->string_value(), "drop");
+  EXPECT_EQ(Number(report, "episodes"), 200);
+  EXPECT_GT(Number(report, "learner_updates"), 0);
+  ExpectLosslessReport(report, LogTails(out));
+  EXPECT_EQ(Number(report, "rejected_samples"), 0);
+
+  const google::protobuf::Value* bands = Find(report, "eval.wind_bands");
+  ASSERT_NE(bands, nullptr) << "no eval.wind_bands";
+  ASSERT_TRUE(bands->has_list_value());
+  ASSERT_EQ(bands->list_value().values_size(), 3);  // 0-5, 5-10, 10-15 m/s
+  double episodes = 0, wins = 0;
+  for (int k = 0; k < 3; ++k) {
+    const google::protobuf::Struct& band = bands->list_value().values(k).struct_value();
+    EXPECT_EQ(band.fields().at("lo_mps").number_value(), 5.0 * k);
+    EXPECT_EQ(band.fields().at("hi_mps").number_value(), 5.0 * (k + 1));
+    episodes += band.fields().at("episodes").number_value();
+    wins += band.fields().at("wins").number_value();
+  }
+  EXPECT_EQ(episodes, 150);  // every episode in one band
+  EXPECT_EQ(wins, Number(report, "eval.wins"));
+  std::printf("[cluster] run_local drop 2 actors 200 episodes: %.1f s, MC %.0f/150\n", r.seconds,
+              wins);
+}
+
 // ---------------------------------------------------------------------------
 // 2. Several actor counts: the rate limiter holds about one sample per insert.
 
