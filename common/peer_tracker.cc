@@ -107,6 +107,12 @@ uint64_t PeerTracker::Incarnation(const std::string& role) const {
   return it == roles_.end() ? 0 : it->second.newest_incarnation;
 }
 
+double PeerTracker::LastHeard(const std::string& process, uint64_t incarnation) const {
+  const auto it = processes_.find(process);
+  if (it == processes_.end() || it->second.incarnation != incarnation) return -1.0;
+  return it->second.last_heard;
+}
+
 uint64_t PeerTracker::Restarts(const std::string& role) const {
   const auto it = roles_.find(role);
   return it == roles_.end() ? 0 : it->second.restarts;

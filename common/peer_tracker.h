@@ -70,6 +70,9 @@ class PeerTracker {
   // How many times any process of `role` was seen with a new incarnation
   // after its first one.
   uint64_t Restarts(const std::string& role) const;
+  // When `process` was last heard as `incarnation`; negative if never (or
+  // only as another incarnation).
+  double LastHeard(const std::string& process, uint64_t incarnation) const;
 
  private:
   struct Process {

@@ -27,6 +27,10 @@ namespace airdrop {
 namespace {
 using Clock = std::chrono::steady_clock;
 constexpr auto kStatusPeriod = std::chrono::milliseconds(250);
+// At the end, a member silent this long is not waited for: a stopping actor
+// or replay keeps its heartbeat up until it publishes its summary, except
+// for a few seconds of final acknowledgements and its last checkpoint.
+constexpr double kSummaryHeartbeatGraceS = 10.0;
 // Long enough for the rate limiter to wait for actors, short enough to
 // recover quickly from a lost request.
 constexpr auto kRequestTimeout = std::chrono::seconds(5);
@@ -502,7 +506,18 @@ int LearnerApp::Session::Finish() {
   control_.WaitForAcknowledgments(std::chrono::seconds(2));
   // The other processes' exit summaries, wherever they run, for report.json.
   if (completed && !options_.out_dir.empty()) {
-    const int n = summaries_.Collect(options_.out_dir, std::chrono::seconds(30));
+    // Not for a member whose heartbeat stopped (frozen, or wedged) or that
+    // never sent one within the first 5 s (a participant that only claims to
+    // be a member): the wait would last the whole 30 s. A killed process
+    // leaves the roster by itself once its DDS lease expires.
+    const auto collect_start = Clock::now();
+    const auto still_there = [&](const RunClaims& member) {
+      peers_.Take();
+      const double silent = peers_.SecondsSinceHeard(member.process, member.incarnation);
+      if (std::isinf(silent)) return Clock::now() - collect_start < std::chrono::seconds(5);
+      return silent < kSummaryHeartbeatGraceS;
+    };
+    const int n = summaries_.Collect(options_.out_dir, std::chrono::seconds(30), still_there);
     spdlog::info("learner: {} exit summaries collected into {}", n, options_.out_dir);
   }
   // Interrupted (stop(), a signal): the final checkpoint is written; not finished.

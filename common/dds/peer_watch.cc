@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <limits>
 #include <thread>
 
 namespace airdrop::dds {
@@ -26,7 +27,12 @@ const msg::ProcessStatus* PeerWatch::Latest(const std::string& role) const {
   return it == latest_.end() ? nullptr : &it->second;
 }
 
-std::vector<PeerTracker::Event> PeerWatch::Poll() {
+double PeerWatch::SecondsSinceHeard(const std::string& process, uint64_t incarnation) const {
+  const double heard = tracker_.LastHeard(process, incarnation);
+  return heard < 0 ? std::numeric_limits<double>::infinity() : Now() - heard;
+}
+
+void PeerWatch::Take() {
   ParticipantKey sender;
   while (reader_.TakeNext(sample_, &sender)) {
     if (sample_.incarnation() == self_incarnation_) continue;
@@ -43,6 +49,10 @@ std::vector<PeerTracker::Event> PeerWatch::Poll() {
     tracker_.Observe(claims->role, claims->process, claims->incarnation, Now());
     latest_[claims->role] = sample_;
   }
+}
+
+std::vector<PeerTracker::Event> PeerWatch::Poll() {
+  Take();
   // How long the whole process stood still since the last Poll (its clock
   // thread stopped too), as against how long this loop did not poll.
   const double stopped_s = pause_clock_.TakeLongestStop();

@@ -37,6 +37,14 @@ class PeerWatch {
   // events (already logged) for callers that react to restarts.
   std::vector<PeerTracker::Event> Poll();
 
+  // Takes waiting heartbeats into the tracker without re-evaluating or
+  // logging (for a process that is finishing and only asks who is still
+  // there, with SecondsSinceHeard).
+  void Take();
+  // Seconds since `process` was last heard as `incarnation`; infinity if
+  // never.
+  double SecondsSinceHeard(const std::string& process, uint64_t incarnation) const;
+
   // Polls until every required role is alive, shutdown is requested, or the
   // tracker gives up; returns whether all are alive.
   bool WaitForAll(const std::function<bool()>& stop_requested);

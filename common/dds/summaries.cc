@@ -52,13 +52,15 @@ void SummaryCollector::Drain(const std::string& dir) {
   }
 }
 
-int SummaryCollector::Collect(const std::string& dir, std::chrono::milliseconds timeout) {
+int SummaryCollector::Collect(const std::string& dir, std::chrono::milliseconds timeout,
+                              const std::function<bool(const RunClaims&)>& still_there) {
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   while (true) {
     Drain(dir);
     std::string pending;
     for (const RunClaims& member : participant_.roster().Members()) {
       if (member.role != "replay" && member.role != "actor") continue;
+      if (still_there && !still_there(member)) continue;
       if (delivered_.count({member.process, member.incarnation}) == 0) {
         pending += " " + member.process;
       }

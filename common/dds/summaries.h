@@ -15,6 +15,7 @@
 #pragma once
 
 #include <chrono>
+#include <functional>
 #include <set>
 #include <string>
 
@@ -41,8 +42,12 @@ class SummaryCollector {
   explicit SummaryCollector(Participant& participant);
   // Writes received summaries into `dir` until every replay and actor
   // member of the run (the roster's current holders) has delivered one, or
-  // `timeout` passes. Returns how many summaries were written.
-  int Collect(const std::string& dir, std::chrono::milliseconds timeout);
+  // `timeout` passes. A member for which `still_there` returns false is not
+  // waited for (e.g. one whose heartbeat stopped, or that never sent one: a
+  // dead process, or a participant that only claims to be a member). Returns
+  // how many summaries were written.
+  int Collect(const std::string& dir, std::chrono::milliseconds timeout,
+              const std::function<bool(const RunClaims&)>& still_there = nullptr);
   const SampleGate& gate() const { return gate_; }
 
  private:

@@ -111,5 +111,18 @@ TEST(PeerTrackerTest, RolesNotRequiredAreNeverMissing) {
   EXPECT_EQ(t.Incarnation("spy"), 3u);
 }
 
+TEST(PeerTrackerTest, LastHeardIsPerProcessAndIncarnation) {
+  PeerTracker t({"actor"}, {1.5, 300}, 0.0);
+  EXPECT_LT(t.LastHeard("actor-0", 7), 0.0) << "never heard";
+  t.Observe("actor", "actor-0", 7, 2.0);
+  t.Observe("actor", "actor-0", 7, 3.5);
+  EXPECT_DOUBLE_EQ(t.LastHeard("actor-0", 7), 3.5);
+  EXPECT_LT(t.LastHeard("actor-0", 8), 0.0) << "another incarnation";
+  EXPECT_LT(t.LastHeard("actor-1", 7), 0.0) << "another process";
+  t.Observe("actor", "actor-0", 8, 4.0);  // restarted
+  EXPECT_LT(t.LastHeard("actor-0", 7), 0.0) << "the old incarnation is gone";
+  EXPECT_DOUBLE_EQ(t.LastHeard("actor-0", 8), 4.0);
+}
+
 }  // namespace
 }  // namespace airdrop

@@ -107,7 +107,8 @@ class EmulatedHosts {
     for (int h = 1; h <= 3; ++h) {
       const std::string path = "/tmp/" + prefix_ + "-nft.txt";
       (void)std::system((In(h) + "nft list table inet " + table + " > " + path + " 2>&1").c_str());
-      all += "h" + std::to_string(h) + ": " + ReadFile(path);
+      // Appended piece by piece: GCC 12 warns falsely (-Wrestrict) on "h" + ...
+      all.append("h").append(std::to_string(h)).append(": ").append(ReadFile(path));
       std::remove(path.c_str());
     }
     return all;
