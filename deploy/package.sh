@@ -18,6 +18,11 @@ while [[ $# -gt 0 ]]; do
   esac
 done
 "$root/deploy/install_deps.sh" >&2
+# One build of $dir at a time (deploy/test.sh builds it in the background
+# while the package test may start).
+mkdir -p "$(dirname "$dir")"
+exec 9>"$dir.lock"
+flock 9
 if [[ ! -f "$dir/CMakeCache.txt" ]]; then
   cmake -S "$root" -B "$dir" -DCMAKE_BUILD_TYPE=Release -DAIRDROP_NATIVE=OFF \
     -DAIRDROP_BUILD_TESTS=OFF -DAIRDROP_BUILD_BENCHMARKS=OFF >/dev/null

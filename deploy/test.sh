@@ -12,7 +12,8 @@
 #               LeakSanitizer) and UndefinedBehaviorSanitizer.
 #   tsan        unit and integration under ThreadSanitizer.
 # Any sanitizer report fails its test (tests/sanitizers/ holds the
-# suppressions, each with its reason).
+# suppressions, each with its reason). With all three, the portable package
+# and the sanitizer builds are built at nice 19 while release's tests run.
 # Usage: deploy/test.sh [--preset release|asan-ubsan|tsan] [extra ctest args]
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -28,11 +29,34 @@ case "$preset" in
   all)
     "$root/deploy/install_deps.sh"
     status=0
+    all_start=$SECONDS
+    "$root/deploy/build.sh" release || status=1
+    # Many of release's suites wait on timers, pauses and peers and leave a
+    # core idle. Meanwhile build what comes next at the lowest CPU priority:
+    # the portable package (release's last test installs it; package.sh
+    # holds a lock, so that test waits for this build rather than race it),
+    # then the sanitizer presets. Against nice 19 a test keeps about 98 % of
+    # a core. Each preset's own build below finishes what is left and
+    # reports any error; these logs are only for the curious.
+    mkdir -p "$root/build"
+    (
+      nice -n 19 "$root/deploy/package.sh" >/dev/null 2>"$root/build/prebuild-package.log"
+      for p in asan-ubsan tsan; do
+        nice -n 19 "$root/deploy/build.sh" "$p" >"$root/build/prebuild-$p.log" 2>&1
+      done
+    ) &
+    prebuild=$!
     for p in release asan-ubsan tsan; do
       start=$SECONDS
+      if [[ "$p" != release && -n "$prebuild" ]]; then
+        wait "$prebuild" || true
+        prebuild=""
+        echo "test.sh: background builds done $((SECONDS - all_start)) s after the start" >&2
+      fi
       "$root/deploy/test.sh" --preset "$p" "$@" || status=1
       echo "test.sh: preset $p finished in $((SECONDS - start)) s" >&2
     done
+    echo "test.sh: all presets finished in $((SECONDS - all_start)) s" >&2
     exit $status
     ;;
   release|asan-ubsan|tsan) ;;
