@@ -29,13 +29,18 @@ if (( ${#files[@]} == 0 )); then
   exit 2
 fi
 if (( check )); then
-  bad=()
-  for f in "${files[@]}"; do
-    if ! clang-format --dry-run --Werror "$f" >/dev/null 2>&1; then bad+=("$f"); fi
-  done
+  # 20 files per clang-format, on every core; each misformatted spot is
+  # reported as "FILE:LINE:COL: error: code should be clang-formatted".
+  out="$(printf '%s\0' "${files[@]}" |
+    xargs -0 -n 20 -P "$(nproc)" clang-format --dry-run --Werror 2>&1)" && rc=0 || rc=$?
+  mapfile -t bad < <(sed -n 's/^\(.*\):[0-9]*:[0-9]*: error: .*/\1/p' <<<"$out" | sort -u)
   if (( ${#bad[@]} )); then
     printf 'needs formatting (run deploy/format.sh): %s\n' "${bad[@]}" >&2
     exit 1
+  fi
+  if (( rc != 0 )); then
+    printf 'format.sh: clang-format failed:\n%s\n' "$out" >&2
+    exit 2
   fi
   echo "format.sh: ${#files[@]} files formatted correctly"
 else

@@ -31,27 +31,30 @@ case "$preset" in
     status=0
     all_start=$SECONDS
     "$root/deploy/build.sh" release || status=1
-    # Many of release's suites wait on timers, pauses and peers and leave a
-    # core idle. Meanwhile build what comes next at the lowest CPU priority:
-    # the portable package (release's last test installs it; package.sh
-    # holds a lock, so that test waits for this build rather than race it),
-    # then the sanitizer presets. Against nice 19 a test keeps about 98 % of
-    # a core. Each preset's own build below finishes what is left and
-    # reports any error; these logs are only for the curious.
+    # Many suites wait on timers, pauses and peers and leave a core idle.
+    # Meanwhile build what comes next at the lowest CPU priority, one build
+    # at a time: during release's tests the portable package (release's last
+    # test installs it; package.sh holds a lock, so that test waits for this
+    # build rather than race it) and asan-ubsan, then tsan, also during
+    # asan-ubsan's tests. Against nice 19 a test keeps about 98 % of a core.
+    # Each preset's own build below finishes what is left and reports any
+    # error; these logs are only for the curious.
     mkdir -p "$root/build"
     (
       nice -n 19 "$root/deploy/package.sh" >/dev/null 2>"$root/build/prebuild-package.log"
-      for p in asan-ubsan tsan; do
-        nice -n 19 "$root/deploy/build.sh" "$p" >"$root/build/prebuild-$p.log" 2>&1
-      done
+      nice -n 19 "$root/deploy/build.sh" asan-ubsan >"$root/build/prebuild-asan-ubsan.log" 2>&1
     ) &
-    prebuild=$!
+    declare -A prebuild=([asan-ubsan]=$!)
+    (
+      while kill -0 "${prebuild[asan-ubsan]}" 2>/dev/null; do sleep 2; done
+      nice -n 19 "$root/deploy/build.sh" tsan >"$root/build/prebuild-tsan.log" 2>&1
+    ) &
+    prebuild[tsan]=$!
     for p in release asan-ubsan tsan; do
       start=$SECONDS
-      if [[ "$p" != release && -n "$prebuild" ]]; then
-        wait "$prebuild" || true
-        prebuild=""
-        echo "test.sh: background builds done $((SECONDS - all_start)) s after the start" >&2
+      if [[ -n "${prebuild[$p]:-}" ]]; then
+        wait "${prebuild[$p]}" || true
+        echo "test.sh: background build of $p done $((SECONDS - all_start)) s after the start" >&2
       fi
       "$root/deploy/test.sh" --preset "$p" "$@" || status=1
       echo "test.sh: preset $p finished in $((SECONDS - start)) s" >&2
