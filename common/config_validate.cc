@@ -210,9 +210,10 @@ Status ValidateReward(const RewardConfig& reward, Task task) {
           TaskName(task));
   }
   if (reward.mode() == PROGRESS && (reward.w_heading() != 0.0 || reward.w_manoeuvre() != 0.0)) {
-    p.Add("reward.mode=progress has the one term w_d (P(s) - P(s')) / (v T): reward.w_heading and "
-          "reward.w_manoeuvre must be 0 (got " +
-          Format(reward.w_heading()) + ", " + Format(reward.w_manoeuvre()) + ")");
+    p.Add(
+        "reward.mode=progress has the one term w_d (P(s) - P(s')) / (v T): reward.w_heading and "
+        "reward.w_manoeuvre must be 0 (got " +
+        Format(reward.w_heading()) + ", " + Format(reward.w_manoeuvre()) + ")");
   }
   p.Closed("reward.win_reward", reward.win_reward(), 0.0, 1e3);
   p.Closed("reward.w_heading", reward.w_heading(), 0.0, 1e3);
@@ -222,8 +223,10 @@ Status ValidateReward(const RewardConfig& reward, Task task) {
   p.Closed("reward.out_of_bounds_penalty", reward.out_of_bounds_penalty(), 0.0, 1e3);
   p.Closed("reward.run_in_leg_m", reward.run_in_leg_m(), 0.0, 1e6);
   if (reward.planner_path() && task != DROP && task != TASK_UNSPECIFIED) {
-    p.Add("reward.planner_path is defined for drop only (the planner flies to a run-in heading), not " +
-          TaskName(task));
+    p.Add(
+        "reward.planner_path is defined for drop only (the planner flies to a run-in heading), "
+        "not " +
+        TaskName(task));
   }
   if (reward.mode() == PAPER && task == DROP) {
     // SPEC 3's paper shaping (Eqs. 15-16) knows nothing of a run-in heading:

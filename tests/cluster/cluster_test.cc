@@ -287,11 +287,11 @@ TEST_F(ClusterTest, ShortClusterRunEndToEnd) {
 TEST_F(ClusterTest, DropRunsOnTheClusterWithWindBands) {
   DomainLease domain;
   const std::string out = Path("run");
-  const RunResult r = RunToCompletion(
-      RunLocal({"--task", "drop", "--actors", "2", "--episodes", "200", "--domain", domain.str(),
-                "--out", out, "--set", "eval.episodes=150"},
-               "run_local"),
-      seconds(240));
+  const RunResult r =
+      RunToCompletion(RunLocal({"--task", "drop", "--actors", "2", "--episodes", "200", "--domain",
+                                domain.str(), "--out", out, "--set", "eval.episodes=150"},
+                               "run_local"),
+                      seconds(240));
   ASSERT_TRUE(r.exit_code.has_value()) << "run_local.sh did not finish in 240 s\n" << LogTails(out);
   ASSERT_EQ(*r.exit_code, 0) << r.output << r.errors << LogTails(out);
   const google::protobuf::Struct report = ReadJson(out + "/report.json");

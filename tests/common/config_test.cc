@@ -262,8 +262,9 @@ TEST(ConfigFile, BadEnumValueIsNamedOnItsOwnLine) {
   const std::string path = WriteTempFile("reward {\n  mode: PBSR  # typo\n\n}\n");
   const StatusOr<RunConfig> cfg = LoadConfigFile(path);
   ASSERT_FALSE(cfg.ok());
-  EXPECT_EQ(cfg.status().message(),
-            path + ":2:9: bad value \"PBSR\" for reward.mode (enum RewardMode: PAPER, PBRS, PROGRESS)");
+  EXPECT_EQ(
+      cfg.status().message(),
+      path + ":2:9: bad value \"PBSR\" for reward.mode (enum RewardMode: PAPER, PBRS, PROGRESS)");
 }
 
 TEST(ConfigFile, MalformedValueNamesFileLineColumnFieldAndType) {
@@ -604,7 +605,8 @@ TEST(ConfigValidate, EachOutOfRangeValueIsNamed) {
        "env.turn_round_min_target_m must be < the airspace"},
       {TURN_ROUND, "env.max_steps=0", "env.max_steps must be >= 1 (got 0)"},
       {TURN_ROUND, "reward.w_heading=-0.5", "reward.w_heading must be in [0, 1000] (got -0.5)"},
-      {TURN_ROUND, "reward.mode=reward_mode_unspecified", "reward.mode must be paper, pbrs or progress"},
+      {TURN_ROUND, "reward.mode=reward_mode_unspecified",
+       "reward.mode must be paper, pbrs or progress"},
       {TURN_ROUND, "replay.alpha=-0.1", "replay.alpha must be in [0, 1] (got -0.1)"},
       {GUIDANCE, "replay.alpha=1.5", "replay.alpha must be in [0, 1] (got 1.5)"},
       {TURN_ROUND, "replay.samples_per_insert_tolerance=0.5",

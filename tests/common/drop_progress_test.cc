@@ -114,7 +114,8 @@ Flight FlyOut(VecEnv* env, const EnvParams& p, const BatchPolicy& policy) {
     env->Step(&a, &out);
     const double terminal_reward = out.outcome[0] == Outcome::kWin ? p.win_reward : 0.0;
     const double shaping = out.reward[0] - terminal_reward;
-    const double expected = p.w_distance * (PlannerPath(before, p) - PlannerPath(env->state(0), p)) /
+    const double expected = p.w_distance *
+                            (PlannerPath(before, p) - PlannerPath(env->state(0), p)) /
                             (p.speed * p.step_s);
     EXPECT_NEAR(shaping, expected, 1e-6);
     f.shaping_sum += shaping;
@@ -210,7 +211,8 @@ TEST(ProgressConfig, IsForDropOnlyWithTheDistanceWeightOnly) {
     ASSERT_FALSE(st.ok());
     EXPECT_NE(st.message().find(needle), std::string::npos) << st.message();
   };
-  fails(config::GUIDANCE, {"reward.mode=progress"}, "reward.mode=progress is defined for drop only");
+  fails(config::GUIDANCE, {"reward.mode=progress"},
+        "reward.mode=progress is defined for drop only");
   fails(config::DROP, {"reward.mode=progress", "reward.w_heading=0.5"}, "reward.w_heading");
   fails(config::GUIDANCE, {"reward.planner_path=true"}, "reward.planner_path is defined for drop");
   // Unset, progress's other weights default to 0 and the configuration holds.
