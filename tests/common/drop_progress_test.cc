@@ -182,7 +182,9 @@ TEST(ProgressReward, StaysWithinTheValueBounds) {
     for (int i = 0; i < 4; ++i) {
       EXPECT_GE(out.reward[static_cast<size_t>(i)], b.reward_lo);
       EXPECT_LE(out.reward[static_cast<size_t>(i)], b.reward_hi);
-      if (out.done[static_cast<size_t>(i)]) env.Reset(i, 9, static_cast<uint64_t>(100 + t * 4 + i));
+      if (out.done[static_cast<size_t>(i)]) {
+        env.Reset(i, 9, 100 + static_cast<uint64_t>(t) * 4 + static_cast<uint64_t>(i));
+      }
     }
   }
 }
