@@ -11,6 +11,7 @@
 #include "common/evaluation.h"
 #include "common/random.h"
 #include "common/uav_env.h"
+#include "tests/common/drop_fixtures.h"
 
 namespace airdrop {
 namespace {
@@ -428,17 +429,7 @@ TEST(DropObservation, EachRowIsItsFormula) {
 // ---------------------------------------------------------------------------
 // Aim point and potential.
 
-UavState OnRunInLine(double behind_m, double offset_m, double psi_run) {
-  UavState s;
-  s.target_x = 50000;
-  s.target_z = 50000;
-  s.psi_run = psi_run;
-  const double ux = std::cos(psi_run), uz = std::sin(psi_run);
-  s.x = s.target_x - behind_m * ux - offset_m * uz;  // offset to the right of psi_run
-  s.z = s.target_z - behind_m * uz + offset_m * ux;
-  s.psi = psi_run;
-  return s;
-}
+using testing_drop::OnRunInLine;
 
 TEST(DropAimPoint, FollowsTheRunInLine) {
   const EnvParams p = Drop();

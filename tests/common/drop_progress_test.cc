@@ -12,6 +12,7 @@
 #include "common/drop_planner.h"
 #include "common/random.h"
 #include "common/uav_env.h"
+#include "tests/common/drop_fixtures.h"
 
 namespace airdrop {
 namespace {
@@ -32,19 +33,7 @@ EnvParams Progress() {
       DropConfig({"reward.mode=progress", "reward.w_distance=0.01", "env.wind_gusts=true"}));
 }
 
-// `behind_m` before the drop position on the run-in line (negative: past
-// it), `offset_m` to its right, flying psi_run; no wind.
-UavState OnRunInLine(double behind_m, double offset_m, double psi_run) {
-  UavState s;
-  s.target_x = 50000;
-  s.target_z = 50000;
-  s.psi_run = psi_run;
-  const double ux = std::cos(psi_run), uz = std::sin(psi_run);
-  s.x = s.target_x - behind_m * ux - offset_m * uz;
-  s.z = s.target_z - behind_m * uz + offset_m * ux;
-  s.psi = psi_run;
-  return s;
-}
+using testing_drop::OnRunInLine;
 
 TEST(PlannerPath, OnTheRunInLineItIsTheDistanceIntoTheDropRadius) {
   // Where a straight flight on the present track wins, the path ends where
