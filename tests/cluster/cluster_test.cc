@@ -283,21 +283,24 @@ TEST_F(ClusterTest, ShortClusterRunEndToEnd) {
 
 // The drop task (SPEC 6) on the cluster: the actors fly in wind with the
 // planner's progress reward, the replay accepts the 7-row observations and
-// their bounds, and the report has the win rate by wind band.
+// their bounds, and the report has the win rate by wind band. Plumbing
+// only, kept short for the sanitizer presets (the planner's reward costs
+// each step about 40 us, far more under ASan): episodes of at most 300
+// steps, 40 of them, 60 test episodes.
 TEST_F(ClusterTest, DropRunsOnTheClusterWithWindBands) {
   DomainLease domain;
   const std::string out = Path("run");
-  const RunResult r =
-      RunToCompletion(RunLocal({"--task", "drop", "--actors", "2", "--episodes", "200", "--domain",
-                                domain.str(), "--out", out, "--set", "eval.episodes=150"},
-                               "run_local"),
-                      seconds(240));
-  ASSERT_TRUE(r.exit_code.has_value()) << "run_local.sh did not finish in 240 s\n" << LogTails(out);
+  const RunResult r = RunToCompletion(
+      RunLocal({"--task", "drop", "--actors", "2", "--episodes", "40", "--domain", domain.str(),
+                "--out", out, "--set", "env.max_steps=300", "--set", "eval.episodes=60"},
+               "run_local"),
+      seconds(180));
+  ASSERT_TRUE(r.exit_code.has_value()) << "run_local.sh did not finish in 180 s\n" << LogTails(out);
   ASSERT_EQ(*r.exit_code, 0) << r.output << r.errors << LogTails(out);
   const google::protobuf::Struct report = ReadJson(out + "/report.json");
   ASSERT_NE(Find(report, "task"), nullptr);
   EXPECT_EQ(Find(report, "task")->string_value(), "drop");
-  EXPECT_EQ(Number(report, "episodes"), 200);
+  EXPECT_EQ(Number(report, "episodes"), 40);
   EXPECT_GT(Number(report, "learner_updates"), 0);
   ExpectLosslessReport(report, LogTails(out));
   EXPECT_EQ(Number(report, "rejected_samples"), 0);
@@ -314,10 +317,9 @@ TEST_F(ClusterTest, DropRunsOnTheClusterWithWindBands) {
     episodes += band.fields().at("episodes").number_value();
     wins += band.fields().at("wins").number_value();
   }
-  EXPECT_EQ(episodes, 150);  // every episode in one band
+  EXPECT_EQ(episodes, 60);  // every episode in one band
   EXPECT_EQ(wins, Number(report, "eval.wins"));
-  std::printf("[cluster] run_local drop 2 actors 200 episodes: %.1f s, MC %.0f/150\n", r.seconds,
-              wins);
+  std::printf("[cluster] run_local drop 2 actors 40 episodes: %.1f s\n", r.seconds);
 }
 
 // ---------------------------------------------------------------------------
