@@ -51,8 +51,12 @@ struct TaskDefaults {
 // mean, no seed below 95 % against 4; deploy/seed_sweep.sh, README).
 //
 // Drop (SPEC 6), chosen by measurement (seed 1, in process, MC test on the
-// 1000 evaluation episodes; README, "The drop task"): guidance's networks
-// and twin critics, with
+// 1000 evaluation episodes; README, "The drop task"): guidance's twin
+// critics, with
+//   - networks twice guidance's width (actor 64-64-64, critic
+//     64-128-128-64): 96.1 % mean over seeds 1-5 in process against 95.3 %
+//     with guidance's 32-64-64 / 32-64-64-64, for more training time
+//     (README).
 //   - reward.mode=progress, w_d = 0.01: the progress along the Dubins
 //     planner's path each step. Guidance's pbrs shaping on an aim point
 //     reached 51 % (425 time-outs); pbrs on the planner's path 71 % with
@@ -84,8 +88,8 @@ TaskDefaults TaskDefaultsFor(Task task) {
       .learn_every    = pick(32,            64,                    8),
       .batch_size     = pick(32,            64,                    64),
       .capacity       = pick(5000,          10000,                 100000),
-      .actor_hidden   = pick(Sizes{32, 64}, Sizes{32, 64, 64},     Sizes{32, 64, 64}),
-      .critic_hidden  = pick(Sizes{32, 64}, Sizes{32, 64, 64, 64}, Sizes{32, 64, 64, 64}),
+      .actor_hidden   = pick(Sizes{32, 64}, Sizes{32, 64, 64},     Sizes{64, 64, 64}),
+      .critic_hidden  = pick(Sizes{32, 64}, Sizes{32, 64, 64, 64}, Sizes{64, 128, 128, 64}),
       .reward_mode    = pick(PBRS,          PBRS,                  PROGRESS),
       .w_heading      = pick(0.25,          0.5,                   0.0),
       .w_distance     = pick(0.0,           0.5,                   0.01),

@@ -171,8 +171,8 @@ TEST(ConfigDefaults, DropTaskValues) {
   EXPECT_EQ(cfg.replay().learn_every(), 8);
   EXPECT_EQ(cfg.replay().batch_size(), 64);
   EXPECT_EQ(cfg.replay().capacity(), 100000);
-  EXPECT_EQ(Sizes(cfg.agent().actor_hidden()), (std::vector<int32_t>{32, 64, 64}));
-  EXPECT_EQ(Sizes(cfg.agent().critic_hidden()), (std::vector<int32_t>{32, 64, 64, 64}));
+  EXPECT_EQ(Sizes(cfg.agent().actor_hidden()), (std::vector<int32_t>{64, 64, 64}));
+  EXPECT_EQ(Sizes(cfg.agent().critic_hidden()), (std::vector<int32_t>{64, 128, 128, 64}));
   EXPECT_TRUE(cfg.agent().twin_critics());
   EXPECT_EQ(cfg.reward().mode(), PROGRESS);
   EXPECT_EQ(cfg.reward().w_heading(), 0.0);
