@@ -57,13 +57,14 @@ TEST(Cli, HelpListsTheBuiltInFlags) {
 
 // airdrop-eval --policy: run flags apply to the policy's saved
 // configuration or are refused, never silently ignored.
-StatusOr<config::RunConfig> SavedWith(std::vector<std::string> args) {
+StatusOr<config::RunConfig> SavedWith(const std::vector<std::string>& flags) {
   auto saved = config::BuildConfig("", config::GUIDANCE, {});
   EXPECT_TRUE(saved.ok());
   FlagParser parser("prog", "a test");
   RunFlags run;
   run.Register(&parser);
-  args.insert(args.begin(), "prog");
+  std::vector<std::string> args{"prog"};
+  args.insert(args.end(), flags.begin(), flags.end());
   EXPECT_EQ(ParseArgs(parser, args), -1);
   return run.ApplyToSaved(*saved);
 }
