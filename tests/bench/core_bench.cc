@@ -15,7 +15,9 @@ namespace {
 // The environment as each task is configured by default (its reward
 // shaping included), as the actors step it.
 void BM_UavStep(benchmark::State& state) {
-  const config::Task task = state.range(0) == 0 ? config::TURN_ROUND : config::GUIDANCE;
+  const config::Task task = state.range(0) == 0   ? config::TURN_ROUND
+                            : state.range(0) == 1 ? config::GUIDANCE
+                                                  : config::DROP;
   auto cfg = config::BuildConfig("", task, {});
   if (!cfg.ok()) {
     state.SkipWithError(cfg.status().message().c_str());
@@ -43,14 +45,16 @@ void BM_UavStep(benchmark::State& state) {
   state.SetItemsProcessed(steps);
   state.counters["ns_per_env_step"] = benchmark::Counter(
       static_cast<double>(steps) * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
-  state.SetLabel(p.task == config::GUIDANCE ? "guidance" : "turn_round");
+  state.SetLabel(config::TaskName(p.task).c_str());
 }
 BENCHMARK(BM_UavStep)
     ->ArgNames({"task", "envs"})
     ->Args({0, 256})
     ->Args({1, 256})
+    ->Args({2, 256})
     ->Args({0, 1})
-    ->Args({1, 1});
+    ->Args({1, 1})
+    ->Args({2, 1});
 
 void BM_ActorForwardGuidance(benchmark::State& state) {
   const int batch = static_cast<int>(state.range(0));
