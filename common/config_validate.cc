@@ -280,6 +280,7 @@ Status ValidateAgent(const AgentConfig& agent, int state_dim) {
   p.OpenClosed("agent.actor_lr", agent.actor_lr(), 0.0, 1.0);
   p.OpenClosed("agent.critic_lr", agent.critic_lr(), 0.0, 1.0);
   p.Closed("agent.gamma", agent.gamma(), 0.0, 1.0);
+  p.Closed("agent.action_repeat", agent.action_repeat(), 1, 64);
   p.OpenClosed("agent.tau", agent.tau(), 0.0, 1.0);
   p.ClosedOpen("agent.adam_beta1", agent.adam_beta1(), 0.0, 1.0);
   p.ClosedOpen("agent.adam_beta2", agent.adam_beta2(), 0.0, 1.0);
@@ -401,6 +402,14 @@ Status Validate(const RunConfig& cfg) {
     if (!section.ok()) {
       problems.push_back(section.message());
     }
+  }
+  // A block of held actions must not straddle the time-out, whose last
+  // transition bootstraps with gamma^k.
+  const int repeat = cfg.agent().action_repeat();
+  if (repeat >= 1 && cfg.env().max_steps() >= 1 && cfg.env().max_steps() % repeat != 0) {
+    problems.push_back("env.max_steps (" + std::to_string(cfg.env().max_steps()) +
+                       ") must be a multiple of agent.action_repeat (" + std::to_string(repeat) +
+                       ")");
   }
   return problems.empty() ? Status::Ok() : Status::Error(strings::Join(problems, "; "));
 }

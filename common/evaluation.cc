@@ -100,9 +100,24 @@ EvalResult Evaluate(const EnvParams& params, const EvalOptions& options,
   int64_t action_steps = 0;
   std::vector<float> previous_action(static_cast<size_t>(width), 0.0f);
   int active = width;
+  // Action repeat (params.action_repeat = k, agent.action_repeat): the
+  // policy decides at an episode's steps 0, k, 2k, ... and holds the action
+  // in between, as in training.
+  const int repeat = std::max(1, params.action_repeat);
+  std::vector<float> held(static_cast<size_t>(width), 0.0f);
   while (active > 0) {
     env.Observe(obs.data());
     policy(ConstMatrixMap(obs.data(), dim, width), actions.data());
+    if (repeat > 1) {
+      for (int i = 0; i < width; ++i) {
+        const size_t si = static_cast<size_t>(i);
+        if (env.state(i).steps % repeat == 0) {
+          held[si] = actions[si];
+        } else {
+          actions[si] = held[si];
+        }
+      }
+    }
     env.Step(actions.data(), &out);
     active = 0;
     for (int i = 0; i < width; ++i) {

@@ -71,6 +71,8 @@ struct EvalOptions {
   int trace_episodes = 0;  // keep full traces of this many episodes
 };
 
+// With params.action_repeat = k the policy decides every k steps of an
+// episode and its action is held in between (agent.action_repeat).
 EvalResult Evaluate(const EnvParams& params, const EvalOptions& options, const BatchPolicy& policy);
 
 // The actor network as a BatchPolicy (uses `actor`'s buffers).

@@ -20,7 +20,12 @@ RolloutWorker::RolloutWorker(const EnvParams& params, int num_envs, const OuOpti
       slot_episode_(static_cast<size_t>(num_envs)),
       slot_reward_(static_cast<size_t>(num_envs)),
       obs_(static_cast<size_t>(num_envs) * static_cast<size_t>(params.obs_dim())),
-      actions_(static_cast<size_t>(num_envs)) {
+      actions_(static_cast<size_t>(num_envs)),
+      repeat_(std::max(1, params.action_repeat)),
+      gamma_(params.gamma),
+      decision_obs_(obs_.size()),
+      block_reward_(static_cast<size_t>(num_envs), 0.0),
+      block_discount_(static_cast<size_t>(num_envs), 1.0) {
   AIRDROP_CHECK(policy_.input_dim() == params.obs_dim());
   for (int i = 0; i < num_envs; ++i) StartEpisode(i);
 }
@@ -36,26 +41,56 @@ void RolloutWorker::StartEpisode(int slot) {
 void RolloutWorker::Step(TransitionBuffer* out, std::vector<EpisodeRecord>* finished) {
   const int n = env_.num_envs();
   const int dim = env_.obs_dim();
+  const size_t sdim = static_cast<size_t>(dim);
   out->state_dim = dim;
   env_.Observe(obs_.data());
-  // The policy runs in chunks of its buffer size.
+  // The policy runs in chunks of its buffer size; a slot between its
+  // decisions keeps its action (and draws no noise).
   const ConstMatrixMap obs(obs_.data(), dim, n);
   for (int c = 0; c < n; c += policy_.max_batch()) {
     const int len = std::min(policy_.max_batch(), n - c);
     auto mu = policy_.Forward(obs.middleCols(c, len));
     for (int j = 0; j < len; ++j) {
-      const double a = static_cast<double>(mu(0, j)) + noise_.Sample(c + j);
-      actions_[static_cast<size_t>(c) + static_cast<size_t>(j)] =
-          static_cast<float>(std::clamp(a, -1.0, 1.0));
+      const int i = c + j;
+      if (env_.state(i).steps % repeat_ != 0) continue;
+      const double a = static_cast<double>(mu(0, j)) + noise_.Sample(i);
+      actions_[static_cast<size_t>(i)] = static_cast<float>(std::clamp(a, -1.0, 1.0));
+    }
+  }
+  if (repeat_ > 1) {
+    for (int i = 0; i < n; ++i) {
+      if (env_.state(i).steps % repeat_ != 0) continue;
+      const size_t si = static_cast<size_t>(i);
+      std::copy_n(obs_.begin() + static_cast<ptrdiff_t>(si * sdim), sdim,
+                  decision_obs_.begin() + static_cast<ptrdiff_t>(si * sdim));
+      block_reward_[si] = 0.0;
+      block_discount_[si] = 1.0;
     }
   }
   env_.Step(actions_.data(), &step_);
   env_steps_ += static_cast<uint64_t>(n);
-  out->states.insert(out->states.end(), obs_.begin(), obs_.end());
-  out->actions.insert(out->actions.end(), actions_.begin(), actions_.end());
-  out->rewards.insert(out->rewards.end(), step_.reward.begin(), step_.reward.end());
-  out->next_states.insert(out->next_states.end(), step_.next_obs.begin(), step_.next_obs.end());
-  out->terminals.insert(out->terminals.end(), step_.terminal.begin(), step_.terminal.end());
+  if (repeat_ == 1) {
+    out->states.insert(out->states.end(), obs_.begin(), obs_.end());
+    out->actions.insert(out->actions.end(), actions_.begin(), actions_.end());
+    out->rewards.insert(out->rewards.end(), step_.reward.begin(), step_.reward.end());
+    out->next_states.insert(out->next_states.end(), step_.next_obs.begin(), step_.next_obs.end());
+    out->terminals.insert(out->terminals.end(), step_.terminal.begin(), step_.terminal.end());
+  } else {
+    for (int i = 0; i < n; ++i) {
+      const size_t si = static_cast<size_t>(i);
+      block_reward_[si] += block_discount_[si] * static_cast<double>(step_.reward[si]);
+      block_discount_[si] *= gamma_;
+      // env_.state(i).steps counts this step (the slot restarts below).
+      if (!step_.done[si] && env_.state(i).steps % repeat_ != 0) continue;
+      const auto from = decision_obs_.begin() + static_cast<ptrdiff_t>(si * sdim);
+      out->states.insert(out->states.end(), from, from + static_cast<ptrdiff_t>(sdim));
+      out->actions.push_back(actions_[si]);
+      out->rewards.push_back(static_cast<float>(block_reward_[si]));
+      const auto next = step_.next_obs.begin() + static_cast<ptrdiff_t>(si * sdim);
+      out->next_states.insert(out->next_states.end(), next, next + static_cast<ptrdiff_t>(sdim));
+      out->terminals.push_back(step_.terminal[si]);
+    }
+  }
   for (int i = 0; i < n; ++i) {
     const size_t si = static_cast<size_t>(i);
     slot_reward_[si] += step_.reward[si];

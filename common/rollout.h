@@ -63,8 +63,13 @@ class RolloutWorker {
   RolloutWorker(const EnvParams& params, int num_envs, const OuOptions& noise, uint64_t seed,
                 uint64_t actor_index, Mlp policy);
 
-  // One decision step in every environment: appends num_envs transitions to
-  // `out` and one record per finished episode to `finished`.
+  // One environment step in every environment: appends the transitions that
+  // ended to `out` (num_envs of them without action repeat) and one record
+  // per finished episode to `finished`. With params.action_repeat = k an
+  // environment decides (policy plus one noise sample) at its episode's
+  // steps 0, k, 2k, ..., holds that action in between, and its transition
+  // ends after k steps or with the episode: (s at the decision, a,
+  // sum_i gamma^i r_i, the state after, terminal).
   void Step(TransitionBuffer* out, std::vector<EpisodeRecord>* finished);
 
   Mlp& policy() { return policy_; }
@@ -87,6 +92,12 @@ class RolloutWorker {
   std::vector<uint64_t> slot_episode_;
   std::vector<double> slot_reward_;
   std::vector<float> obs_, actions_;
+  // Action repeat: per slot, the observation at its last decision, the
+  // discounted reward since then and the discount of the next step's.
+  int repeat_ = 1;
+  double gamma_ = 1;
+  std::vector<float> decision_obs_;
+  std::vector<double> block_reward_, block_discount_;
   StepOutput step_;
 };
 

@@ -146,7 +146,8 @@ EnvParams::EnvParams(const config::RunConfig& cfg)
       planner_path(cfg.reward().planner_path()),
       observe_edges(cfg.env().observe_edges()),
       edge_ray_range_m(cfg.env().edge_ray_range_m()),
-      gamma(cfg.agent().gamma()) {}
+      gamma(cfg.agent().gamma()),
+      action_repeat(cfg.agent().action_repeat()) {}
 
 EnvParams EnvParams::FromConfig(const config::RunConfig& cfg) { return EnvParams(cfg); }
 
@@ -328,6 +329,11 @@ ValueBounds ValueBoundsOf(const EnvParams& p) {
     term(p.w_manoeuvre, 0, 1, &lo, &hi);
   }
   term(-p.w_smoothness, 0, 1, &lo, &hi);
+  // With action repeat a transition's reward is sum_{i<k} gamma^i r_i, whose
+  // shaping part lies within k times a step's (the terminal reward comes once).
+  const double k = static_cast<double>(std::max(1, p.action_repeat));
+  lo = k * std::min(lo, 0.0);
+  hi = k * std::max(hi, 0.0);
   const double terminal_lo = std::min({0.0, p.win_reward, -p.out_of_bounds_penalty});
   const double terminal_hi = std::max({0.0, p.win_reward, -p.out_of_bounds_penalty});
   const double margin =

@@ -83,6 +83,9 @@ struct EnvParams {
   bool observe_edges = false;
   double edge_ray_range_m = 0;
   double gamma = 0;  // needed by pbrs
+  // agent.action_repeat: the policy decides every action_repeat steps
+  // (common/rollout.h, Evaluate); a transition's reward sums that many steps.
+  int action_repeat = 1;
 
   int obs_dim() const;
 
@@ -208,7 +211,8 @@ double ManoeuvreFactor(double ns_over_max, double delta_psi);                   
 // are always in [-1, 1].
 struct ValueBounds {
   std::vector<float> obs_lo, obs_hi;
-  double reward_lo = 0, reward_hi = 0;  // one step's, terminal reward included
+  double reward_lo = 0,
+         reward_hi = 0;  // one transition's (k steps with action repeat), terminal included
 };
 ValueBounds ValueBoundsOf(const EnvParams& p);
 

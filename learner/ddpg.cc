@@ -35,7 +35,8 @@ DdpgOptions DdpgOptions::FromConfig(const config::RunConfig& cfg) {
   const auto& a = cfg.agent();
   o.actor_lr = static_cast<float>(a.actor_lr());
   o.critic_lr = static_cast<float>(a.critic_lr());
-  o.gamma = static_cast<float>(a.gamma());
+  // One transition spans action_repeat steps (common/rollout.h): gamma^k.
+  o.gamma = static_cast<float>(std::pow(a.gamma(), std::max(1, a.action_repeat())));
   o.tau = static_cast<float>(a.tau());
   o.adam_beta1 = static_cast<float>(a.adam_beta1());
   o.adam_beta2 = static_cast<float>(a.adam_beta2());

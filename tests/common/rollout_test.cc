@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "common/config.h"
+#include "common/evaluation.h"
 #include "common/networks.h"
 
 namespace airdrop {
@@ -118,6 +119,98 @@ TEST(Rollout, FinishedEpisodesAreNumberedAndRestarted) {
   // Every finished episode was replaced: 3 running, all the others done.
   EXPECT_EQ(worker.episodes_started(), finished.size() + 3);
   EXPECT_LE(steps, static_cast<double>(worker.env_steps()));
+}
+
+config::RunConfig TurnRoundRepeating(int repeat) {
+  auto cfg = config::BuildConfig("", config::TURN_ROUND,
+                                 {"agent.action_repeat=" + std::to_string(repeat)});
+  EXPECT_TRUE(cfg.ok()) << cfg.status().message();
+  return cfg.ok() ? *cfg : config::RunConfig();
+}
+
+TEST(Rollout, ActionRepeatHoldsTheActionAndSumsTheDiscountedRewards) {
+  // One environment deciding every 3 steps: replaying its first episode
+  // step by step with the held actions gives each transition's reward
+  // (sum_i gamma^i r_i over the block), its next state and its terminal.
+  constexpr int kRepeat = 3;
+  const config::RunConfig cfg = TurnRoundRepeating(kRepeat);
+  RolloutWorker worker = Worker(cfg, 1, 0);
+  TransitionBuffer buffer;
+  std::vector<EpisodeRecord> finished;
+  Roll(worker, 1, &buffer, &finished);
+  const int steps = finished[0].steps;
+  const size_t blocks = static_cast<size_t>((steps + kRepeat - 1) / kRepeat);
+  ASSERT_GE(buffer.size(), blocks);
+  EXPECT_EQ(worker.env_steps() % kRepeat, 0u);
+
+  const EnvParams params = EnvParams::FromConfig(cfg);
+  VecEnv env(params, 1);
+  env.Reset(0, cfg.seed(), 0);  // actor 0's episode 0
+  const size_t dim = static_cast<size_t>(env.obs_dim());
+  std::vector<float> obs(dim);
+  StepOutput out;
+  double reward = 0, discount = 1;
+  size_t block = 0;
+  int seen_steps = 0;
+  for (int t = 0; t < steps; ++t) {
+    if (t % kRepeat == 0) {
+      env.Observe(obs.data());
+      for (size_t d = 0; d < dim; ++d) ASSERT_EQ(buffer.states[block * dim + d], obs[d]) << t;
+      reward = 0, discount = 1;
+    }
+    const float a = buffer.actions[block];
+    env.Step(&a, &out);
+    ++seen_steps;
+    reward += discount * out.reward[0];
+    discount *= cfg.agent().gamma();
+    if (out.done[0] || (t + 1) % kRepeat == 0) {
+      EXPECT_NEAR(buffer.rewards[block], reward, 1e-6) << "block " << block;
+      for (size_t d = 0; d < dim; ++d) {
+        EXPECT_EQ(buffer.next_states[block * dim + d], out.next_obs[d]) << "block " << block;
+      }
+      EXPECT_EQ(buffer.terminals[block], out.terminal[0]) << "block " << block;
+      ++block;
+    }
+    if (out.done[0]) break;
+  }
+  EXPECT_EQ(seen_steps, steps);
+  EXPECT_EQ(block, blocks);
+}
+
+TEST(Rollout, ActionRepeatHoldsInEvaluationAndBootstrapsWithGammaToTheK) {
+  const config::RunConfig cfg = TurnRoundRepeating(4);
+  EnvParams params = EnvParams::FromConfig(cfg);
+  EXPECT_EQ(params.action_repeat, 4);
+  Mlp actor = MakeInitialActor(cfg);
+  EvalOptions options;
+  options.episodes = 4;
+  options.trace_episodes = 4;
+  const EvalResult r = Evaluate(params, options, MlpPolicy(&actor));
+  int changes_inside_blocks = 0, changes_at_decisions = 0;
+  for (const EpisodeTrace& t : r.traces) {
+    for (size_t i = 1; i < t.actions.size(); ++i) {
+      if (t.actions[i] == t.actions[i - 1]) continue;
+      (i % 4 == 0 ? changes_at_decisions : changes_inside_blocks) += 1;
+    }
+  }
+  EXPECT_EQ(changes_inside_blocks, 0);
+  EXPECT_GT(changes_at_decisions, 0);  // the untrained actor does change its mind
+  // The bounds of a transition's reward cover k steps of shaping.
+  const ValueBounds one = ValueBoundsOf(EnvParams::FromConfig(TurnRound()));
+  const ValueBounds four = ValueBoundsOf(params);
+  EXPECT_LT(four.reward_lo, one.reward_lo);
+  EXPECT_GT(four.reward_hi, one.reward_hi);
+}
+
+TEST(Rollout, ActionRepeatMustDivideTheStepLimit) {
+  auto bad = config::BuildConfig("", config::TURN_ROUND, {"agent.action_repeat=7"});
+  ASSERT_FALSE(bad.ok());  // turn round's 300 steps
+  EXPECT_NE(bad.status().message().find("env.max_steps (300) must be a multiple of "
+                                        "agent.action_repeat (7)"),
+            std::string::npos)
+      << bad.status().message();
+  EXPECT_FALSE(config::BuildConfig("", config::TURN_ROUND, {"agent.action_repeat=0"}).ok());
+  EXPECT_TRUE(config::BuildConfig("", config::DROP, {"agent.action_repeat=4"}).ok());
 }
 
 }  // namespace

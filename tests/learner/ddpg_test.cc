@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include "common/config.h"
+
 namespace airdrop {
 namespace {
 
@@ -208,6 +210,16 @@ TEST(Ddpg, PolicySmoothnessPullsNeighbouringActionsTogether) {
   EXPECT_GT(gap_after(0.0f, false), 0.5f * initial);  // the control: no term
   EXPECT_LT(gap_after(10.0f, false), 0.2f * initial);
   EXPECT_GT(gap_after(10.0f, true), 0.5f * initial);
+}
+
+TEST(Ddpg, ActionRepeatBootstrapsWithGammaToTheK) {
+  // A transition spans agent.action_repeat steps (common/rollout.h).
+  auto cfg = config::BuildConfig("", config::DROP, {"agent.action_repeat=4"});
+  ASSERT_TRUE(cfg.ok()) << cfg.status().message();
+  EXPECT_FLOAT_EQ(DdpgOptions::FromConfig(*cfg).gamma, std::pow(0.99f, 4.0f));
+  auto paper = config::BuildConfig("", config::DROP, {});
+  ASSERT_TRUE(paper.ok());
+  EXPECT_FLOAT_EQ(DdpgOptions::FromConfig(*paper).gamma, 0.99f);
 }
 
 }  // namespace
