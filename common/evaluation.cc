@@ -111,7 +111,7 @@ EvalResult Evaluate(const EnvParams& params, const EvalOptions& options,
     if (repeat > 1) {
       for (int i = 0; i < width; ++i) {
         const size_t si = static_cast<size_t>(i);
-        if (env.state(i).steps % repeat == 0) {
+        if (IsDecisionStep(env.state(i), params)) {
           held[si] = actions[si];
         } else {
           actions[si] = held[si];

@@ -1,6 +1,7 @@
 #include "common/rollout.h"
 
 #include <algorithm>
+#include <cmath>
 #include <utility>
 
 namespace airdrop {
@@ -21,11 +22,12 @@ RolloutWorker::RolloutWorker(const EnvParams& params, int num_envs, const OuOpti
       slot_reward_(static_cast<size_t>(num_envs)),
       obs_(static_cast<size_t>(num_envs) * static_cast<size_t>(params.obs_dim())),
       actions_(static_cast<size_t>(num_envs)),
-      repeat_(std::max(1, params.action_repeat)),
-      gamma_(params.gamma),
+      params_(params),
       decision_obs_(obs_.size()),
-      block_reward_(static_cast<size_t>(num_envs), 0.0),
-      block_discount_(static_cast<size_t>(num_envs), 1.0) {
+      block_reward_(static_cast<size_t>(num_envs), 0.0) {
+  for (int j = 0; j < std::max(1, params.action_repeat); ++j) {
+    block_discount_by_step_.push_back(std::pow(params.gamma, j));
+  }
   AIRDROP_CHECK(policy_.input_dim() == params.obs_dim());
   for (int i = 0; i < num_envs; ++i) StartEpisode(i);
 }
@@ -52,24 +54,24 @@ void RolloutWorker::Step(TransitionBuffer* out, std::vector<EpisodeRecord>* fini
     auto mu = policy_.Forward(obs.middleCols(c, len));
     for (int j = 0; j < len; ++j) {
       const int i = c + j;
-      if (env_.state(i).steps % repeat_ != 0) continue;
+      if (!IsDecisionStep(env_.state(i), params_)) continue;
       const double a = static_cast<double>(mu(0, j)) + noise_.Sample(i);
       actions_[static_cast<size_t>(i)] = static_cast<float>(std::clamp(a, -1.0, 1.0));
     }
   }
-  if (repeat_ > 1) {
+  const bool repeat = params_.action_repeat > 1;
+  if (repeat) {
     for (int i = 0; i < n; ++i) {
-      if (env_.state(i).steps % repeat_ != 0) continue;
+      if (!IsDecisionStep(env_.state(i), params_)) continue;
       const size_t si = static_cast<size_t>(i);
       std::copy_n(obs_.begin() + static_cast<ptrdiff_t>(si * sdim), sdim,
                   decision_obs_.begin() + static_cast<ptrdiff_t>(si * sdim));
       block_reward_[si] = 0.0;
-      block_discount_[si] = 1.0;
     }
   }
   env_.Step(actions_.data(), &step_);
   env_steps_ += static_cast<uint64_t>(n);
-  if (repeat_ == 1) {
+  if (!repeat) {
     out->states.insert(out->states.end(), obs_.begin(), obs_.end());
     out->actions.insert(out->actions.end(), actions_.begin(), actions_.end());
     out->rewards.insert(out->rewards.end(), step_.reward.begin(), step_.reward.end());
@@ -78,10 +80,11 @@ void RolloutWorker::Step(TransitionBuffer* out, std::vector<EpisodeRecord>* fini
   } else {
     for (int i = 0; i < n; ++i) {
       const size_t si = static_cast<size_t>(i);
-      block_reward_[si] += block_discount_[si] * static_cast<double>(step_.reward[si]);
-      block_discount_[si] *= gamma_;
       // env_.state(i).steps counts this step (the slot restarts below).
-      if (!step_.done[si] && env_.state(i).steps % repeat_ != 0) continue;
+      const int in_block = (env_.state(i).steps - 1) % params_.action_repeat;
+      block_reward_[si] += block_discount_by_step_[static_cast<size_t>(in_block)] *
+                           static_cast<double>(step_.reward[si]);
+      if (!step_.done[si] && !IsDecisionStep(env_.state(i), params_)) continue;
       const auto from = decision_obs_.begin() + static_cast<ptrdiff_t>(si * sdim);
       out->states.insert(out->states.end(), from, from + static_cast<ptrdiff_t>(sdim));
       out->actions.push_back(actions_[si]);

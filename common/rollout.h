@@ -92,12 +92,11 @@ class RolloutWorker {
   std::vector<uint64_t> slot_episode_;
   std::vector<double> slot_reward_;
   std::vector<float> obs_, actions_;
-  // Action repeat: per slot, the observation at its last decision, the
-  // discounted reward since then and the discount of the next step's.
-  int repeat_ = 1;
-  double gamma_ = 1;
+  // Action repeat: per slot, the observation at its last decision and the
+  // discounted reward since then; gamma^j for the block's j-th step.
+  EnvParams params_;
   std::vector<float> decision_obs_;
-  std::vector<double> block_reward_, block_discount_;
+  std::vector<double> block_reward_, block_discount_by_step_;
   StepOutput step_;
 };
 

@@ -331,9 +331,11 @@ ValueBounds ValueBoundsOf(const EnvParams& p) {
   term(-p.w_smoothness, 0, 1, &lo, &hi);
   // With action repeat a transition's reward is sum_{i<k} gamma^i r_i, whose
   // shaping part lies within k times a step's (the terminal reward comes once).
-  const double k = static_cast<double>(std::max(1, p.action_repeat));
-  lo = k * std::min(lo, 0.0);
-  hi = k * std::max(hi, 0.0);
+  if (p.action_repeat > 1) {
+    const double k = static_cast<double>(p.action_repeat);
+    lo = k * std::min(lo, 0.0);
+    hi = k * std::max(hi, 0.0);
+  }
   const double terminal_lo = std::min({0.0, p.win_reward, -p.out_of_bounds_penalty});
   const double terminal_hi = std::max({0.0, p.win_reward, -p.out_of_bounds_penalty});
   const double margin =

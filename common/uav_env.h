@@ -16,6 +16,7 @@
 // distinct threads, one object must not be used concurrently.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -140,6 +141,12 @@ double GroundTrack(double psi, double wind_x, double wind_z, double speed);
 // |wrap(chi - psi_run)| <= run_in_tolerance_rad. Baselines and evaluation
 // use this one definition.
 bool IsDropWin(const UavState& s, const EnvParams& p);
+// agent.action_repeat: the policy decides at an episode's steps 0, k, 2k, ...
+// and holds its action in between (training, common/rollout.h, and
+// evaluation use this one rule).
+inline bool IsDecisionStep(const UavState& s, const EnvParams& p) {
+  return s.steps % std::max(1, p.action_repeat) == 0;
+}
 // The largest wind speed the model can produce: wind_max_mps, plus
 // sqrt(2) x the per-component gust clip with gusts.
 double WindSpeedBound(const EnvParams& p);
