@@ -27,6 +27,7 @@ struct TaskDefaults {
   double w_manoeuvre;
   int32_t validate_every;
   bool twin_critics;
+  int32_t action_repeat;
 };
 
 // ===========================================================================
@@ -62,12 +63,21 @@ struct TaskDefaults {
 //     reached 51 % (425 time-outs); pbrs on the planner's path 71 % with
 //     gamma 0.998 and collapsed with 0.99 (pbrs telescopes: far from the
 //     drop point the critic's true Q is nearly flat); progress 93-95 %.
-//   - learn_every 8 (guidance: 64) and a replay of 100000 transitions
-//     (about 200 episodes): with guidance's 64 and 15000 every setting
-//     collapsed and recovered again and again (validation 0-93 %); with 8
-//     or 4 the validation stays at 88-97 % after 500 episodes (16: still
-//     collapsed; 4 was no better than 8 and takes 1.4x as long).
+//   - without action repeat, learn_every 8 (guidance: 64) and a replay
+//     of 100000 transitions (about 200 episodes; 800 with repeat 4):
+//     with guidance's 64 and 15000 every setting collapsed and recovered
+//     again and again (validation 0-93 %); with 8 or 4 the validation
+//     stays at 88-97 % after 500 episodes (16: still collapsed; 4 was no
+//     better than 8 and takes 1.4x as long).
 //   - 3000 episodes: long enough for the validation to settle.
+//   - action_repeat 4 with learn_every 2 (one update per 8 environment
+//     steps, as learn_every 8 without repeat): the agent decides every 2 s
+//     and holds its action. 96.9 % [96.5, 97.3] over seeds 1-5 in process
+//     against 96.1 % without, and the planner's win rate in the 0-5 and
+//     5-10 m/s bands; with T = 0.5 s one action changes Q too little for
+//     the critic to tell a straight leg from a slight curve (README,
+//     "Action repeat"). Seed 1: repeat 2 94.9 %, repeat 4 with
+//     learn_every 8 (4x fewer updates) 95.2 %.
 // ===========================================================================
 TaskDefaults TaskDefaultsFor(Task task) {
   const auto pick = [task](auto turn_round, auto guidance, auto drop) {
@@ -85,7 +95,7 @@ TaskDefaults TaskDefaultsFor(Task task) {
       .wind_min_mps   = pick(0.0,           0.0,                   0.0),
       .wind_max_mps   = pick(0.0,           0.0,                   15.0),
       .episodes       = pick(1000,          6000,                  3000),
-      .learn_every    = pick(32,            64,                    8),
+      .learn_every    = pick(32,            64,                    2),
       .batch_size     = pick(32,            64,                    64),
       .capacity       = pick(5000,          10000,                 100000),
       .actor_hidden   = pick(Sizes{32, 64}, Sizes{32, 64, 64},     Sizes{64, 64, 64}),
@@ -96,6 +106,7 @@ TaskDefaults TaskDefaultsFor(Task task) {
       .w_manoeuvre    = pick(0.25,          0.5,                   0.0),
       .validate_every = pick(50,            100,                   100),
       .twin_critics   = pick(false,         true,                  true),
+      .action_repeat  = pick(1,             1,                     4),
   };
   // clang-format on
 }
@@ -151,6 +162,9 @@ void ResolveDefaults(RunConfig* cfg) {
   AgentConfig* agent = cfg->mutable_agent();
   if (!agent->has_twin_critics()) {
     agent->set_twin_critics(d.twin_critics);
+  }
+  if (!agent->has_action_repeat()) {
+    agent->set_action_repeat(d.action_repeat);
   }
   if (agent->actor_hidden_size() == 0) {
     agent->mutable_actor_hidden()->Add(d.actor_hidden.begin(), d.actor_hidden.end());

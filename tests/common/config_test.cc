@@ -133,6 +133,7 @@ TEST(ConfigDefaults, TurnRoundTaskValuesMatchSpec) {
   EXPECT_EQ(cfg.replay().capacity(), 5000);
   EXPECT_EQ(cfg.replay().min_size(), 32);
   EXPECT_EQ(cfg.replay().samples_per_insert_tolerance(), 512.0);
+  EXPECT_EQ(cfg.agent().action_repeat(), 1);  // the paper: decide every step
   EXPECT_EQ(Sizes(cfg.agent().actor_hidden()), (std::vector<int32_t>{32, 64}));
   EXPECT_EQ(Sizes(cfg.agent().critic_hidden()), (std::vector<int32_t>{32, 64}));
   EXPECT_EQ(cfg.reward().mode(), PBRS);
@@ -150,6 +151,7 @@ TEST(ConfigDefaults, GuidanceTaskValuesMatchSpec) {
   EXPECT_EQ(cfg.replay().capacity(), 10000);
   EXPECT_EQ(cfg.replay().min_size(), 64);
   EXPECT_EQ(cfg.replay().samples_per_insert_tolerance(), 1024.0);
+  EXPECT_EQ(cfg.agent().action_repeat(), 1);
   EXPECT_EQ(Sizes(cfg.agent().actor_hidden()), (std::vector<int32_t>{32, 64, 64}));
   EXPECT_EQ(Sizes(cfg.agent().critic_hidden()), (std::vector<int32_t>{32, 64, 64, 64}));
   EXPECT_EQ(cfg.reward().mode(), PBRS);
@@ -158,8 +160,8 @@ TEST(ConfigDefaults, GuidanceTaskValuesMatchSpec) {
   EXPECT_EQ(cfg.reward().w_heading(), 0.5);
 }
 
-// SPEC 6: guidance's networks; progress along the planner's path; more
-// updates per step and a larger replay (config_defaults.cc).
+// SPEC 6: wider networks; progress along the planner's path; action repeat
+// 4; more updates per step and a larger replay (config_defaults.cc).
 TEST(ConfigDefaults, DropTaskValues) {
   const RunConfig cfg = DefaultConfig(DROP);
   EXPECT_EQ(cfg.env().max_steps(), 1500);
@@ -168,9 +170,11 @@ TEST(ConfigDefaults, DropTaskValues) {
   EXPECT_EQ(cfg.env().drop_radius_m(), 200.0);
   EXPECT_EQ(cfg.schedule().episodes(), 3000);
   EXPECT_EQ(cfg.schedule().validate_every_episodes(), 100);
-  EXPECT_EQ(cfg.replay().learn_every(), 8);
+  EXPECT_EQ(cfg.replay().learn_every(), 2);  // per 4-step transition
   EXPECT_EQ(cfg.replay().batch_size(), 64);
   EXPECT_EQ(cfg.replay().capacity(), 100000);
+  EXPECT_EQ(cfg.agent().action_repeat(), 4);
+  EXPECT_EQ(cfg.env().max_steps() % cfg.agent().action_repeat(), 0);
   EXPECT_EQ(Sizes(cfg.agent().actor_hidden()), (std::vector<int32_t>{64, 64, 64}));
   EXPECT_EQ(Sizes(cfg.agent().critic_hidden()), (std::vector<int32_t>{64, 128, 128, 64}));
   EXPECT_TRUE(cfg.agent().twin_critics());

@@ -214,10 +214,13 @@ TEST(Ddpg, PolicySmoothnessPullsNeighbouringActionsTogether) {
 
 TEST(Ddpg, ActionRepeatBootstrapsWithGammaToTheK) {
   // A transition spans agent.action_repeat steps (common/rollout.h).
-  auto cfg = config::BuildConfig("", config::DROP, {"agent.action_repeat=4"});
+  auto cfg = config::BuildConfig("", config::DROP, {});  // drop's default: 4
   ASSERT_TRUE(cfg.ok()) << cfg.status().message();
   EXPECT_FLOAT_EQ(DdpgOptions::FromConfig(*cfg).gamma, std::pow(0.99f, 4.0f));
-  auto paper = config::BuildConfig("", config::DROP, {});
+  auto two = config::BuildConfig("", config::GUIDANCE, {"agent.action_repeat=2"});
+  ASSERT_TRUE(two.ok()) << two.status().message();
+  EXPECT_FLOAT_EQ(DdpgOptions::FromConfig(*two).gamma, 0.99f * 0.99f);
+  auto paper = config::BuildConfig("", config::DROP, {"agent.action_repeat=1"});
   ASSERT_TRUE(paper.ok());
   EXPECT_FLOAT_EQ(DdpgOptions::FromConfig(*paper).gamma, 0.99f);
 }
