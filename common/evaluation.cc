@@ -197,6 +197,11 @@ BatchPolicy MlpPolicy(Mlp* actor) {
   };
 }
 
+EnvParams BaselineParams(EnvParams params) {
+  params.action_repeat = 1;
+  return params;
+}
+
 BatchPolicy ProportionalPolicy(const EnvParams& params) {
   const double gain = params.speed / (params.gravity * params.step_s);
   // delta_psi / pi: row 1 after d_LOS for guidance and drop (uav_env.h).

@@ -75,6 +75,12 @@ struct EvalOptions {
 // episode and its action is held in between (agent.action_repeat).
 EvalResult Evaluate(const EnvParams& params, const EvalOptions& options, const BatchPolicy& policy);
 
+// The environment a baseline (ProportionalPolicy, DubinsDropPolicy) is
+// tested in: `params` with action_repeat 1. Action repeat is the learned
+// agent's (drop's default holds for 4 steps); a baseline controller decides
+// every step, at its best, whatever the task's default.
+EnvParams BaselineParams(EnvParams params);
+
 // The actor network as a BatchPolicy (uses `actor`'s buffers).
 BatchPolicy MlpPolicy(Mlp* actor);
 // SPEC 5 reference controller: N_s = clip(delta_psi * v / (g T)).

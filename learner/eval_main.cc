@@ -235,7 +235,8 @@ int main(int argc, char** argv) {
   parser.AddValue(
       "baseline", "proportional|dubins",
       "evaluate a reference controller instead (needs --task): the proportional "
-      "heading controller (SPEC 5), or for drop the Dubins planner (SPEC 6)",
+      "heading controller (SPEC 5), or for drop the Dubins planner (SPEC 6); a "
+      "baseline decides every step (agent.action_repeat is the learned agent's)",
       [&](const std::string& v) {
         if (v != "proportional" && v != "dubins") {
           return Status::Error("unknown baseline '" + v + "' (expected proportional or dubins)");
@@ -337,6 +338,9 @@ int main(int argc, char** argv) {
       return 2;
     }
     cfg = *built;
+    // A baseline decides every step, whatever the task's action repeat
+    // (airdrop::BaselineParams), and the echoed configuration says so.
+    cfg.mutable_agent()->set_action_repeat(1);
     if (o.baseline == "dubins") {
       if (cfg.task() != airdrop::config::DROP) {
         std::fprintf(stderr,

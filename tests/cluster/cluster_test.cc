@@ -322,6 +322,29 @@ TEST_F(ClusterTest, DropRunsOnTheClusterWithWindBands) {
   std::printf("[cluster] run_local drop 2 actors 40 episodes: %.1f s\n", r.seconds);
 }
 
+// Drop's default holds the learned agent's action for 4 steps
+// (agent.action_repeat); airdrop-eval's baselines decide every step
+// whatever the task's default, so the planner is compared at its best: the
+// same result as with agent.action_repeat=1 given, and the echoed
+// configuration says 1.
+TEST_F(ClusterTest, DropBaselinesDecideEveryStepWhateverTheTasksActionRepeat) {
+  int calls = 0;
+  const auto eval = [&](std::vector<std::string> args) {
+    args.insert(args.begin(), {"--task", "drop", "--baseline", "dubins"});
+    const RunResult r = RunToCompletion(
+        Process(Paths::Eval(), args, "eval-" + std::to_string(++calls)), seconds(120));
+    EXPECT_EQ(r.exit_code, std::optional<int>(0)) << r.output;
+    return r.output;
+  };
+  const std::string checked = eval({"--check-config"});
+  EXPECT_NE(checked.find("action_repeat: 1\n"), std::string::npos) << checked;
+  const std::string by_default = eval({"--eval-episodes", "100", "--json"});
+  const std::string every_step =
+      eval({"--eval-episodes", "100", "--json", "--set", "agent.action_repeat=1"});
+  EXPECT_NE(by_default.find("\"wins\""), std::string::npos) << by_default;
+  EXPECT_EQ(by_default, every_step);
+}
+
 // ---------------------------------------------------------------------------
 // 2. Several actor counts: the rate limiter holds about one sample per insert.
 

@@ -566,7 +566,7 @@ TEST(DropEvaluation, ProportionalControllerReadsDeltaPsiFromRowOne) {
 }
 
 TEST(DropEvaluation, ReportsWinsByWindBand) {
-  const EnvParams p = Drop();
+  const EnvParams p = BaselineParams(Drop());
   EvalOptions options;
   options.episodes = 120;
   const EvalResult r = Evaluate(p, options, ProportionalPolicy(p));

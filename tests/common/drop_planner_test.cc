@@ -395,7 +395,8 @@ TEST(DropSimulatorAgreesWithTheModel, SameObservationRowsAndWinRule) {
 // In the model's own drop task (Evaluate, SPEC 6's evaluation), on the same
 // episodes: the planner far above the proportional controller.
 TEST(DubinsDropPolicyInTheModel, WinsFarMoreThanTheProportionalController) {
-  const EnvParams p = EnvParams::FromConfig(config::DefaultConfig(config::DROP));
+  const EnvParams p = BaselineParams(EnvParams::FromConfig(config::DefaultConfig(config::DROP)));
+  ASSERT_EQ(p.action_repeat, 1);  // drop's default holds for 4; baselines do not
   EvalOptions o;
   o.episodes = 400;
   o.seed = 515000;  // neither the evaluation (990000) nor the validation seed
