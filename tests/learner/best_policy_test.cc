@@ -134,6 +134,8 @@ TEST(BestPolicyKeeper, ValidatesOncePerPeriodAndWritesCsv) {
   ASSERT_EQ(lines.size(), 4u);
   EXPECT_EQ(lines[0], "episode,updates,win_rate,best_win_rate,wall_seconds");
   EXPECT_EQ(lines[2].rfind("25,9,", 0), 0u) << lines[2];
+  in.close();
+  std::remove(path.c_str());  // leave nothing behind in the temporary folder
 }
 
 }  // namespace
