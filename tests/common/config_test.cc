@@ -187,6 +187,23 @@ TEST(ConfigDefaults, DropTaskValues) {
   EXPECT_EQ(ObservationDim(DROP, true), 10);
 }
 
+// A policy or checkpoint saved before agent.action_repeat existed has no
+// such field: it was trained deciding every step, and is read so, not with
+// drop's default of 4 (ResolveDefaults fills only configurations being
+// built; saved ones are read as they are).
+TEST(ConfigDefaults, SavedConfigWithoutActionRepeatDecidesEveryStep) {
+  RunConfig saved = DefaultConfig(DROP);
+  saved.mutable_agent()->clear_action_repeat();
+  std::string text;
+  ASSERT_TRUE(google::protobuf::TextFormat::PrintToString(saved, &text));
+  ASSERT_EQ(text.find("action_repeat"), std::string::npos);
+  RunConfig read;
+  ASSERT_TRUE(google::protobuf::TextFormat::ParseFromString(text, &read));
+  EXPECT_EQ(read.agent().action_repeat(), 1);
+  EXPECT_TRUE(Validate(read).ok()) << Validate(read).message();
+  EXPECT_EQ(DefaultConfig(DROP).agent().action_repeat(), 4);
+}
+
 TEST(ConfigDefaults, EveryFieldIsSetAndValid) {
   for (const Task task : {TURN_ROUND, GUIDANCE, DROP}) {
     const RunConfig cfg = DefaultConfig(task);
