@@ -286,15 +286,21 @@ TEST_F(ClusterTest, ShortClusterRunEndToEnd) {
 // their bounds, and the report has the win rate by wind band. Plumbing
 // only, kept short for the sanitizer presets (the planner's reward costs
 // each step about 40 us, far more under ASan): episodes of at most 300
-// steps, 40 of them, 60 test episodes.
+// steps, 40 of them, 60 test episodes. With drop's action repeat of 4 they
+// make about 3700 transitions, fewer than the two actors' flow-control
+// windows of 32 batches of 64 hold in flight (actor_app.cc), so the actors
+// could finish the episode budget before the learner's first batch and
+// the run would end untrained; a batch of 16 makes the windows 4x smaller
+// and the replay's rate limiter holds the actors back as in a full run.
 TEST_F(ClusterTest, DropRunsOnTheClusterWithWindBands) {
   DomainLease domain;
   const std::string out = Path("run");
-  const RunResult r = RunToCompletion(
-      RunLocal({"--task", "drop", "--actors", "2", "--episodes", "40", "--domain", domain.str(),
-                "--out", out, "--set", "env.max_steps=300", "--set", "eval.episodes=60"},
-               "run_local"),
-      seconds(180));
+  const RunResult r =
+      RunToCompletion(RunLocal({"--task", "drop", "--actors", "2", "--episodes", "40", "--domain",
+                                domain.str(), "--out", out, "--set", "env.max_steps=300", "--set",
+                                "eval.episodes=60", "--set", "replay.batch_size=16"},
+                               "run_local"),
+                      seconds(180));
   ASSERT_TRUE(r.exit_code.has_value()) << "run_local.sh did not finish in 180 s\n" << LogTails(out);
   ASSERT_EQ(*r.exit_code, 0) << r.output << r.errors << LogTails(out);
   const google::protobuf::Struct report = ReadJson(out + "/report.json");
@@ -324,25 +330,17 @@ TEST_F(ClusterTest, DropRunsOnTheClusterWithWindBands) {
 
 // Drop's default holds the learned agent's action for 4 steps
 // (agent.action_repeat); airdrop-eval's baselines decide every step
-// whatever the task's default, so the planner is compared at its best: the
-// same result as with agent.action_repeat=1 given, and the echoed
-// configuration says 1.
+// whatever the task's default (BaselineParams, whose effect on the
+// evaluation drop_planner_test checks), and the echoed configuration says
+// so.
 TEST_F(ClusterTest, DropBaselinesDecideEveryStepWhateverTheTasksActionRepeat) {
-  int calls = 0;
-  const auto eval = [&](std::vector<std::string> args) {
-    args.insert(args.begin(), {"--task", "drop", "--baseline", "dubins"});
-    const RunResult r = RunToCompletion(
-        Process(Paths::Eval(), args, "eval-" + std::to_string(++calls)), seconds(120));
-    EXPECT_EQ(r.exit_code, std::optional<int>(0)) << r.output;
-    return r.output;
-  };
-  const std::string checked = eval({"--check-config"});
-  EXPECT_NE(checked.find("action_repeat: 1\n"), std::string::npos) << checked;
-  const std::string by_default = eval({"--eval-episodes", "100", "--json"});
-  const std::string every_step =
-      eval({"--eval-episodes", "100", "--json", "--set", "agent.action_repeat=1"});
-  EXPECT_NE(by_default.find("\"wins\""), std::string::npos) << by_default;
-  EXPECT_EQ(by_default, every_step);
+  SpawnOptions o =
+      Process(Paths::Eval(), {"--task", "drop", "--baseline", "dubins", "--check-config"}, "eval");
+  o.stderr_path = Path("eval.err");
+  const RunResult r = RunToCompletion(o, seconds(60));
+  ASSERT_EQ(r.exit_code, std::optional<int>(0)) << r.errors;
+  EXPECT_NE(r.output.find("action_repeat: 1\n"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("action_repeat: 4"), std::string::npos) << r.output;
 }
 
 // ---------------------------------------------------------------------------

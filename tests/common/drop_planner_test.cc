@@ -409,5 +409,24 @@ TEST(DubinsDropPolicyInTheModel, WinsFarMoreThanTheProportionalController) {
   EXPECT_LT(proportional.win_rate, 0.5 * dubins.win_rate);
 }
 
+// Drop's default holds a policy's action for 4 steps; a baseline is tested
+// deciding every step (BaselineParams, airdrop-eval --baseline): the same
+// episodes as with action_repeat 1 given, and not those of the planner
+// holding its action.
+TEST(DubinsDropPolicyInTheModel, BaselinesDecideEveryStepWhateverTheTasksActionRepeat) {
+  const EnvParams held = EnvParams::FromConfig(config::DefaultConfig(config::DROP));
+  ASSERT_EQ(held.action_repeat, 4);
+  EnvParams every_step = held;
+  every_step.action_repeat = 1;
+  EvalOptions o;
+  o.episodes = 100;
+  o.seed = 515000;
+  const EvalResult baseline = Evaluate(BaselineParams(held), o, DubinsDropPolicy(held));
+  const EvalResult reference = Evaluate(every_step, o, DubinsDropPolicy(every_step));
+  const EvalResult holding = Evaluate(held, o, DubinsDropPolicy(held));
+  EXPECT_EQ(baseline.ToJson(), reference.ToJson());
+  EXPECT_NE(baseline.ToJson(), holding.ToJson()) << "holding for 4 steps changes the flights";
+}
+
 }  // namespace
 }  // namespace airdrop
