@@ -338,8 +338,9 @@ int main(int argc, char** argv) {
       return 2;
     }
     cfg = *built;
-    // A baseline decides every step, whatever the task's action repeat
-    // (airdrop::BaselineParams below), and the echoed configuration says so.
+    // A baseline decides every step, whatever the task's action repeat (as
+    // airdrop::BaselineParams): set in the configuration, so the evaluation
+    // and the echoed configuration both follow it.
     cfg.mutable_agent()->set_action_repeat(1);
     if (o.baseline == "dubins") {
       if (cfg.task() != airdrop::config::DROP) {
@@ -353,9 +354,7 @@ int main(int argc, char** argv) {
     }
   }
   if (run.check_config()) return airdrop::cli::PrintCheckedConfig(cfg, "airdrop-eval");
-  const airdrop::EnvParams params =
-      o.baseline.empty() ? airdrop::EnvParams::FromConfig(cfg)
-                         : airdrop::BaselineParams(airdrop::EnvParams::FromConfig(cfg));
+  const airdrop::EnvParams params = airdrop::EnvParams::FromConfig(cfg);
   airdrop::EvalOptions eo;
   eo.episodes = o.episodes > 0 ? o.episodes : cfg.eval().episodes();
   eo.seed = o.seed >= 0 ? static_cast<uint64_t>(o.seed) : cfg.eval().seed();
