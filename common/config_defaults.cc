@@ -28,6 +28,7 @@ struct TaskDefaults {
   int32_t validate_every;
   bool twin_critics;
   int32_t action_repeat;
+  bool observe_planner;
 };
 
 // ===========================================================================
@@ -78,6 +79,13 @@ struct TaskDefaults {
 //     the critic to tell a straight leg from a slight curve (README,
 //     "Action repeat"). Seed 1: repeat 2 94.9 %, repeat 4 with
 //     learn_every 8 (4x fewer updates) 95.2 %.
+//   - env.observe_planner: the Dubins planner's command as an eighth
+//     observation row. 97.1 % over seeds 1-5 in process against 96.9 %
+//     without, and by wind band 97.7 / 97.6 / 96.2 % against 97.7 / 97.4 /
+//     95.7 % (the planner: 97.5 / 97.7 / 96.2 %): without it the 10-15 m/s
+//     band stayed half a point under the planner whatever else was tried
+//     (README, "Drop results"). With edge rays as well 96.6 % (seeds 1-4),
+//     with action repeat 2 96.9 % (seeds 1-2).
 // ===========================================================================
 TaskDefaults TaskDefaultsFor(Task task) {
   const auto pick = [task](auto turn_round, auto guidance, auto drop) {
@@ -107,6 +115,7 @@ TaskDefaults TaskDefaultsFor(Task task) {
       .validate_every = pick(50,            100,                   100),
       .twin_critics   = pick(false,         true,                  true),
       .action_repeat  = pick(1,             1,                     4),
+      .observe_planner = pick(false,        false,                 true),
   };
   // clang-format on
 }
@@ -132,6 +141,9 @@ void ResolveDefaults(RunConfig* cfg) {
   }
   if (!env->has_wind_max_mps()) {
     env->set_wind_max_mps(d.wind_max_mps);
+  }
+  if (!env->has_observe_planner()) {
+    env->set_observe_planner(d.observe_planner);
   }
 
   ScheduleConfig* schedule = cfg->mutable_schedule();

@@ -152,12 +152,13 @@ void CheckWind(const EnvConfig& env, Problems* p) {
 bool PaperModeUsesHeading(Task task) { return task == TURN_ROUND || task == TASK_UNSPECIFIED; }
 bool PaperModeUsesDistance(Task task) { return task == GUIDANCE; }
 
-int ObservationDim(Task task, bool observe_edges) {
+int ObservationDim(Task task, bool observe_edges, bool observe_planner) {
   int dim = 2;  // turn round: delta_psi, N_s (SPEC 2)
   if (task == GUIDANCE) {
     dim = 3;  // d_LOS, delta_psi, N_s (SPEC 2)
   } else if (task == DROP) {
-    dim = 7;  // guidance's, run-in angles and the wind (SPEC 6; uav_env.h)
+    dim = 7;                     // guidance's, run-in angles and the wind (SPEC 6; uav_env.h)
+    if (observe_planner) ++dim;  // the Dubins planner's command
   }
   return dim + (observe_edges ? 3 : 0);
 }
@@ -396,12 +397,19 @@ Status Validate(const RunConfig& cfg) {
   }
   for (const Status& section :
        {ValidateEnv(cfg.env()), ValidateReward(cfg.reward(), cfg.task()),
-        ValidateAgent(cfg.agent(), ObservationDim(cfg.task(), cfg.env().observe_edges())),
+        ValidateAgent(cfg.agent(), ObservationDim(cfg.task(), cfg.env().observe_edges(),
+                                                  cfg.env().observe_planner())),
         ValidateNoise(cfg.noise()), ValidateReplay(cfg.replay()), ValidateSchedule(cfg.schedule()),
         ValidateEval(cfg.eval())}) {
     if (!section.ok()) {
       problems.push_back(section.message());
     }
+  }
+  if (cfg.env().observe_planner() && cfg.task() != DROP && cfg.task() != TASK_UNSPECIFIED) {
+    problems.push_back(
+        "env.observe_planner is defined for drop only (the planner flies to a run-in heading), "
+        "not " +
+        TaskName(cfg.task()));
   }
   // A block of held actions must not straddle the time-out, whose last
   // transition bootstraps with gamma^k.

@@ -69,7 +69,8 @@ bool PaperModeUsesHeading(Task task);
 bool PaperModeUsesDistance(Task task);
 
 // dim(S) of `task` (SPEC 2: 2 for turn round, 3 for guidance; SPEC 6: 7 for
-// drop, uav_env.h), plus the three edge rays with env.observe_edges.
-int ObservationDim(Task task, bool observe_edges);
+// drop, uav_env.h), plus drop's planner row with env.observe_planner and
+// the three edge rays with env.observe_edges.
+int ObservationDim(Task task, bool observe_edges, bool observe_planner = false);
 
 }  // namespace airdrop::config

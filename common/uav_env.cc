@@ -62,6 +62,10 @@ void WriteObservationOf(const EnvParams& p, const UavState& s, double delta_psi,
     obs[4] = static_cast<float>(WrapPi(s.psi_run - psi_los) / kPi);
     obs[5] = static_cast<float>((s.wind_x * cos_psi + s.wind_z * sin_psi) / p.speed);
     obs[6] = static_cast<float>((-s.wind_x * sin_psi + s.wind_z * cos_psi) / p.speed);
+    if (p.observe_planner) {
+      obs[7] = static_cast<float>(DubinsDropPlanner(p, {}).Action(obs));
+      ++obs;
+    }
     obs += 7;
   } else {
     obs[0] = static_cast<float>(delta_psi / kPi);
@@ -145,13 +149,16 @@ EnvParams::EnvParams(const config::RunConfig& cfg)
       run_in_leg_m(cfg.reward().run_in_leg_m()),
       planner_path(cfg.reward().planner_path()),
       observe_edges(cfg.env().observe_edges()),
+      observe_planner(cfg.env().observe_planner()),
       edge_ray_range_m(cfg.env().edge_ray_range_m()),
       gamma(cfg.agent().gamma()),
       action_repeat(cfg.agent().action_repeat()) {}
 
 EnvParams EnvParams::FromConfig(const config::RunConfig& cfg) { return EnvParams(cfg); }
 
-int EnvParams::obs_dim() const { return config::ObservationDim(task, observe_edges); }
+int EnvParams::obs_dim() const {
+  return config::ObservationDim(task, observe_edges, observe_planner);
+}
 
 UavState Propagate(const UavState& s, double ns, const EnvParams& p) {
   // Constant speed v and turn rate w = g ns / v over T: the heading sweeps
@@ -225,6 +232,7 @@ double PlannerPath(const UavState& s, const EnvParams& p) {
   // airspeed. Clipped to the bound of the aim point's path (ValueBoundsOf).
   EnvParams drop = p;
   drop.observe_edges = false;
+  drop.observe_planner = false;
   float obs[kDropPlannerObservationRows];
   WriteObservationOf(drop, s, HeadingError(s), RangeToTarget(s), obs);
   double time = DubinsDropPlanner(p, {}).TimeToGo(obs);
@@ -297,8 +305,9 @@ ValueBounds ValueBoundsOf(const EnvParams& p) {
     add(-1.0, 1.0);  // wrap(psi_run - psi) / pi
     add(-1.0, 1.0);  // wrap(psi_run - psi_LOS) / pi
     const double wind = WindSpeedBound(p) / p.speed;
-    add(-wind, wind);  // wind along the heading / v
-    add(-wind, wind);  // wind across the heading / v
+    add(-wind, wind);                       // wind along the heading / v
+    add(-wind, wind);                       // wind across the heading / v
+    if (p.observe_planner) add(-1.0, 1.0);  // the planner's command
   }
   if (p.observe_edges) {
     for (int i = 0; i < 3; ++i) add(0.0, 1.0);

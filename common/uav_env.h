@@ -82,6 +82,7 @@ struct EnvParams {
   double run_in_leg_m = 0;
   bool planner_path = false;  // drop, pbrs: the planner's path in the distance term
   bool observe_edges = false;
+  bool observe_planner = false;  // drop: the planner's command as a row
   double edge_ray_range_m = 0;
   double gamma = 0;  // needed by pbrs
   // agent.action_repeat: the policy decides every action_repeat steps
@@ -256,7 +257,8 @@ class VecEnv {
   //               wrap(psi_run - psi) / pi, wrap(psi_run - psi_LOS) / pi,
   //               (W_x cos psi + W_z sin psi) / v   (wind along the heading),
   //               (-W_x sin psi + W_z cos psi) / v  (across, > 0 to the right)
-  // (SPEC 6), each followed by the three edge rays with observe_edges.
+  // (SPEC 6), then with observe_planner (drop) the Dubins planner's command
+  // for those rows, then the three edge rays with observe_edges.
   // D_max is guidance_max_range_m; N_s the overload of the last step.
   void Observe(float* obs) const;
   void ObserveOne(int i, float* obs) const;

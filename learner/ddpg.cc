@@ -18,7 +18,8 @@ DdpgOptions DdpgOptions::FromConfig(const config::RunConfig& cfg) {
   // BuildConfig() has checked: a config that fails them here is a bug.
   for (const Status& valid :
        {config::ValidateAgent(cfg.agent(),
-                              config::ObservationDim(cfg.task(), cfg.env().observe_edges())),
+                              config::ObservationDim(cfg.task(), cfg.env().observe_edges(),
+                                                     cfg.env().observe_planner())),
         config::ValidateReplay(cfg.replay())}) {
     if (!valid.ok()) {
       std::fprintf(stderr, "DdpgOptions::FromConfig: invalid configuration: %s\n",

@@ -13,7 +13,9 @@ namespace airdrop {
 namespace {
 
 // The environment as each task is configured by default (its reward
-// shaping included), as the actors step it.
+// shaping included), as the actors step it; task 3 is drop without the
+// planner's command in the observation (env.observe_planner=false, the
+// previous default).
 void BM_UavStep(benchmark::State& state) {
   const config::Task task = state.range(0) == 0   ? config::TURN_ROUND
                             : state.range(0) == 1 ? config::GUIDANCE
@@ -25,6 +27,7 @@ void BM_UavStep(benchmark::State& state) {
   }
   EnvParams p = EnvParams::FromConfig(*cfg);
   p.max_steps = 1 << 30;
+  if (state.range(0) == 3) p.observe_planner = false;
   const int n = static_cast<int>(state.range(1));
   VecEnv env(p, n);
   for (int i = 0; i < n; ++i) env.Reset(i, 1, static_cast<uint64_t>(i));
@@ -45,16 +48,19 @@ void BM_UavStep(benchmark::State& state) {
   state.SetItemsProcessed(steps);
   state.counters["ns_per_env_step"] = benchmark::Counter(
       static_cast<double>(steps) * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
-  state.SetLabel(config::TaskName(p.task).c_str());
+  state.SetLabel(state.range(0) == 3 ? "drop, without the planner row"
+                                     : config::TaskName(p.task).c_str());
 }
 BENCHMARK(BM_UavStep)
     ->ArgNames({"task", "envs"})
     ->Args({0, 256})
     ->Args({1, 256})
     ->Args({2, 256})
+    ->Args({3, 256})
     ->Args({0, 1})
     ->Args({1, 1})
-    ->Args({2, 1});
+    ->Args({2, 1})
+    ->Args({3, 1});
 
 void BM_ActorForwardGuidance(benchmark::State& state) {
   const int batch = static_cast<int>(state.range(0));

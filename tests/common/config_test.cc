@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "common/config_validate.h"
+#include "common/uav_env.h"
 
 namespace airdrop::config {
 namespace {
@@ -183,8 +184,14 @@ TEST(ConfigDefaults, DropTaskValues) {
   EXPECT_EQ(cfg.reward().w_distance(), 0.01);
   EXPECT_EQ(cfg.reward().w_manoeuvre(), 0.0);
   EXPECT_FALSE(cfg.reward().planner_path());
+  EXPECT_TRUE(cfg.env().observe_planner());
+  EXPECT_FALSE(DefaultConfig(GUIDANCE).env().observe_planner());
+  EXPECT_FALSE(DefaultConfig(TURN_ROUND).env().observe_planner());
+  EXPECT_EQ(EnvParams::FromConfig(cfg).obs_dim(), 8);
   EXPECT_EQ(ObservationDim(DROP, false), 7);
   EXPECT_EQ(ObservationDim(DROP, true), 10);
+  EXPECT_EQ(ObservationDim(DROP, false, true), 8);
+  EXPECT_EQ(ObservationDim(DROP, true, true), 11);
 }
 
 // A policy or checkpoint saved before agent.action_repeat existed has no
@@ -202,6 +209,21 @@ TEST(ConfigDefaults, SavedConfigWithoutActionRepeatDecidesEveryStep) {
   EXPECT_EQ(read.agent().action_repeat(), 1);
   EXPECT_TRUE(Validate(read).ok()) << Validate(read).message();
   EXPECT_EQ(DefaultConfig(DROP).agent().action_repeat(), 4);
+}
+
+// Likewise a drop policy saved before env.observe_planner existed reads
+// the seven rows it was trained on.
+TEST(ConfigDefaults, SavedDropConfigWithoutObservePlannerReadsSevenRows) {
+  RunConfig saved = DefaultConfig(DROP);
+  saved.mutable_env()->clear_observe_planner();
+  std::string text;
+  ASSERT_TRUE(google::protobuf::TextFormat::PrintToString(saved, &text));
+  ASSERT_EQ(text.find("observe_planner"), std::string::npos);
+  RunConfig read;
+  ASSERT_TRUE(google::protobuf::TextFormat::ParseFromString(text, &read));
+  EXPECT_FALSE(read.env().observe_planner());
+  EXPECT_EQ(EnvParams::FromConfig(read).obs_dim(), 7);
+  EXPECT_TRUE(Validate(read).ok()) << Validate(read).message();
 }
 
 TEST(ConfigDefaults, EveryFieldIsSetAndValid) {
@@ -683,6 +705,9 @@ TEST(ConfigValidate, EachOutOfRangeValueIsNamed) {
       {DROP, "env.run_in_tolerance_deg=190",
        "env.run_in_tolerance_deg must be in (0, 180] (got 190)"},
       {DROP, "reward.run_in_leg_m=-1", "reward.run_in_leg_m must be in [0, 1e+06] (got -1)"},
+      {GUIDANCE, "env.observe_planner=true",
+       "env.observe_planner is defined for drop only (the planner flies to a run-in heading), not "
+       "guidance"},
       {DROP, "reward.mode=paper",
        "reward.mode=paper is not defined for drop, whose run-in heading the paper's shaping does "
        "not know: use reward.mode=pbrs"},

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "common/config.h"
+#include "common/drop_planner.h"
 #include "common/evaluation.h"
 #include "common/random.h"
 #include "common/uav_env.h"
@@ -383,6 +384,7 @@ TEST(DropGusts, StayWithinTheirClip) {
 TEST(DropObservation, EachRowIsItsFormula) {
   EnvParams p = Drop();
   p.observe_edges = true;
+  p.observe_planner = false;  // its row: PlannerRowIsTheDubinsBaselinesCommand
   ASSERT_EQ(p.obs_dim(), 10);
   VecEnv env(p, 1);
   UavState s;
@@ -424,6 +426,52 @@ TEST(DropObservation, EachRowIsItsFormula) {
   env.ObserveOne(0, obs.data());
   EXPECT_NEAR(obs[5], 0.0, 1e-7);
   EXPECT_NEAR(obs[6], 10.0 / 200.0, 1e-7);
+}
+
+// env.observe_planner: the planner's command for the first seven rows sits
+// between them and the edge rays, and is what the Dubins baseline would do
+// in that state.
+TEST(DropObservation, PlannerRowIsTheDubinsBaselinesCommand) {
+  EnvParams p = Drop();
+  p.observe_edges = true;
+  p.observe_planner = true;
+  ASSERT_EQ(p.obs_dim(), 11);
+  EnvParams plain = p;
+  plain.observe_edges = false;
+  plain.observe_planner = false;
+  const ValueBounds bounds = ValueBoundsOf(p);
+  ASSERT_EQ(bounds.obs_lo.size(), 11u);
+  VecEnv env(p, 64);
+  VecEnv reference(plain, 64);
+  for (int i = 0; i < 64; ++i) {
+    env.Reset(i, 5, static_cast<uint64_t>(i));
+    reference.Reset(i, 5, static_cast<uint64_t>(i));
+  }
+  const BatchPolicy planner = DubinsDropPolicy(plain);
+  std::vector<float> obs(64 * 11), ref(64 * 7), commands(64);
+  int turning = 0;
+  for (int step = 0; step < 40; ++step) {
+    env.Observe(obs.data());
+    reference.Observe(ref.data());
+    planner(ConstMatrixMap(ref.data(), 7, 64), commands.data());
+    std::vector<float> actions(64);
+    for (int i = 0; i < 64; ++i) {
+      const float* row = obs.data() + i * 11;
+      for (int c = 0; c < 7; ++c) ASSERT_EQ(row[c], ref[static_cast<size_t>(i * 7 + c)]) << c;
+      EXPECT_EQ(row[7], commands[static_cast<size_t>(i)]) << "episode " << i << " step " << step;
+      EXPECT_GE(row[7], bounds.obs_lo[7]);
+      EXPECT_LE(row[7], bounds.obs_hi[7]);
+      const UavState& s = env.state(i);
+      EXPECT_NEAR(row[8], std::min(1.0, RayToBoundary(s.x, s.z, s.psi, p.airspace_m) / 10000.0),
+                  1e-6);
+      turning += std::abs(row[7]) > 0.5 ? 1 : 0;
+      actions[static_cast<size_t>(i)] = row[7];  // fly the planner
+    }
+    StepOutput out, out_ref;
+    env.Step(actions.data(), &out);
+    reference.Step(actions.data(), &out_ref);
+  }
+  EXPECT_GT(turning, 0);  // the row is not a constant
 }
 
 // ---------------------------------------------------------------------------
