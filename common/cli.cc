@@ -356,11 +356,18 @@ StatusOr<config::RunConfig> RunFlags::ApplyToSaved(const config::RunConfig& save
                            (section == "seed" ? " (the evaluation seed is --eval-seed)"
                             : field == "schedule.episodes"
                                 ? " (the number of test episodes is --eval-episodes)"
+                            : field == "agent.action_repeat"
+                                ? " (how often the tested policy decides is eval.action_repeat)"
                                 : ""));
     }
     if (section == "task") {
       return Status::Error("--set " + assignment + ": the policy was trained for " +
                            config::TaskName(saved.task()));
+    }
+    if (field == "env.observe_planner" || field == "env.observe_edges") {
+      return Status::Error("--set " + assignment + ": " + field +
+                           " changes the observation the policy's network reads; it was trained "
+                           "with the rows its configuration names");
     }
     if (Status s = config::ApplyOverride(&cfg, assignment); !s.ok()) return s;
   }

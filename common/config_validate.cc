@@ -386,6 +386,7 @@ Status ValidateSchedule(const ScheduleConfig& schedule) {
 Status ValidateEval(const EvalConfig& eval) {
   Problems p;
   p.AtLeast("eval.episodes", eval.episodes(), 1);
+  p.Closed("eval.action_repeat", eval.action_repeat(), 0, 1000);
   return p.Result();
 }
 

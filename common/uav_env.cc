@@ -156,6 +156,12 @@ EnvParams::EnvParams(const config::RunConfig& cfg)
 
 EnvParams EnvParams::FromConfig(const config::RunConfig& cfg) { return EnvParams(cfg); }
 
+EnvParams EnvParams::ForEvaluation(const config::RunConfig& cfg) {
+  EnvParams p = FromConfig(cfg);
+  if (cfg.eval().action_repeat() > 0) p.action_repeat = cfg.eval().action_repeat();
+  return p;
+}
+
 int EnvParams::obs_dim() const {
   return config::ObservationDim(task, observe_edges, observe_planner);
 }

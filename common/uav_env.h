@@ -90,6 +90,9 @@ struct EnvParams {
   int action_repeat = 1;
 
   int obs_dim() const;
+  // The environment a policy is tested and validated in: FromConfig(cfg)
+  // with action_repeat = eval.action_repeat (0: agent.action_repeat).
+  static EnvParams ForEvaluation(const config::RunConfig& cfg);
 
  private:
   explicit EnvParams(const config::RunConfig& cfg);

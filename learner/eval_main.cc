@@ -354,7 +354,10 @@ int main(int argc, char** argv) {
     }
   }
   if (run.check_config()) return airdrop::cli::PrintCheckedConfig(cfg, "airdrop-eval");
-  const airdrop::EnvParams params = airdrop::EnvParams::FromConfig(cfg);
+  // A baseline's configuration says action_repeat 1 (above); a policy
+  // decides every eval.action_repeat steps.
+  const airdrop::EnvParams params = o.baseline.empty() ? airdrop::EnvParams::ForEvaluation(cfg)
+                                                       : airdrop::EnvParams::FromConfig(cfg);
   airdrop::EvalOptions eo;
   eo.episodes = o.episodes > 0 ? o.episodes : cfg.eval().episodes();
   eo.seed = o.seed >= 0 ? static_cast<uint64_t>(o.seed) : cfg.eval().seed();

@@ -166,7 +166,7 @@ StatusOr<RunSummary> LocalTrainer::Run(const std::function<void(const Progress&)
   EvalOptions eval_options;
   eval_options.episodes = cfg.eval().episodes();
   eval_options.seed = cfg.eval().seed();
-  summary.eval = Evaluate(EnvParams::FromConfig(cfg), eval_options, MlpPolicy(&chosen->policy));
+  summary.eval = Evaluate(EnvParams::ForEvaluation(cfg), eval_options, MlpPolicy(&chosen->policy));
   summary.policy_source = chosen->source;
   summary.transitions = {table_->inserts(), table_->inserts(), 0};
   if (Status s = loop_->artifacts().WriteReport(cfg, summary); !s.ok()) {

@@ -194,7 +194,7 @@ Status EpisodeLog::Sync() {
 }
 
 BestPolicyKeeper::BestPolicyKeeper(const config::RunConfig& cfg, const std::string& csv_path)
-    : params_(EnvParams::FromConfig(cfg)) {
+    : params_(EnvParams::ForEvaluation(cfg)) {
   every_ = static_cast<uint64_t>(cfg.schedule().validate_every_episodes());
   next_ = every_;
   options_.episodes = cfg.schedule().validate_episodes();

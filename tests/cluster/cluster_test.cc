@@ -326,6 +326,43 @@ TEST_F(ClusterTest, DropRunsOnTheClusterWithWindBands) {
   EXPECT_EQ(episodes, 60);  // every episode in one band
   EXPECT_EQ(wins, Number(report, "eval.wins"));
   std::printf("[cluster] run_local drop 2 actors 40 episodes: %.1f s\n", r.seconds);
+
+  // Trained holding its action for 4 steps, the policy is tested deciding
+  // every step (eval.action_repeat 1), or as trained with
+  // eval.action_repeat=0: its trace's action then changes only after the
+  // steps 0, 4, 8, ... at which it decides.
+  for (const bool as_trained : {false, true}) {
+    const std::string csv = Path(as_trained ? "as_trained.csv" : "every_step.csv");
+    std::vector<std::string> args = {
+        "--policy", out + "/policy.pb", "--eval-episodes", "4", "--traces", "4", "--trace-csv", csv,
+        "--set",    "env.max_steps=300"};
+    if (as_trained) args.insert(args.end(), {"--set", "eval.action_repeat=0"});
+    const RunResult e = RunToCompletion(Process(Paths::Eval(), args, "eval"), seconds(60));
+    ASSERT_EQ(e.exit_code, std::optional<int>(0)) << e.errors;
+    std::istringstream lines(ReadFile(csv));
+    std::string line, previous_episode, previous_action;
+    std::getline(lines, line);  // header: episode,step,x,z,psi_deg,ns,target_x,target_z,action,...
+    int at_decisions = 0, inside_blocks = 0;
+    while (std::getline(lines, line)) {
+      std::vector<std::string> cells;
+      std::istringstream row(line);
+      for (std::string cell; std::getline(row, cell, ',');) cells.push_back(cell);
+      ASSERT_GT(cells.size(), 8u) << line;
+      const int step = std::stoi(cells[1]);
+      // The action of row `step` was decided in the state of step - 1.
+      if (cells[0] == previous_episode && step >= 2 && cells[8] != previous_action) {
+        ((step - 1) % 4 == 0 ? at_decisions : inside_blocks) += 1;
+      }
+      previous_episode = cells[0];
+      previous_action = cells[8];
+    }
+    EXPECT_GT(at_decisions, 0) << csv;
+    if (as_trained) {
+      EXPECT_EQ(inside_blocks, 0) << csv;
+    } else {
+      EXPECT_GT(inside_blocks, 0) << csv;
+    }
+  }
 }
 
 // Drop's default holds the learned agent's action for 4 steps

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "common/config.h"
+#include "common/uav_env.h"
 
 namespace airdrop::cli {
 namespace {
@@ -78,6 +79,23 @@ TEST(Cli, SavedPolicyTakesEvaluationOverrides) {
   EXPECT_DOUBLE_EQ(cfg->reward().w_distance(), 0.75);
 }
 
+// How often the tested policy decides is evaluation's: eval.action_repeat,
+// not the training's agent.action_repeat.
+TEST(Cli, SavedPolicyCanBeTestedAtAnotherActionRepeat) {
+  auto cfg = SavedWith({"--set", "eval.action_repeat=4"});
+  ASSERT_TRUE(cfg.ok()) << cfg.status().message();
+  EXPECT_EQ(cfg->eval().action_repeat(), 4);
+  EXPECT_EQ(EnvParams::ForEvaluation(*cfg).action_repeat, 4);
+  auto as_trained = SavedWith({"--set", "eval.action_repeat=0"});
+  ASSERT_TRUE(as_trained.ok()) << as_trained.status().message();
+  EXPECT_EQ(EnvParams::ForEvaluation(*as_trained).action_repeat,
+            as_trained->agent().action_repeat());
+  auto training = SavedWith({"--set", "agent.action_repeat=4"});
+  ASSERT_FALSE(training.ok());
+  EXPECT_NE(training.status().message().find("eval.action_repeat"), std::string::npos)
+      << training.status().message();
+}
+
 // SPEC 6: a guidance policy can be tested in wind (its observation has none).
 TEST(Cli, SavedGuidancePolicyCanBeTestedInWind) {
   auto cfg = SavedWith({"--set", "env.wind_max_mps=15", "--set", "env.wind_gusts=true"});
@@ -111,7 +129,7 @@ TEST(Cli, TaskFlagTakesEveryTask) {
             std::string::npos);
 }
 
-TEST(Cli, SavedPolicyRefusesAnotherTaskAndTrainingOnlyFlags) {
+TEST(Cli, SavedPolicyRefusesAnotherTaskTrainingOnlyFlagsAndAnotherObservation) {
   const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
       {{"--task", "turn_round"}, "trained for guidance"},
       {{"--task", "drop"}, "trained for guidance"},
@@ -124,6 +142,8 @@ TEST(Cli, SavedPolicyRefusesAnotherTaskAndTrainingOnlyFlags) {
       {{"--config", "x.cfg"}, "carries its own configuration"},
       {{"--set", "eval.episodes=0"}, "eval.episodes"},  // validated after applying
       {{"--set", "eval.nonsense=1"}, "eval.nonsense"},
+      {{"--set", "env.observe_edges=true"}, "changes the observation the policy's network reads"},
+      {{"--set", "env.observe_planner=true"}, "changes the observation the policy's network reads"},
   };
   for (const auto& [args, expected] : cases) {
     auto cfg = SavedWith(args);

@@ -203,9 +203,9 @@ TEST(ConfigDefaults, SavedConfigWithoutActionRepeatDecidesEveryStep) {
   saved.mutable_agent()->clear_action_repeat();
   std::string text;
   ASSERT_TRUE(google::protobuf::TextFormat::PrintToString(saved, &text));
-  ASSERT_EQ(text.find("action_repeat"), std::string::npos);
   RunConfig read;
   ASSERT_TRUE(google::protobuf::TextFormat::ParseFromString(text, &read));
+  ASSERT_FALSE(read.agent().has_action_repeat());
   EXPECT_EQ(read.agent().action_repeat(), 1);
   EXPECT_TRUE(Validate(read).ok()) << Validate(read).message();
   EXPECT_EQ(DefaultConfig(DROP).agent().action_repeat(), 4);
@@ -688,6 +688,7 @@ TEST(ConfigValidate, EachOutOfRangeValueIsNamed) {
       {TURN_ROUND, "schedule.envs_per_actor=65537",
        "schedule.envs_per_actor must be in [1, 65536] (got 65537)"},
       {TURN_ROUND, "eval.episodes=0", "eval.episodes must be >= 1 (got 0)"},
+      {DROP, "eval.action_repeat=-1", "eval.action_repeat must be in [0, 1000] (got -1)"},
       {TURN_ROUND, "task=task_unspecified",
        "task must be turn_round, guidance or drop (got unspecified)"},
       // SPEC 6: wind, gusts and the run-in.

@@ -177,6 +177,20 @@ TEST(Rollout, ActionRepeatHoldsTheActionAndSumsTheDiscountedRewards) {
   EXPECT_EQ(block, blocks);
 }
 
+// A policy trained with action repeat is tested and validated deciding
+// every eval.action_repeat steps: by default every step, with 0 as trained.
+TEST(Rollout, EvaluationDecidesEveryEvalActionRepeatSteps) {
+  config::RunConfig cfg = TurnRoundRepeating(4);
+  EXPECT_EQ(EnvParams::ForEvaluation(cfg).action_repeat, 1);
+  EXPECT_EQ(EnvParams::FromConfig(cfg).action_repeat, 4);  // the actors' rollouts
+  cfg.mutable_eval()->set_action_repeat(0);
+  EXPECT_EQ(EnvParams::ForEvaluation(cfg).action_repeat, 4);
+  cfg.mutable_eval()->set_action_repeat(2);
+  EXPECT_EQ(EnvParams::ForEvaluation(cfg).action_repeat, 2);
+  EXPECT_EQ(EnvParams::ForEvaluation(config::DefaultConfig(config::DROP)).action_repeat, 1);
+  EXPECT_EQ(EnvParams::FromConfig(config::DefaultConfig(config::DROP)).action_repeat, 4);
+}
+
 TEST(Rollout, ActionRepeatHoldsInEvaluationAndBootstrapsWithGammaToTheK) {
   const config::RunConfig cfg = TurnRoundRepeating(4);
   EnvParams params = EnvParams::FromConfig(cfg);
