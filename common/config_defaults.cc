@@ -80,12 +80,14 @@ struct TaskDefaults {
 //     "Action repeat"). Seed 1: repeat 2 94.9 %, repeat 4 with
 //     learn_every 8 (4x fewer updates) 95.2 %.
 //   - env.observe_planner: the Dubins planner's command as an eighth
-//     observation row. 97.1 % over seeds 1-5 in process against 96.9 %
-//     without, and by wind band 97.7 / 97.6 / 96.2 % against 97.7 / 97.4 /
-//     95.7 % (the planner: 97.5 / 97.7 / 96.2 %): without it the 10-15 m/s
-//     band stayed half a point under the planner whatever else was tried
-//     (README, "Drop results"). With edge rays as well 96.6 % (seeds 1-4),
-//     with action repeat 2 96.9 % (seeds 1-2).
+//     observation row, with the policy tested (and validated) deciding
+//     every step (eval.action_repeat 1, every task's default): 97.4 % over
+//     seeds 1-5 in process, by wind band 98.3 / 97.7 / 96.3 % against the
+//     planner's 97.5 / 97.7 / 96.2 %; without the row 96.8 % (95.5 % in
+//     10-15 m/s), with it but tested holding 97.1 % (96.2 %). Without it
+//     the 10-15 m/s band stayed half a point under the planner whatever
+//     else was tried (README, "Drop results"). With edge rays as well
+//     96.6 % (seeds 1-4), with action repeat 2 96.9 % (seeds 1-2).
 // ===========================================================================
 TaskDefaults TaskDefaultsFor(Task task) {
   const auto pick = [task](auto turn_round, auto guidance, auto drop) {
