@@ -10,16 +10,16 @@
 #include <stop_token>
 #include <vector>
 
-#include "common/backoff.h"
+#include "common/base/backoff.h"
 #include "common/dds/messages.h"
 #include "common/dds/participant.h"
 #include "common/dds/peer_watch.h"
 #include "common/dds/sample_gate.h"
 #include "common/dds/summaries.h"
-#include "common/incarnation.h"
-#include "common/networks.h"
-#include "common/process_summary.h"
-#include "common/rollout.h"
+#include "common/rl/networks.h"
+#include "common/rl/rollout.h"
+#include "common/runtime/incarnation.h"
+#include "common/runtime/process_summary.h"
 
 namespace airdrop {
 

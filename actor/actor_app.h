@@ -1,7 +1,7 @@
-// airdrop-actor's logic: a RolloutWorker (common/rollout.h) whose
+// airdrop-actor's logic: a RolloutWorker (common/rl/rollout.h) whose
 // transitions, episode results and status go out over DDS, and whose policy
 // follows the learner's weights. It starts from the run's initial actor
-// (common/networks.h: the learner's, bit for bit, so weight version 0 needs
+// (common/rl/networks.h: the learner's, bit for bit, so weight version 0 needs
 // no message). It runs only while a replay service and a learner are alive
 // (their heartbeats, checked by PeerWatch; a lost peer pauses it within
 // 1.5 s, so nothing is published into the void), publishes lossless batches
@@ -18,9 +18,9 @@
 
 #include <string>
 
-#include "common/network_options.h"
+#include "common/base/stop_state.h"
 #include "common/proto/config.pb.h"
-#include "common/stop_state.h"
+#include "common/runtime/network_options.h"
 
 namespace airdrop {
 

@@ -2,8 +2,8 @@
 #include <cstdio>
 
 #include "actor/actor_app.h"
-#include "common/cli.h"
-#include "common/shutdown.h"
+#include "common/runtime/cli.h"
+#include "common/runtime/shutdown.h"
 
 int main(int argc, char** argv) {
   using airdrop::Status;

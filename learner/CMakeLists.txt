@@ -1,6 +1,6 @@
 # airdrop_learner: the DDPG update, the training bookkeeping and the
 # in-process trainer (no transport); airdrop-train is its thin main.
-# Depends on replay/ and common/ only (the rollouts are common/rollout.h).
+# Depends on replay/ and common/ only (the rollouts are common/rl/rollout.h).
 add_library(airdrop_learner STATIC
   ddpg.cc
   learner_loop.cc
@@ -9,7 +9,8 @@ add_library(airdrop_learner STATIC
   training_log.cc
 )
 target_include_directories(airdrop_learner PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(airdrop_learner PUBLIC airdrop_common airdrop_replay_config PRIVATE airdrop_options)
+target_link_libraries(airdrop_learner PUBLIC airdrop_base airdrop_proto airdrop_nn airdrop_sim airdrop_config airdrop_rl airdrop_runtime
+         airdrop_replay_config PRIVATE airdrop_options)
 
 add_executable(airdrop-train train_main.cc)
 target_link_libraries(airdrop-train PRIVATE airdrop_learner airdrop_options)

@@ -8,13 +8,14 @@
 #include <string>
 #include <utility>
 
-#include "common/config_validate.h"
-#include "common/networks.h"
+#include "common/config/config_validate.h"
+#include "common/rl/networks.h"
+#include "common/sim/task_defaults.h"
 
 namespace airdrop {
 
 DdpgOptions DdpgOptions::FromConfig(const config::RunConfig& cfg) {
-  // The limits are the configuration's (common/config_validate.h), which
+  // The limits are the configuration's (common/config/config_validate.h), which
   // BuildConfig() has checked: a config that fails them here is a bug.
   for (const Status& valid :
        {config::ValidateAgent(cfg.agent(),
@@ -36,7 +37,7 @@ DdpgOptions DdpgOptions::FromConfig(const config::RunConfig& cfg) {
   const auto& a = cfg.agent();
   o.actor_lr = static_cast<float>(a.actor_lr());
   o.critic_lr = static_cast<float>(a.critic_lr());
-  // One transition spans action_repeat steps (common/rollout.h): gamma^k.
+  // One transition spans action_repeat steps (common/rl/rollout.h): gamma^k.
   o.gamma = static_cast<float>(std::pow(a.gamma(), std::max(1, a.action_repeat())));
   o.tau = static_cast<float>(a.tau());
   o.adam_beta1 = static_cast<float>(a.adam_beta1());
@@ -54,7 +55,7 @@ DdpgOptions DdpgOptions::FromConfig(const config::RunConfig& cfg) {
 }
 
 Ddpg::Ddpg(const DdpgOptions& options) : options_(options), rng_(options.init_seed, 0xDD96) {
-  // common/networks.h: the same initial actor as an actor process builds.
+  // common/rl/networks.h: the same initial actor as an actor process builds.
   InitialNetworks init =
       MakeInitialNetworks(NetworkShape{options_.state_dim, options_.actor_hidden,
                                        options_.critic_hidden, options_.max_batch},

@@ -13,12 +13,12 @@
 #include <cstdint>
 #include <vector>
 
-#include "common/adam.h"
-#include "common/mlp.h"
+#include "common/base/random.h"
+#include "common/base/status.h"
+#include "common/nn/adam.h"
+#include "common/nn/mlp.h"
 #include "common/proto/config.pb.h"
 #include "common/proto/model.pb.h"
-#include "common/random.h"
-#include "common/status.h"
 
 namespace airdrop {
 

@@ -11,12 +11,13 @@
 #include <set>
 #include <sstream>
 
-#include "common/cli.h"
-#include "common/config.h"
-#include "common/drop_planner.h"
-#include "common/evaluation.h"
-#include "common/incarnation.h"
-#include "common/process_summary.h"
+#include "common/config/config.h"
+#include "common/rl/baselines.h"
+#include "common/rl/evaluation.h"
+#include "common/runtime/cli.h"
+#include "common/runtime/incarnation.h"
+#include "common/runtime/process_summary.h"
+#include "common/sim/drop_planner.h"
 #include "learner/training_log.h"
 
 namespace {

@@ -11,15 +11,15 @@
 #include <map>
 #include <stop_token>
 
-#include "common/backoff.h"
-#include "common/config.h"
+#include "common/base/backoff.h"
+#include "common/config/config.h"
 #include "common/dds/messages.h"
 #include "common/dds/participant.h"
 #include "common/dds/peer_watch.h"
 #include "common/dds/sample_gate.h"
 #include "common/dds/summaries.h"
-#include "common/incarnation.h"
-#include "common/process_summary.h"
+#include "common/runtime/incarnation.h"
+#include "common/runtime/process_summary.h"
 #include "learner/learner_loop.h"
 
 namespace airdrop {

@@ -20,9 +20,9 @@
 
 #include <string>
 
-#include "common/network_options.h"
+#include "common/base/stop_state.h"
 #include "common/proto/config.pb.h"
-#include "common/stop_state.h"
+#include "common/runtime/network_options.h"
 
 namespace airdrop {
 

@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "common/config.h"
+#include "common/config/config.h"
 
 namespace airdrop {
 

@@ -27,11 +27,11 @@
 #include <string>
 #include <vector>
 
-#include "common/mlp.h"
+#include "common/base/status.h"
+#include "common/nn/mlp.h"
 #include "common/proto/config.pb.h"
 #include "common/proto/model.pb.h"
-#include "common/status.h"
-#include "common/uav_env.h"
+#include "common/sim/uav_env.h"
 #include "learner/ddpg.h"
 #include "learner/run_artifacts.h"
 #include "learner/training_log.h"

@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "common/config.h"
+#include "common/config/config.h"
 #include "common/proto/replay_state.pb.h"
 #include "replay/beta_schedule.h"
 #include "replay/table_checkpoint.h"

@@ -8,7 +8,7 @@
 // Checkpoints (of kind "trainer") add the replay table, the sampling Rng and
 // the update schedule to the learner's state. A resumed run does not restore
 // the rollout worker's environments and OU noise: it starts new episodes on
-// the stream of actor index = resumes (common/rollout.h), so no episode is
+// the stream of actor index = resumes (common/rl/rollout.h), so no episode is
 // flown twice; the episodes in flight at the checkpoint are lost.
 // Thread-safety: none; Run() blocks the calling thread.
 #pragma once
@@ -20,7 +20,7 @@
 
 #include "common/proto/config.pb.h"
 #include "common/proto/model.pb.h"
-#include "common/rollout.h"
+#include "common/rl/rollout.h"
 #include "learner/ddpg.h"
 #include "learner/learner_loop.h"
 #include "learner/run_artifacts.h"

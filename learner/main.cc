@@ -1,8 +1,8 @@
 // airdrop-learner: the cluster's learner process (learner/learner_app.h).
 #include <cstdio>
 
-#include "common/cli.h"
-#include "common/shutdown.h"
+#include "common/runtime/cli.h"
+#include "common/runtime/shutdown.h"
 #include "learner/learner_app.h"
 
 int main(int argc, char** argv) {

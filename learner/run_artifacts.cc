@@ -3,10 +3,10 @@
 #include <filesystem>
 #include <system_error>
 
-#include "common/checkpoint_file.h"
-#include "common/config.h"
-#include "common/file_io.h"
-#include "common/process_summary.h"
+#include "common/base/file_io.h"
+#include "common/config/config.h"
+#include "common/runtime/checkpoint_file.h"
+#include "common/runtime/process_summary.h"
 
 namespace airdrop {
 

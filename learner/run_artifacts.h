@@ -1,6 +1,6 @@
 // The files of a run folder, written in one place for the in-process trainer
 // and the cluster learner: config.txt (the resolved configuration, read back
-// by a resume), checkpoint.pb (+ checkpoint.pb.prev, common/checkpoint_file.h),
+// by a resume), checkpoint.pb (+ checkpoint.pb.prev, common/runtime/checkpoint_file.h),
 // policy.pb (read by airdrop-eval and airdrop-actor), report.json and
 // <process>.json. The CSV logs live beside them (learner/training_log.h).
 // Every whole-file write is atomic: a file is either its old or its new
@@ -13,10 +13,10 @@
 #include <string>
 #include <string_view>
 
-#include "common/mlp.h"
+#include "common/base/status.h"
+#include "common/nn/mlp.h"
 #include "common/proto/config.pb.h"
 #include "common/proto/model.pb.h"
-#include "common/status.h"
 #include "learner/training_log.h"
 
 namespace airdrop {
@@ -62,7 +62,7 @@ class RunArtifacts {
                                        model::CheckpointProto* checkpoint) const;
 
   Status WriteReport(const config::RunConfig& cfg, const RunSummary& summary) const;
-  // `name` is e.g. "learner.json" (common/process_summary.h format).
+  // `name` is e.g. "learner.json" (common/runtime/process_summary.h format).
   Status WriteProcessSummary(std::string_view name, const model::ProcessSummary& summary) const;
 
  private:

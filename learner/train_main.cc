@@ -5,9 +5,9 @@
 #include <csignal>
 #include <cstdio>
 
-#include "common/cli.h"
-#include "common/config.h"
-#include "common/evaluation.h"
+#include "common/config/config.h"
+#include "common/rl/evaluation.h"
+#include "common/runtime/cli.h"
 #include "learner/local_trainer.h"
 
 namespace {

@@ -2,7 +2,7 @@
 // the per-episode metrics CSV, a moving win rate, periodic validation that
 // keeps the best policy, and the run report (report.json).
 //
-// Both CSV writers are checked (common/file_io.h AppendFile): rows are
+// Both CSV writers are checked (common/base/file_io.h AppendFile): rows are
 // buffered, a failed write never leaves a partial row, and the error comes
 // back from Flush / Sync / status(). Both can resume a run from a
 // checkpoint: the rows after the checkpoint are dropped (they are redone).
@@ -19,13 +19,13 @@
 #include <utility>
 #include <vector>
 
-#include "common/evaluation.h"
-#include "common/file_io.h"
-#include "common/mlp.h"
+#include "common/base/file_io.h"
+#include "common/base/status.h"
+#include "common/nn/mlp.h"
 #include "common/proto/config.pb.h"
 #include "common/proto/model.pb.h"
-#include "common/status.h"
-#include "common/uav_env.h"
+#include "common/rl/evaluation.h"
+#include "common/sim/uav_env.h"
 
 namespace airdrop {
 
@@ -172,7 +172,7 @@ struct RunSummary {
 
 // report.json. "resumes" is printed unless extra_json already holds it.
 std::string ReportJson(const config::RunConfig& cfg, const RunSummary& summary);
-// Whole-file writes, atomic (common/file_io.h WriteFileAtomic): `path` holds
+// Whole-file writes, atomic (common/base/file_io.h WriteFileAtomic): `path` holds
 // the old or the new content, never a partial one.
 Status WriteTextFile(const std::string& path, const std::string& text);
 Status WriteBinaryProto(const std::string& path, const google::protobuf::Message& message);

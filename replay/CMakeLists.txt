@@ -10,18 +10,18 @@ add_library(airdrop_replay STATIC
 )
 target_include_directories(airdrop_replay PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(airdrop_replay
-  PUBLIC Threads::Threads
+  PUBLIC airdrop_base Threads::Threads
   PRIVATE airdrop_options)
 
 # The table a RunConfig describes and the protobuf form of its checkpoints
 # (need the protos, so kept apart from the dependency-free core above).
 add_library(airdrop_replay_config STATIC table_config.cc table_checkpoint.cc)
 target_include_directories(airdrop_replay_config PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(airdrop_replay_config PUBLIC airdrop_replay airdrop_common PRIVATE airdrop_options)
+target_link_libraries(airdrop_replay_config PUBLIC airdrop_replay airdrop_base airdrop_proto airdrop_config PRIVATE airdrop_options)
 
 if(AIRDROP_WITH_DDS)
   add_library(airdrop_replay_service STATIC service.cc)
-  target_link_libraries(airdrop_replay_service PUBLIC airdrop_replay_config airdrop_dds PRIVATE airdrop_options)
+  target_link_libraries(airdrop_replay_service PUBLIC airdrop_replay_config airdrop_sim airdrop_runtime airdrop_dds PRIVATE airdrop_options)
   add_executable(airdrop-replay main.cc)
   target_link_libraries(airdrop-replay PRIVATE airdrop_replay_service airdrop_options)
 endif()

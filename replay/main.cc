@@ -1,8 +1,8 @@
 // airdrop-replay: the central prioritised replay service (replay/service.h).
 #include <cstdio>
 
-#include "common/cli.h"
-#include "common/shutdown.h"
+#include "common/runtime/cli.h"
+#include "common/runtime/shutdown.h"
 #include "replay/service.h"
 
 int main(int argc, char** argv) {

@@ -33,7 +33,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "common/status.h"
+#include "common/base/status.h"
 
 namespace airdrop::replay {
 

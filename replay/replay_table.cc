@@ -7,7 +7,7 @@
 #include <string>
 #include <utility>
 
-#include "common/config_limits.h"
+#include "common/base/limits.h"
 #include "replay/selectors/prioritized.h"
 #include "replay/selectors/uniform.h"
 #include "replay/table_snapshot.h"
@@ -66,13 +66,11 @@ Status ValidateOptions(const ReplayTableOptions& options, const RateLimiter& rat
     return Status::Error("replay.action_dim must be > 0, got " +
                          std::to_string(options.action_dim));
   }
-  // The configuration's limits (common/config_limits.h), so that what
+  // The configuration's limits (common/base/limits.h), so that what
   // config validation accepts the table accepts.
-  if (!(options.alpha >= config::limits::kReplayAlphaMin &&
-        options.alpha <= config::limits::kReplayAlphaMax)) {
-    return Status::Error("replay.alpha must be in [" + ToString(config::limits::kReplayAlphaMin) +
-                         ", " + ToString(config::limits::kReplayAlphaMax) + "], got " +
-                         ToString(options.alpha));
+  if (!(options.alpha >= limits::kReplayAlphaMin && options.alpha <= limits::kReplayAlphaMax)) {
+    return Status::Error("replay.alpha must be in [" + ToString(limits::kReplayAlphaMin) + ", " +
+                         ToString(limits::kReplayAlphaMax) + "], got " + ToString(options.alpha));
   }
   if (!(std::isfinite(options.priority_eps) && options.priority_eps > 0.0)) {
     return Status::Error("replay.priority_eps must be finite and > 0, got " +

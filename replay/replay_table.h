@@ -49,8 +49,8 @@
 #include <span>
 #include <vector>
 
-#include "common/random.h"
-#include "common/status.h"
+#include "common/base/random.h"
+#include "common/base/status.h"
 #include "replay/rate_limiter.h"
 #include "replay/selectors/interface.h"
 #include "replay/transition_batch.h"

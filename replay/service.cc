@@ -17,18 +17,18 @@
 #include <stop_token>
 #include <thread>
 
-#include "common/backoff.h"
-#include "common/checkpoint_file.h"
+#include "common/base/backoff.h"
+#include "common/base/random.h"
 #include "common/dds/messages.h"
 #include "common/dds/participant.h"
 #include "common/dds/peer_watch.h"
 #include "common/dds/sample_gate.h"
 #include "common/dds/summaries.h"
-#include "common/incarnation.h"
-#include "common/process_summary.h"
 #include "common/proto/replay_service.pb.h"
-#include "common/random.h"
-#include "common/uav_env.h"
+#include "common/runtime/checkpoint_file.h"
+#include "common/runtime/incarnation.h"
+#include "common/runtime/process_summary.h"
+#include "common/sim/uav_env.h"
 #include "replay/beta_schedule.h"
 #include "replay/table_checkpoint.h"
 #include "replay/table_config.h"
@@ -97,7 +97,7 @@ Status CheckBatchValues(const msg::TransitionBatch& b) {
   return Status::Ok();
 }
 // Rejects the whole batch if any value is outside what the task can produce
-// (common/uav_env.h ValueBounds): observations, actions in [-1, 1], rewards
+// (common/sim/uav_env.h ValueBounds): observations, actions in [-1, 1], rewards
 // within the bound implied by the reward configuration.
 Status CheckBatchBounds(const msg::TransitionBatch& b, const ValueBounds& bounds) {
   const size_t dim = bounds.obs_lo.size();

@@ -9,7 +9,7 @@
 //    the limiter allows (k samples per K inserts over all actors), with
 //    importance weights for beta = beta0 + increment * batches served.
 //  - control: takes the learner's Control commands and hands them to run().
-//  - run() itself waits on its condition variable (common/stop_state.h) for
+//  - run() itself waits on its condition variable (common/base/stop_state.h) for
 //    a command, stop() or the next periodic duty: it publishes status (the
 //    heartbeat) every 250 ms, watches the learner's and actors' heartbeats
 //    (logs a loss once; exits 4 after peer_timeout_s), and checkpoints the
@@ -33,9 +33,9 @@
 
 #include <string>
 
-#include "common/network_options.h"
+#include "common/base/stop_state.h"
 #include "common/proto/config.pb.h"
-#include "common/stop_state.h"
+#include "common/runtime/network_options.h"
 
 namespace airdrop {
 

@@ -7,7 +7,7 @@
 #include <immintrin.h>
 #endif
 
-#include "common/status.h"
+#include "common/base/status.h"
 
 namespace airdrop::replay {
 namespace {

@@ -37,7 +37,7 @@
 #include <span>
 #include <vector>
 
-#include "common/status.h"
+#include "common/base/status.h"
 #include "replay/aligned_allocator.h"
 
 namespace airdrop::replay {

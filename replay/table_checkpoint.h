@@ -10,8 +10,8 @@
 
 #include <cstdint>
 
+#include "common/base/status.h"
 #include "common/proto/replay_state.pb.h"
-#include "common/status.h"
 #include "replay/table_snapshot.h"
 
 namespace airdrop::replay {

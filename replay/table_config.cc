@@ -1,6 +1,6 @@
 #include "replay/table_config.h"
 
-#include "common/config_validate.h"
+#include "common/config/config_validate.h"
 
 namespace airdrop::replay {
 

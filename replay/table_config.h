@@ -2,15 +2,15 @@
 // UER: the same code, SPEC 4), eps, and the rate limiter of k samples per K
 // inserts with its tolerance. Shared by the in-process trainer and the
 // replay service so both apply the same rules. Fails with the problems
-// config::ValidateReplay (common/config_validate.h) finds in cfg.replay(),
+// config::ValidateReplay (common/config/config_validate.h) finds in cfg.replay(),
 // the same messages as config validation gives ("replay.alpha must be in
 // [0, 1] (got 1.5)").
 #pragma once
 
 #include <memory>
 
+#include "common/base/status.h"
 #include "common/proto/config.pb.h"
-#include "common/status.h"
 #include "replay/replay_table.h"
 
 namespace airdrop::replay {

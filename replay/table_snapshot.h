@@ -26,7 +26,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "common/status.h"
+#include "common/base/status.h"
 #include "replay/replay_table.h"
 
 namespace airdrop::replay {

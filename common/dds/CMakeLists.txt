@@ -11,7 +11,7 @@ add_library(airdrop_dds
   writer.cc)
 target_include_directories(airdrop_dds PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(airdrop_dds
-  PUBLIC airdrop_idl airdrop_common fastrtps fastcdr Threads::Threads
+  PUBLIC airdrop_idl airdrop_base airdrop_proto airdrop_runtime fastrtps fastcdr Threads::Threads
   PRIVATE airdrop_options)
 # Last-resort QoS file when neither an argument, FASTRTPS_DEFAULT_PROFILES_FILE
 # nor an installed copy next to the executable is found (participant.h).
@@ -21,4 +21,3 @@ target_compile_definitions(airdrop_dds PRIVATE
 set_source_files_properties(security.cc PROPERTIES COMPILE_DEFINITIONS AIRDROP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 
-add_subdirectory(spy)

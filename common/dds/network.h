@@ -1,9 +1,9 @@
-// Writes a NetworkOptions (common/network_options.h: transports, discovery,
+// Writes a NetworkOptions (common/runtime/network_options.h: transports, discovery,
 // statistics) into a Fast DDS participant QoS.
 // Thread-safety: a pure function.
 #pragma once
 
-#include "common/network_options.h"
+#include "common/runtime/network_options.h"
 
 namespace eprosima::fastdds::dds {
 class DomainParticipantQos;

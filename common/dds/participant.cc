@@ -25,11 +25,11 @@
 #include <utility>
 #include <vector>
 
+#include "common/base/status.h"
 #include "common/dds/network.h"
 #include "common/dds/security.h"
 #include "common/dds/topics.h"
-#include "common/incarnation.h"
-#include "common/status.h"
+#include "common/runtime/incarnation.h"
 
 #ifndef AIRDROP_SOURCE_QOS_FILE
 #error "AIRDROP_SOURCE_QOS_FILE must be defined by the build (common/dds/CMakeLists.txt)"

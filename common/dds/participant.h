@@ -19,8 +19,8 @@
 #include <string_view>
 #include <vector>
 
-#include "common/network_options.h"
-#include "common/run_roster.h"
+#include "common/runtime/network_options.h"
+#include "common/runtime/run_roster.h"
 
 namespace eprosima::fastdds::dds {
 class DomainParticipant;
@@ -44,7 +44,7 @@ struct ParticipantOptions {
   // announces run id, role, process name and incarnation in its discovery
   // data (properties airdrop.run_id, airdrop.role, airdrop.process,
   // airdrop.incarnation), from which peers tell members from everyone else
-  // (common/run_roster.h).
+  // (common/runtime/run_roster.h).
   std::string run_id;
   std::string role;     // replay | learner | actor | monitor
   std::string process;  // default: the participant name

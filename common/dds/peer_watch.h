@@ -18,8 +18,8 @@
 
 #include "common/dds/messages.h"
 #include "common/dds/sample_gate.h"
-#include "common/pause_clock.h"
-#include "common/peer_tracker.h"
+#include "common/runtime/pause_clock.h"
+#include "common/runtime/peer_tracker.h"
 
 namespace airdrop::dds {
 

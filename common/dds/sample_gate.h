@@ -1,6 +1,6 @@
 // SampleGate: the publication-identity check of one reader. A sample is used
 // only if its writer's participant is a member of this process's run that
-// holds its process name (common/run_roster.h) and has one of the roles
+// holds its process name (common/runtime/run_roster.h) and has one of the roles
 // allowed to write the topic (e.g. only the learner writes weights); every
 // other sample is ignored and counted by reason, and the first one of each
 // sender and reason is logged. The data's own name fields (actor_id,

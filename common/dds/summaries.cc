@@ -2,7 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
-#include "common/process_summary.h"
+#include "common/runtime/process_summary.h"
 
 namespace airdrop::dds {
 

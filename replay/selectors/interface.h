@@ -20,8 +20,8 @@
 #include <span>
 #include <vector>
 
-#include "common/random.h"
-#include "common/status.h"
+#include "common/base/random.h"
+#include "common/base/status.h"
 
 namespace airdrop::replay {
 

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <array>
 
-#include "common/status.h"
+#include "common/base/status.h"
 
 namespace airdrop::replay {
 namespace {

@@ -18,8 +18,8 @@
 #include <string>
 #include <vector>
 
-#include "common/config.h"
-#include "common/random.h"
+#include "common/base/random.h"
+#include "common/config/config.h"
 #include "learner/ddpg.h"
 #include "replay/table_checkpoint.h"
 #include "replay/table_config.h"

@@ -4,9 +4,9 @@
 
 #include <vector>
 
-#include "common/config.h"
-#include "common/mlp.h"
-#include "common/uav_env.h"
+#include "common/config/config.h"
+#include "common/nn/mlp.h"
+#include "common/sim/uav_env.h"
 #include "learner/ddpg.h"
 
 namespace airdrop {

@@ -8,8 +8,8 @@
 #include <span>
 #include <vector>
 
-#include "common/random.h"
-#include "common/status.h"
+#include "common/base/random.h"
+#include "common/base/status.h"
 #include "replay/rate_limiter.h"
 #include "replay/replay_table.h"
 #include "replay/selectors/prioritized.h"

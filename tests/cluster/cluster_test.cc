@@ -29,7 +29,7 @@
 #include <tuple>
 #include <vector>
 
-#include "common/config.h"
+#include "common/config/config.h"
 #include "common/dds/messages.h"
 #include "common/dds/participant.h"
 #include "learner/ddpg.h"

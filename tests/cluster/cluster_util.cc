@@ -22,7 +22,7 @@
 #include <stdexcept>
 #include <thread>
 
-#include "common/process_summary.h"
+#include "common/runtime/process_summary.h"
 
 extern char** environ;
 

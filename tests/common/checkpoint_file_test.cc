@@ -1,7 +1,7 @@
-// The checkpoint envelope (common/checkpoint_file.h): round trip, rotation,
+// The checkpoint envelope (common/runtime/checkpoint_file.h): round trip, rotation,
 // and a clear error for every way a file can be unusable, with the
 // fallback to checkpoint.pb.prev.
-#include "common/checkpoint_file.h"
+#include "common/runtime/checkpoint_file.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -9,7 +9,7 @@
 #include <filesystem>
 #include <string>
 
-#include "common/file_io.h"
+#include "common/base/file_io.h"
 #include "common/proto/model.pb.h"
 #include "tests/common/tmpfs_mount.h"
 

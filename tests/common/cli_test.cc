@@ -1,7 +1,7 @@
-// The flags every program has (common/cli.h): --version, --log-level,
+// The flags every program has (common/runtime/cli.h): --version, --log-level,
 // errors that name the flag, and run flags applied to a saved policy's
 // configuration.
-#include "common/cli.h"
+#include "common/runtime/cli.h"
 
 #include <gtest/gtest.h>
 #include <spdlog/spdlog.h>
@@ -10,8 +10,8 @@
 #include <utility>
 #include <vector>
 
-#include "common/config.h"
-#include "common/uav_env.h"
+#include "common/config/config.h"
+#include "common/sim/uav_env.h"
 
 namespace airdrop::cli {
 namespace {

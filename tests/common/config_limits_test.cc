@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "common/config.h"
-#include "common/config_validate.h"
+#include "common/config/config.h"
+#include "common/config/config_validate.h"
 #include "learner/ddpg.h"
 #include "replay/replay_table.h"
 #include "replay/table_config.h"

@@ -1,4 +1,4 @@
-#include "common/config.h"
+#include "common/config/config.h"
 
 #include <google/protobuf/descriptor.h>
 #include <google/protobuf/io/tokenizer.h>
@@ -14,8 +14,9 @@
 #include <string>
 #include <vector>
 
-#include "common/config_validate.h"
-#include "common/uav_env.h"
+#include "common/config/config_validate.h"
+#include "common/sim/task_defaults.h"
+#include "common/sim/uav_env.h"
 
 namespace airdrop::config {
 namespace {

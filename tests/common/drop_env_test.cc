@@ -1,4 +1,4 @@
-// The drop task of SPEC 6 (common/uav_env.h): wind and gusts, the ground
+// The drop task of SPEC 6 (common/sim/uav_env.h): wind and gusts, the ground
 // track, the win rule, initial conditions, the observation, the pbrs
 // potential and its aim point, and the evaluation's wind bands.
 #include <gtest/gtest.h>
@@ -7,11 +7,12 @@
 #include <cmath>
 #include <vector>
 
-#include "common/config.h"
-#include "common/drop_planner.h"
-#include "common/evaluation.h"
-#include "common/random.h"
-#include "common/uav_env.h"
+#include "common/base/random.h"
+#include "common/config/config.h"
+#include "common/rl/baselines.h"
+#include "common/rl/evaluation.h"
+#include "common/sim/drop_planner.h"
+#include "common/sim/uav_env.h"
 #include "tests/common/drop_fixtures.h"
 
 namespace airdrop {

@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "common/uav_env.h"
+#include "common/sim/uav_env.h"
 
 namespace airdrop::testing_drop {
 

@@ -1,4 +1,4 @@
-#include "common/drop_planner.h"
+#include "common/sim/drop_planner.h"
 
 #include <gtest/gtest.h>
 
@@ -8,9 +8,10 @@
 #include <string>
 #include <vector>
 
-#include "common/config.h"
-#include "common/evaluation.h"
-#include "common/random.h"
+#include "common/base/random.h"
+#include "common/config/config.h"
+#include "common/rl/baselines.h"
+#include "common/rl/evaluation.h"
 #include "tests/common/drop_sim.h"
 
 namespace airdrop {
@@ -357,7 +358,7 @@ TEST(DropClosedLoop, InWindsBeyondTheTasksTheWindCorrectionCarriesThePlanner) {
   EXPECT_LE(c.time_ratio, 1.05);
 }
 
-// The test simulator above and the model's drop task (common/uav_env.cc)
+// The test simulator above and the model's drop task (common/sim/uav_env.cc)
 // are written independently: they must agree on the observation and the
 // win rule, or the closed-loop figures above say nothing about the model.
 TEST(DropSimulatorAgreesWithTheModel, SameObservationRowsAndWinRule) {

@@ -1,4 +1,4 @@
-// Drop's reward with the Dubins planner in it (common/uav_env.h,
+// Drop's reward with the Dubins planner in it (common/sim/uav_env.h,
 // PlannerPath; reward.mode=progress and reward.planner_path): the planner's
 // path still to fly, the progress reward along it, its bounds and its
 // configuration.
@@ -8,10 +8,11 @@
 #include <string>
 #include <vector>
 
-#include "common/config.h"
-#include "common/drop_planner.h"
-#include "common/random.h"
-#include "common/uav_env.h"
+#include "common/base/random.h"
+#include "common/config/config.h"
+#include "common/rl/baselines.h"
+#include "common/sim/drop_planner.h"
+#include "common/sim/uav_env.h"
 #include "tests/common/drop_fixtures.h"
 
 namespace airdrop {

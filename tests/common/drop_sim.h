@@ -12,10 +12,10 @@
 #include <cstdint>
 #include <vector>
 
-#include "common/drop_planner.h"
-#include "common/evaluation.h"
-#include "common/random.h"
-#include "common/uav_env.h"
+#include "common/base/random.h"
+#include "common/rl/evaluation.h"
+#include "common/sim/drop_planner.h"
+#include "common/sim/uav_env.h"
 
 namespace airdrop::testing {
 

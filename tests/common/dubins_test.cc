@@ -1,4 +1,4 @@
-#include "common/dubins.h"
+#include "common/sim/dubins.h"
 
 #include <gtest/gtest.h>
 
@@ -8,9 +8,9 @@
 #include <optional>
 #include <vector>
 
-#include "common/config.h"
-#include "common/random.h"
-#include "common/uav_env.h"
+#include "common/base/random.h"
+#include "common/config/config.h"
+#include "common/sim/uav_env.h"
 
 namespace airdrop {
 namespace {

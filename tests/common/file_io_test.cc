@@ -1,7 +1,7 @@
-// Checked, atomic file writes (common/file_io.h): the old file survives a
+// Checked, atomic file writes (common/base/file_io.h): the old file survives a
 // failed write, temporaries are cleaned up, errors name the file and the OS
 // error, and an append-only log never ends in a partial row.
-#include "common/file_io.h"
+#include "common/base/file_io.h"
 
 #include <gtest/gtest.h>
 #include <sys/stat.h>

@@ -7,8 +7,8 @@
 #include <atomic>
 #include <cstdlib>
 
-#include "common/adam.h"
-#include "common/mlp.h"
+#include "common/nn/adam.h"
+#include "common/nn/mlp.h"
 #include "learner/ddpg.h"
 
 // Under ASan or TSan the sanitizer owns malloc: replacing it would bypass

@@ -1,10 +1,10 @@
-#include "common/mlp.h"
+#include "common/nn/mlp.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "common/adam.h"
+#include "common/nn/adam.h"
 
 namespace airdrop {
 namespace {

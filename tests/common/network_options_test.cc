@@ -1,6 +1,6 @@
-// The network flags' parsing (common/network_options.h): transports,
+// The network flags' parsing (common/runtime/network_options.h): transports,
 // HOST:PORT for a discovery server, peer lists; errors name what is wrong.
-#include "common/network_options.h"
+#include "common/runtime/network_options.h"
 
 #include <gtest/gtest.h>
 

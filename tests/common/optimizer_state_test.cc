@@ -1,13 +1,13 @@
 // Saving and restoring the state that training continues from: an Rng's
-// stream (common/random.h) and Adam's moments (common/adam.h).
+// stream (common/base/random.h) and Adam's moments (common/nn/adam.h).
 #include <gtest/gtest.h>
 
 #include <cstring>
 #include <vector>
 
-#include "common/adam.h"
-#include "common/mlp.h"
-#include "common/random.h"
+#include "common/base/random.h"
+#include "common/nn/adam.h"
+#include "common/nn/mlp.h"
 
 namespace airdrop {
 namespace {

@@ -1,4 +1,4 @@
-#include "common/pause_clock.h"
+#include "common/runtime/pause_clock.h"
 
 #include <gtest/gtest.h>
 #include <signal.h>

@@ -1,4 +1,4 @@
-#include "common/peer_tracker.h"
+#include "common/runtime/peer_tracker.h"
 
 #include <gtest/gtest.h>
 

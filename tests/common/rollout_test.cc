@@ -1,6 +1,6 @@
-// common/rollout.h: the rollout loop the actors and the in-process trainer
+// common/rl/rollout.h: the rollout loop the actors and the in-process trainer
 // share (no network).
-#include "common/rollout.h"
+#include "common/rl/rollout.h"
 
 #include <gtest/gtest.h>
 
@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "common/config.h"
-#include "common/evaluation.h"
-#include "common/networks.h"
+#include "common/config/config.h"
+#include "common/rl/evaluation.h"
+#include "common/rl/networks.h"
 
 namespace airdrop {
 namespace {

@@ -1,5 +1,5 @@
 // RunRoster: members by discovery identity, strangers, impostors, restarts.
-#include "common/run_roster.h"
+#include "common/runtime/run_roster.h"
 
 #include <gtest/gtest.h>
 

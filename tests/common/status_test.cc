@@ -1,6 +1,6 @@
-// StatusOr's access checks (common/status.h): reading a StatusOr that holds
+// StatusOr's access checks (common/base/status.h): reading a StatusOr that holds
 // an error aborts naming the error, in release builds too.
-#include "common/status.h"
+#include "common/base/status.h"
 
 #include <gtest/gtest.h>
 

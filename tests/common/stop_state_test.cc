@@ -1,7 +1,7 @@
-// common/stop_state.h, common/backoff.h and common/shutdown.h: the stop of
+// common/base/stop_state.h, common/base/backoff.h and common/runtime/shutdown.h: the stop of
 // an app object reaches every wait at once, retries back off within their
 // cap, and SIGINT/SIGTERM become one call of stop() (no network).
-#include "common/stop_state.h"
+#include "common/base/stop_state.h"
 
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -11,8 +11,8 @@
 #include <chrono>
 #include <thread>
 
-#include "common/backoff.h"
-#include "common/shutdown.h"
+#include "common/base/backoff.h"
+#include "common/runtime/shutdown.h"
 
 namespace airdrop {
 namespace {

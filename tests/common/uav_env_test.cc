@@ -1,4 +1,4 @@
-#include "common/uav_env.h"
+#include "common/sim/uav_env.h"
 
 #include <gtest/gtest.h>
 
@@ -6,8 +6,8 @@
 #include <utility>
 #include <vector>
 
-#include "common/config.h"
-#include "common/random.h"
+#include "common/base/random.h"
+#include "common/config/config.h"
 
 namespace airdrop {
 namespace {

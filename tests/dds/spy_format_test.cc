@@ -12,8 +12,8 @@
 
 #include "common/dds/participant.h"
 #include "common/dds/security.h"
-#include "common/dds/spy/format.h"
-#include "common/dds/spy/spy.h"
+#include "spy/format.h"
+#include "spy/spy.h"
 
 namespace airdrop::dds::spy {
 namespace {

@@ -2,7 +2,7 @@
 // participant with them on publishes the _fastdds_statistics_* topics that a
 // plain DataReader in the default partition receives, and airdrop-spy
 // --statistics summarises them per entity, named by process and topic.
-#include "common/dds/spy/statistics.h"
+#include "spy/statistics.h"
 
 #include <fastrtps/attributes/LibrarySettingsAttributes.h>
 #include <fastrtps/xmlparser/XMLProfileManager.h>
@@ -30,9 +30,9 @@
 
 #include "common/dds/messages.h"
 #include "common/dds/participant.h"
-#include "common/dds/spy/spy.h"
 #include "fastdds_statistics/fastdds_statistics_types.h"
 #include "fastdds_statistics/fastdds_statistics_typesPubSubTypes.h"
+#include "spy/spy.h"
 #include "tests/dds/test_util.h"
 
 namespace airdrop::dds {

@@ -83,8 +83,8 @@
 #include <thread>
 #include <vector>
 
-#include "common/checkpoint_file.h"
 #include "common/proto/model.pb.h"
+#include "common/runtime/checkpoint_file.h"
 #include "tests/cluster/cluster_util.h"
 
 namespace airdrop::cluster_test {
@@ -957,7 +957,7 @@ TEST_F(FaultsTest, CorruptCheckpointFallsBackToPrevious) {
   struct Case {
     std::string name;
     std::function<void(const std::string&)> corrupt;
-    std::string wording;  // the reason the error names (common/checkpoint_file.cc)
+    std::string wording;  // the reason the error names (common/runtime/checkpoint_file.cc)
   };
   const std::vector<Case> cases = {
       {"truncated",

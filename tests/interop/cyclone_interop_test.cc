@@ -29,7 +29,7 @@
 #include <string>
 #include <vector>
 
-#include "common/incarnation.h"
+#include "common/runtime/incarnation.h"
 #include "tests/cluster/cluster_util.h"
 
 namespace airdrop::cluster_test {

@@ -10,7 +10,7 @@ target_link_libraries(learning_test PRIVATE airdrop_learner GTest::gtest_main ai
 # the "slow" label too.
 gtest_discover_tests(learning_test PROPERTIES LABELS slow DISCOVERY_TIMEOUT 60 TIMEOUT 600)
 
-# common/networks.h builds the learner's initial networks (Ddpg).
+# common/rl/networks.h builds the learner's initial networks (Ddpg).
 add_executable(initial_networks_test initial_networks_test.cc)
 target_link_libraries(initial_networks_test PRIVATE airdrop_learner GTest::gtest_main airdrop_options)
 gtest_discover_tests(initial_networks_test PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)

@@ -6,7 +6,7 @@
 #include <fstream>
 #include <string>
 
-#include "common/config.h"
+#include "common/config/config.h"
 #include "learner/training_log.h"
 
 namespace airdrop {

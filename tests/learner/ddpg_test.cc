@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "common/config.h"
+#include "common/config/config.h"
 
 namespace airdrop {
 namespace {
@@ -213,7 +213,7 @@ TEST(Ddpg, PolicySmoothnessPullsNeighbouringActionsTogether) {
 }
 
 TEST(Ddpg, ActionRepeatBootstrapsWithGammaToTheK) {
-  // A transition spans agent.action_repeat steps (common/rollout.h).
+  // A transition spans agent.action_repeat steps (common/rl/rollout.h).
   auto cfg = config::BuildConfig("", config::DROP, {});  // drop's default: 4
   ASSERT_TRUE(cfg.ok()) << cfg.status().message();
   EXPECT_FLOAT_EQ(DdpgOptions::FromConfig(*cfg).gamma, std::pow(0.99f, 4.0f));

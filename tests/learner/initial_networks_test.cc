@@ -1,4 +1,4 @@
-// common/networks.h against the learner: an actor process builds its initial
+// common/rl/networks.h against the learner: an actor process builds its initial
 // policy with MakeInitialActor, the learner with Ddpg; weight version 0 is
 // never sent, so the two must be the same network bit for bit.
 #include <gtest/gtest.h>
@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "common/config.h"
-#include "common/networks.h"
+#include "common/config/config.h"
+#include "common/rl/networks.h"
 #include "learner/ddpg.h"
 
 namespace airdrop {

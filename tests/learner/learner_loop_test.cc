@@ -13,9 +13,9 @@
 #include <string>
 #include <vector>
 
-#include "common/checkpoint_file.h"
-#include "common/config.h"
-#include "common/file_io.h"
+#include "common/base/file_io.h"
+#include "common/config/config.h"
+#include "common/runtime/checkpoint_file.h"
 #include "learner/local_trainer.h"
 #include "tests/common/tmpfs_mount.h"
 

@@ -21,7 +21,7 @@
 #include <string>
 #include <vector>
 
-#include "common/config.h"
+#include "common/config/config.h"
 #include "learner/local_trainer.h"
 
 namespace airdrop {

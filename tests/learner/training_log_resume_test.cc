@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "common/config.h"
-#include "common/file_io.h"
+#include "common/base/file_io.h"
+#include "common/config/config.h"
 #include "learner/training_log.h"
 
 namespace airdrop {

@@ -6,7 +6,7 @@
 #include <limits>
 #include <string>
 
-#include "common/random.h"
+#include "common/base/random.h"
 
 namespace airdrop::replay {
 namespace {

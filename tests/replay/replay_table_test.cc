@@ -12,7 +12,7 @@
 #include <thread>
 #include <vector>
 
-#include "common/random.h"
+#include "common/base/random.h"
 #include "replay/beta_schedule.h"
 #include "tests/replay/chi_square.h"
 

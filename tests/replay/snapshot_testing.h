@@ -13,7 +13,7 @@
 #include <span>
 #include <vector>
 
-#include "common/random.h"
+#include "common/base/random.h"
 #include "replay/replay_table.h"
 #include "replay/table_snapshot.h"
 

@@ -8,7 +8,7 @@
 #include <limits>
 #include <vector>
 
-#include "common/random.h"
+#include "common/base/random.h"
 #include "tests/replay/chi_square.h"
 
 namespace airdrop::replay {

@@ -3,7 +3,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "common/random.h"
+#include "common/base/random.h"
 #include "replay/selectors/uniform.h"
 #include "tests/replay/chi_square.h"
 

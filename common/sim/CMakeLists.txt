@@ -1,0 +1,12 @@
+# airdrop_sim: the UAV model (SPEC 1, 6), its tasks (SPEC 2, 3, 6), the
+# Dubins geometry and the drop planner. Reads the configuration's schema
+# (config.proto), not the configuration pipeline, which sits above it.
+add_library(airdrop_sim STATIC
+  drop_planner.cc
+  dubins.cc
+  task_defaults.cc
+  uav_env.cc)
+target_include_directories(airdrop_sim PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(airdrop_sim
+  PUBLIC airdrop_base airdrop_proto
+  PRIVATE airdrop_options)
