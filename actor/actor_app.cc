@@ -164,10 +164,8 @@ ActorApp::Session::Session(const config::RunConfig& cfg, const ActorOptions& opt
       name_("actor-" + std::to_string(options.index)),
       incarnation_(NewIncarnation()),
       start_(Clock::now()),
-      participant_(
-          options.domain, name_,
-          dds::MemberOptions(options.qos_file, options.run_id, "actor", name_, incarnation_,
-                             options.secure, options.security_dir, options.network)),
+      participant_(options.process.domain, name_,
+                   dds::MemberOptions(options.process, "actor", name_, incarnation_)),
       transitions_(participant_, dds::kTransitions),
       episodes_(participant_, dds::kEpisodes),
       status_(participant_, dds::kStatus),
@@ -179,7 +177,7 @@ ActorApp::Session::Session(const config::RunConfig& cfg, const ActorOptions& opt
       acks_gate_(participant_, std::string(dds::kAcks.name), {"replay"}),
       summary_publisher_(participant_),
       peers_(participant_, name_, incarnation_, {"replay", "learner"},
-             PeerTrackerOptions{1.5, options.peer_timeout_s}),
+             PeerTrackerOptions{1.5, options.process.peer_timeout_s}),
       // The initial policy equals the learner's initial actor (same init
       // seed), so weight version 0 needs no message. A restarted actor
       // explores new episodes, not those its earlier life already flew.
@@ -496,10 +494,10 @@ int ActorApp::Session::Finish() {
   FillCpuTimes(&summary_);
   note_ = "stopped";
   PublishStatus();
-  if (!options_.out_dir.empty()) {
+  if (!options_.process.out_dir.empty()) {
     // One file per incarnation: a restarted actor never overwrites the
     // accounting of its earlier life.
-    const std::string path = options_.out_dir + "/" + SummaryFileName(summary_);
+    const std::string path = options_.process.out_dir + "/" + SummaryFileName(summary_);
     if (Status s = WriteSummaryJson(path, summary_); !s.ok()) {
       spdlog::error("{}: {}", name_, s.message());
       return 1;
@@ -529,7 +527,7 @@ int ActorApp::Session::Run() {
     if (!control_stop_) return 130;
   }
   spdlog::info("{}: matched replay and learner on domain {} (incarnation {})", name_,
-               options_.domain, IncarnationHex(incarnation_));
+               options_.process.domain, IncarnationHex(incarnation_));
   Act();
   SendRestAtStop();
   summary_.set_transitions_unsent(summary_.transitions_unsent() + buffer_.size());

@@ -20,7 +20,7 @@
 
 #include "common/base/stop_state.h"
 #include "common/proto/config.pb.h"
-#include "common/runtime/network_options.h"
+#include "common/runtime/process_options.h"
 
 namespace airdrop {
 
@@ -30,20 +30,13 @@ namespace airdrop {
 inline constexpr int kDefaultPublishBatches = 4;
 
 struct ActorOptions {
+  ProcessOptions process;  // out_dir: the exit summary's folder (empty: none); resume is
+                           // accepted for symmetry (actors keep no state)
   int index = 0;
-  int domain = 0;
-  std::string qos_file;
-  std::string out_dir;       // summary file; empty = none
   double noise_scale = 1.0;  // multiplies noise.sigma (Ape-X style per-actor exploration)
   int publish_batch = 0;  // transitions per message; 0 = kDefaultPublishBatches * replay.batch_size
                           // (capped by replay.max_batch_transitions)
-  double peer_timeout_s = 300;     // exit 4 when the replay or learner is missing this long
-  bool resume = false;             // accepted for symmetry: actors keep no state
-  std::string run_id = "default";  // DDS partition airdrop.<run_id>; members only
-  bool secure = false;             // DDS Security with this role's identity
-  std::string security_dir;        // empty: dds::DefaultSecurityDir()
-  NetworkOptions network;          // transports, discovery, statistics
-  int restart = 0;                 // times this actor index was restarted before (new episodes)
+  int restart = 0;        // times this actor index was restarted before (new episodes)
 };
 
 class ActorApp {

@@ -167,10 +167,8 @@ LearnerApp::Session::Session(LearnerLoop& loop, const LearnerOptions& options, S
       stop_(stop),
       incarnation_(incarnation),
       start_(start),
-      participant_(
-          options.domain, "learner",
-          dds::MemberOptions(options.qos_file, options.run_id, "learner", "learner", incarnation,
-                             options.secure, options.security_dir, options.network)),
+      participant_(options.process.domain, "learner",
+                   dds::MemberOptions(options.process, "learner", "learner", incarnation)),
       requests_(participant_, dds::kSampleRequests),
       batches_(participant_, dds::kSampleBatches),
       priorities_(participant_, dds::kPriorityUpdates),
@@ -180,7 +178,7 @@ LearnerApp::Session::Session(LearnerLoop& loop, const LearnerOptions& options, S
       status_(participant_, dds::kStatus),
       summaries_(participant_),
       peers_(participant_, "learner", incarnation, {"replay", "actor"},
-             PeerTrackerOptions{1.5, options.peer_timeout_s}),
+             PeerTrackerOptions{1.5, options.process.peer_timeout_s}),
       batches_gate_(participant_, std::string(dds::kSampleBatches.name), {"replay"}),
       episodes_gate_(participant_, std::string(dds::kEpisodes.name), {"actor"}),
       bounds_(ValueBoundsOf(EnvParams::FromConfig(cfg_))),
@@ -204,8 +202,9 @@ LearnerApp::Session::Session(LearnerLoop& loop, const LearnerOptions& options, S
         batches_.Wake();
         episodes_.Wake();
       }) {
-  spdlog::info("learner: run {} (DDS partition {}){}", options.run_id,
-               dds::RunPartition(options.run_id), participant_.secure() ? ", DDS Security on" : "");
+  spdlog::info("learner: run {} (DDS partition {}){}", options.process.run_id,
+               dds::RunPartition(options.process.run_id),
+               participant_.secure() ? ", DDS Security on" : "");
   summary_.set_process("learner");
   summary_.set_role("learner");
   summary_.set_incarnation(incarnation);
@@ -505,7 +504,7 @@ int LearnerApp::Session::Finish() {
   // Give the stop and the last weights time to reach late readers.
   control_.WaitForAcknowledgments(std::chrono::seconds(2));
   // The other processes' exit summaries, wherever they run, for report.json.
-  if (completed && !options_.out_dir.empty()) {
+  if (completed && !options_.process.out_dir.empty()) {
     // Not for a member whose heartbeat stopped (frozen, or wedged) or that
     // never sent one within the first 5 s (a participant that only claims to
     // be a member): the wait would last the whole 30 s. A killed process
@@ -517,8 +516,9 @@ int LearnerApp::Session::Finish() {
       if (std::isinf(silent)) return Clock::now() - collect_start < std::chrono::seconds(5);
       return silent < kSummaryHeartbeatGraceS;
     };
-    const int n = summaries_.Collect(options_.out_dir, std::chrono::seconds(30), still_there);
-    spdlog::info("learner: {} exit summaries collected into {}", n, options_.out_dir);
+    const int n =
+        summaries_.Collect(options_.process.out_dir, std::chrono::seconds(30), still_there);
+    spdlog::info("learner: {} exit summaries collected into {}", n, options_.process.out_dir);
   }
   // Interrupted (stop(), a signal): the final checkpoint is written; not finished.
   return completed ? 0 : 130;
@@ -539,8 +539,8 @@ int LearnerApp::run() {
   const auto start = Clock::now();
   const uint64_t incarnation = NewIncarnation();
   LearnerLoopOptions loop_options;
-  loop_options.out_dir = options_.out_dir;
-  loop_options.resume = options_.resume;
+  loop_options.out_dir = options_.process.out_dir;
+  loop_options.resume = options_.process.resume;
   loop_options.checkpoint_kind = "learner";
   loop_options.async_validation = true;  // off the update loop's critical path
   auto loop_or = LearnerLoop::Create(cfg_, loop_options);
@@ -549,7 +549,7 @@ int LearnerApp::run() {
     return 2;
   }
   LearnerLoop& loop = *loop_or.value();
-  if (options_.resume) {
+  if (options_.process.resume) {
     spdlog::info("learner: resumed from {} at episode {}/{}, update {} (resume {})",
                  loop.resumed_from(), loop.episodes(), loop.budget(), loop.updates(),
                  loop.resumes());

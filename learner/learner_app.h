@@ -22,14 +22,14 @@
 
 #include "common/base/stop_state.h"
 #include "common/proto/config.pb.h"
-#include "common/runtime/network_options.h"
+#include "common/runtime/process_options.h"
 
 namespace airdrop {
 
 struct LearnerOptions {
-  int domain = 0;
-  std::string qos_file;
-  std::string out_dir = ".";
+  // out_dir: the run folder (metrics, checkpoints, policy, learner.json);
+  // peer_timeout_s: exit 4 when the replay or every actor is missing this long.
+  ProcessOptions process = {.out_dir = "."};
   int weights_period = 1;  // updates between weight broadcasts (at most one per sample batch)
   double weights_min_interval_s = 0.005;  // and at least this long between two broadcasts
   // Minibatches asked for per sample request (the replay answers with as
@@ -38,12 +38,6 @@ struct LearnerOptions {
   int requests_in_flight = 2;    // sample requests outstanding: the round trips overlap the updates
   double progress_period_s = 2;  // progress line period
   int actors = 0;                // expected actors (for the progress line only)
-  double peer_timeout_s = 300;   // exit 4 when the replay or every actor is missing this long
-  bool resume = false;           // continue the run in out_dir from its checkpoint
-  std::string run_id = "default";  // DDS partition airdrop.<run_id>; members only
-  bool secure = false;             // DDS Security with this role's identity
-  std::string security_dir;        // empty: dds::DefaultSecurityDir()
-  NetworkOptions network;          // transports, discovery, statistics
 };
 
 class LearnerApp {

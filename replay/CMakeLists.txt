@@ -21,7 +21,8 @@ target_link_libraries(airdrop_replay_config PUBLIC airdrop_replay airdrop_base a
 
 if(AIRDROP_WITH_DDS)
   add_library(airdrop_replay_service STATIC service.cc)
-  target_link_libraries(airdrop_replay_service PUBLIC airdrop_replay_config airdrop_sim airdrop_runtime airdrop_dds PRIVATE airdrop_options)
+  target_link_libraries(airdrop_replay_service PUBLIC airdrop_base airdrop_proto airdrop_replay airdrop_replay_config airdrop_sim
+    airdrop_runtime airdrop_dds spdlog::spdlog PRIVATE airdrop_options)
   add_executable(airdrop-replay main.cc)
   target_link_libraries(airdrop-replay PRIVATE airdrop_replay_service airdrop_options)
 endif()

@@ -230,10 +230,8 @@ class ReplayService::Session {
 
 ReplayService::Session::Endpoints::Endpoints(const ReplayServiceOptions& options,
                                              uint64_t incarnation)
-    : participant(
-          options.domain, "replay",
-          dds::MemberOptions(options.qos_file, options.run_id, "replay", "replay", incarnation,
-                             options.secure, options.security_dir, options.network)),
+    : participant(options.process.domain, "replay",
+                  dds::MemberOptions(options.process, "replay", "replay", incarnation)),
       transitions(participant, dds::kTransitions),
       requests(participant, dds::kSampleRequests),
       batches(participant, dds::kSampleBatches),
@@ -247,7 +245,7 @@ ReplayService::Session::Endpoints::Endpoints(const ReplayServiceOptions& options
       control_gate(participant, std::string(dds::kControl.name), {"learner"}),
       summary_publisher(participant),
       peers(participant, "replay", incarnation, {"learner", "actor"},
-            PeerTrackerOptions{1.5, options.peer_timeout_s}) {}
+            PeerTrackerOptions{1.5, options.process.peer_timeout_s}) {}
 
 ReplayService::Session::Session(const config::RunConfig& cfg, const ReplayServiceOptions& options,
                                 StopState& stop)
@@ -259,8 +257,9 @@ ReplayService::Session::Session(const config::RunConfig& cfg, const ReplayServic
       env_params_(EnvParams::FromConfig(cfg)),
       state_dim_(static_cast<size_t>(env_params_.obs_dim())),
       bounds_(ValueBoundsOf(env_params_)),
-      checkpoint_path_(options.out_dir.empty() ? std::string()
-                                               : options.out_dir + "/replay-checkpoint.pb") {}
+      checkpoint_path_(options.process.out_dir.empty()
+                           ? std::string()
+                           : options.process.out_dir + "/replay-checkpoint.pb") {}
 
 Status ReplayService::Session::Restore() {
   if (checkpoint_path_.empty()) return Status::Error("--resume needs --out DIR");
@@ -706,8 +705,8 @@ int ReplayService::Session::Finish() {
     }
   }
   if (!failed_) CheckpointNow("stop");
-  if (!options_.out_dir.empty()) {
-    if (Status s = WriteSummaryJson(options_.out_dir + "/replay.json", summary_); !s.ok()) {
+  if (!options_.process.out_dir.empty()) {
+    if (Status s = WriteSummaryJson(options_.process.out_dir + "/replay.json", summary_); !s.ok()) {
       spdlog::error("replay: {}", s.message());
       return 1;
     }
@@ -733,7 +732,7 @@ int ReplayService::Session::Run() {
     return 2;
   }
   table_ = std::move(table.value());
-  if (options_.resume) {
+  if (options_.process.resume) {
     if (Status s = Restore(); !s.ok()) {
       spdlog::error("replay: {}", s.message());
       return 2;
@@ -750,8 +749,8 @@ int ReplayService::Session::Run() {
   st_.incarnation(incarnation_);
 
   dds_.emplace(options_, incarnation_);
-  spdlog::info("replay: run {} (DDS partition {}){}", options_.run_id,
-               dds::RunPartition(options_.run_id),
+  spdlog::info("replay: run {} (DDS partition {}){}", options_.process.run_id,
+               dds::RunPartition(options_.process.run_id),
                dds_->participant.secure() ? ", DDS Security on" : "");
   ingest_ = std::jthread([this](const std::stop_token& drain) { Ingest(drain); });
   serve_ = std::jthread([this](const std::stop_token& stop) { Serve(stop); });

@@ -35,22 +35,17 @@
 
 #include "common/base/stop_state.h"
 #include "common/proto/config.pb.h"
-#include "common/runtime/network_options.h"
+#include "common/runtime/process_options.h"
 
 namespace airdrop {
 
 struct ReplayServiceOptions {
-  int domain = 0;
-  std::string qos_file;
-  std::string out_dir;
-  double drain_idle_s = 1.0;       // after stop: quiet time that ends the drain
-  double drain_max_s = 10.0;       // after stop: longest drain (enforced)
-  double peer_timeout_s = 300;     // exit 4 when the learner or every actor is missing this long
-  bool resume = false;             // restore DIR/replay-checkpoint.pb first
-  std::string run_id = "default";  // DDS partition airdrop.<run_id>; members only
-  bool secure = false;             // DDS Security with this role's identity
-  std::string security_dir;        // empty: dds::DefaultSecurityDir()
-  NetworkOptions network;          // transports, discovery, statistics
+  // out_dir: replay.json and replay-checkpoint.pb; resume: restore
+  // DIR/replay-checkpoint.pb first; peer_timeout_s: exit 4 when the learner
+  // or every actor is missing this long.
+  ProcessOptions process;
+  double drain_idle_s = 1.0;  // after stop: quiet time that ends the drain
+  double drain_max_s = 10.0;  // after stop: longest drain (enforced)
 };
 
 class ReplayService {

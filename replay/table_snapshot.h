@@ -1,5 +1,5 @@
 // ReplayTableSnapshot: the full state of a ReplayTable at one instant, as a
-// plain value (issue "Step 4: full-state checkpoints"). ReplayTable::Snapshot()
+// plain value. ReplayTable::Snapshot()
 // fills one, ReplayTable::Restore() rebuilds a fresh table from one, and
 // replay/table_checkpoint.h converts it to and from protobuf for a file.
 //
@@ -27,7 +27,7 @@
 #include <vector>
 
 #include "common/base/status.h"
-#include "replay/replay_table.h"
+#include "replay/table_options.h"
 
 namespace airdrop::replay {
 

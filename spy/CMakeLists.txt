@@ -45,7 +45,7 @@ add_library(airdrop_dds_spy
   statistics.cc)
 target_include_directories(airdrop_dds_spy PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(airdrop_dds_spy
-  PUBLIC airdrop_dds airdrop_fastdds_statistics_types
+  PUBLIC airdrop_base airdrop_runtime airdrop_idl airdrop_dds airdrop_fastdds_statistics_types fastrtps
   PRIVATE airdrop_options)
 
 add_executable(airdrop-spy main.cc)

@@ -31,6 +31,17 @@ if(AIRDROP_BUILD_TESTS)
   else()
     message(STATUS "format check test left out: no clang-format or no git checkout")
   endif()
+  # The structure of the code (deploy/check_layers.py): common/'s floors,
+  # no include cycle, every library links what it includes; and the checker
+  # itself on small trees that break each rule.
+  find_package(Python3 COMPONENTS Interpreter REQUIRED)
+  add_test(NAME layers.CommonIncludesGoDownTheFloors
+           COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/deploy/check_layers.py
+                   --root ${PROJECT_SOURCE_DIR})
+  add_test(NAME layers.CheckerFindsEachBrokenRule
+           COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tests/layers/check_layers_test.py)
+  set_tests_properties(layers.CommonIncludesGoDownTheFloors layers.CheckerFindsEachBrokenRule
+                       PROPERTIES LABELS unit)
   add_subdirectory(common)
   add_subdirectory(learner)
   add_subdirectory(replay)

@@ -11,7 +11,7 @@ add_library(airdrop_dds
   writer.cc)
 target_include_directories(airdrop_dds PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(airdrop_dds
-  PUBLIC airdrop_idl airdrop_base airdrop_proto airdrop_runtime fastrtps fastcdr Threads::Threads
+  PUBLIC airdrop_idl airdrop_base airdrop_proto airdrop_runtime fastrtps spdlog::spdlog Threads::Threads
   PRIVATE airdrop_options)
 # Last-resort QoS file when neither an argument, FASTRTPS_DEFAULT_PROFILES_FILE
 # nor an installed copy next to the executable is found (participant.h).

@@ -154,6 +154,12 @@ ParticipantOptions MemberOptions(const std::string& qos_file, const std::string&
   return o;
 }
 
+ParticipantOptions MemberOptions(const ProcessOptions& process, const std::string& role,
+                                 const std::string& name, uint64_t incarnation) {
+  return MemberOptions(process.qos_file, process.run_id, role, name, incarnation, process.secure,
+                       process.security_dir, process.network);
+}
+
 std::string RunPartition(const std::string& run_id) { return "airdrop." + run_id; }
 
 std::string RunIdError(const std::string& run_id) {

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "common/runtime/network_options.h"
+#include "common/runtime/process_options.h"
 #include "common/runtime/run_roster.h"
 
 namespace eprosima::fastdds::dds {
@@ -75,6 +76,10 @@ ParticipantOptions MemberOptions(const std::string& qos_file, const std::string&
                                  const std::string& role, const std::string& process,
                                  uint64_t incarnation, bool secure, const std::string& security_dir,
                                  const NetworkOptions& network = {});
+// The same from a cluster process's options: its QoS file, run id,
+// security and network.
+ParticipantOptions MemberOptions(const ProcessOptions& process, const std::string& role,
+                                 const std::string& name, uint64_t incarnation);
 
 class Participant {
  public:

@@ -233,16 +233,16 @@ void ProcessFlags::Register(FlagParser* parser, const std::string& out_help) {
                    [this](const std::string& v) {
                      auto n = ParseInt(v, 0, 232);
                      if (!n.ok()) return n.status();
-                     domain = static_cast<int>(*n);
+                     options.domain = static_cast<int>(*n);
                      return Status::Ok();
                    });
   parser->AddValue("qos", "FILE", "Fast DDS XML QoS profiles (default deploy/qos/airdrop_qos.xml)",
                    [this](const std::string& v) {
-                     qos_file = v;
+                     options.qos_file = v;
                      return Status::Ok();
                    });
   parser->AddValue("out", "DIR", out_help, [this](const std::string& v) {
-    out_dir = v;
+    options.out_dir = v;
     return Status::Ok();
   });
   parser->AddValue("peer-timeout", "SEC",
@@ -251,11 +251,11 @@ void ProcessFlags::Register(FlagParser* parser, const std::string& out_help) {
                      auto x = ParseDouble(v);
                      if (!x.ok()) return x.status();
                      if (!(*x > 0)) return Status::Error("must be > 0");
-                     peer_timeout_s = *x;
+                     options.peer_timeout_s = *x;
                      return Status::Ok();
                    });
   parser->AddSwitch("resume", "continue the run in --out from its last checkpoint",
-                    [this] { resume = true; });
+                    [this] { options.resume = true; });
   parser->AddValue(
       "run-id", "ID",
       "the run this process belongs to (default 'default'): its DDS partition is airdrop.ID, "
@@ -267,24 +267,24 @@ void ProcessFlags::Register(FlagParser* parser, const std::string& out_help) {
                 std::string::npos) {
           return Status::Error("expected 1..64 characters of letters, digits, '_', '-', '.'");
         }
-        run_id = v;
+        options.run_id = v;
         return Status::Ok();
       });
   parser->AddSwitch(
       "secure",
       "DDS Security: authenticate (PKI-DH), check permissions, encrypt (AES-GCM); identities "
       "from --security-dir",
-      [this] { secure = true; });
+      [this] { options.secure = true; });
   parser->AddValue(
       "security-dir", "DIR",
       "identities, governance and permissions made by deploy/security/make_security.sh "
       "(default $AIRDROP_SECURITY_DIR, else deploy/security/pki); implies --secure",
       [this](const std::string& v) {
-        security_dir = v;
-        secure = true;
+        options.security_dir = v;
+        options.secure = true;
         return Status::Ok();
       });
-  RegisterNetworkFlags(parser, &network);
+  RegisterNetworkFlags(parser, &options.network);
 }
 
 void RegisterNetworkFlags(FlagParser* parser, NetworkOptions* network) {

@@ -14,6 +14,7 @@
 #include "common/base/status.h"
 #include "common/proto/config.pb.h"
 #include "common/runtime/network_options.h"
+#include "common/runtime/process_options.h"
 
 namespace airdrop::cli {
 
@@ -91,19 +92,12 @@ class RunFlags {
 // OK" on stderr. Returns the exit code, 0.
 int PrintCheckedConfig(const config::RunConfig& cfg, const char* program);
 
-// The flags every cluster process shares: --domain, --qos, --out,
-// --peer-timeout, --resume, --run-id, --secure, --security-dir, and the
-// network ones (--transport, --discovery-server, --peers, --statistics).
+// The flags every cluster process shares, into ProcessOptions: --domain,
+// --qos, --out, --peer-timeout, --resume, --run-id, --secure,
+// --security-dir, and the network ones (--transport, --discovery-server,
+// --peers, --statistics).
 struct ProcessFlags {
-  int domain = 0;
-  std::string qos_file;
-  std::string out_dir;
-  double peer_timeout_s = 300;  // give up on a missing peer after this long
-  bool resume = false;          // continue from the checkpoint in out_dir
-  std::string run_id = "default";
-  bool secure = false;
-  std::string security_dir;  // empty with secure: the default folder
-  NetworkOptions network;
+  ProcessOptions options;
   // `out_help` says what the process writes into --out.
   void Register(FlagParser* parser, const std::string& out_help);
 };
@@ -112,25 +106,19 @@ struct ProcessFlags {
 // writing into *network (which must outlive the parser).
 void RegisterNetworkFlags(FlagParser* parser, NetworkOptions* network);
 
-// The common tail of a cluster process's main: parses argv, copies the
-// process flags into `options` (which has domain, qos_file and out_dir;
-// out_dir keeps its default unless --out is given), builds the validated
-// configuration and calls run(config, options). Returns the exit code:
-// 0 after --help, 2 on a usage or configuration error, else run's.
+// The common tail of a cluster process's main: parses argv, sets
+// `options.process` from the process flags (its out_dir keeps the app's
+// default unless --out is given), builds the validated configuration and
+// calls run(config, options). Returns the exit code: 0 after --help or
+// --check-config, 2 on a usage or configuration error, else run's.
 template <typename Options, typename Run>
 int ParseAndRun(FlagParser& parser, const RunFlags& run_flags, const ProcessFlags& process,
                 Options& options, int argc, char** argv, const char* program, Run run) {
   int code = 0;
   if (!parser.Parse(argc, argv, &code)) return code;
-  options.domain = process.domain;
-  options.qos_file = process.qos_file;
-  options.peer_timeout_s = process.peer_timeout_s;
-  options.resume = process.resume;
-  options.run_id = process.run_id;
-  options.secure = process.secure;
-  options.security_dir = process.security_dir;
-  options.network = process.network;
-  if (!process.out_dir.empty()) options.out_dir = process.out_dir;
+  const std::string default_out = options.process.out_dir;
+  options.process = process.options;
+  if (options.process.out_dir.empty()) options.process.out_dir = default_out;
   auto cfg = run_flags.Build();
   if (!cfg.ok()) {
     std::fprintf(stderr, "%s: %s\n", program, cfg.status().message().c_str());
