@@ -1,10 +1,12 @@
 # replay: the prioritised experience replay core (SPEC section 4). Knows
 # nothing of DDS; the replay service executable links this library.
 add_library(airdrop_replay STATIC
+  batch_checks.cc
   rate_limiter.cc
   replay_table.cc
   selectors/prioritized.cc
   selectors/uniform.cc
+  stream_ledger.cc
   sum_tree.cc
   table_snapshot.cc
 )

@@ -5,15 +5,12 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
-#include <cmath>
 #include <deque>
 #include <functional>
 #include <initializer_list>
-#include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
-#include <set>
 #include <stop_token>
 #include <thread>
 
@@ -29,7 +26,9 @@
 #include "common/runtime/incarnation.h"
 #include "common/runtime/process_summary.h"
 #include "common/sim/uav_env.h"
+#include "replay/batch_checks.h"
 #include "replay/beta_schedule.h"
+#include "replay/stream_ledger.h"
 #include "replay/table_checkpoint.h"
 #include "replay/table_config.h"
 
@@ -42,100 +41,26 @@ constexpr auto kStatusPeriod = std::chrono::milliseconds(250);
 constexpr auto kPeerPollPeriod = std::chrono::milliseconds(50);
 constexpr const char* kCheckpointKind = "replay";
 
-// Checks the shape of a batch from the wire; values are checked by the table.
-Status CheckBatchShape(const msg::TransitionBatch& b, const config::RunConfig& cfg,
-                       size_t state_dim) {
-  if (b.task() != static_cast<uint8_t>(cfg.task())) {
-    return Status::Error("unknown or wrong task " + std::to_string(b.task()));
-  }
-  const size_t max_batch = static_cast<size_t>(cfg.replay().max_batch_transitions());
-  if (b.count() > max_batch || b.rewards().size() > max_batch) {
-    return Status::Error("batch larger than replay.max_batch_transitions: " +
-                         std::to_string(std::max<size_t>(b.count(), b.rewards().size())) + " > " +
-                         std::to_string(max_batch) + " transitions");
-  }
-  if (b.state_dim() != state_dim) {
-    return Status::Error("state_dim " + std::to_string(b.state_dim()) +
-                         " != " + std::to_string(state_dim));
-  }
-  const size_t n = b.count();
-  if (n == 0) return Status::Error("empty batch");
-  if (b.states().size() != n * state_dim || b.next_states().size() != n * state_dim ||
-      b.actions().size() != n || b.rewards().size() != n || b.terminals().size() != n) {
-    return Status::Error("array lengths do not match count " + std::to_string(n));
-  }
-  if (!b.priorities().empty() && b.priorities().size() != n) {
-    return Status::Error("priorities length does not match count");
-  }
-  for (uint8_t t : b.terminals()) {
-    if (t > 1) return Status::Error("terminal flag not 0/1");
-  }
-  return Status::Ok();
+// What the replay accepts: the run's task and batch size, the task's
+// observation size and value bounds.
+replay::BatchLimits LimitsOf(const config::RunConfig& cfg, const EnvParams& env) {
+  const ValueBounds bounds = ValueBoundsOf(env);
+  return replay::BatchLimits{static_cast<uint32_t>(static_cast<uint8_t>(cfg.task())),
+                             static_cast<size_t>(cfg.replay().max_batch_transitions()),
+                             static_cast<size_t>(env.obs_dim()),
+                             bounds.obs_lo,
+                             bounds.obs_hi,
+                             bounds.reward_lo,
+                             bounds.reward_hi};
 }
-// Rejects the whole batch if any value is not finite, before any part of
-// it is stored (inserts are chunked below).
-Status CheckBatchValues(const msg::TransitionBatch& b) {
-  auto check = [](const std::vector<float>& v, const char* name) -> Status {
-    for (size_t i = 0; i < v.size(); ++i) {
-      if (!std::isfinite(v[i])) {
-        return Status::Error(std::string(name) + "[" + std::to_string(i) + "] is " +
-                             (std::isnan(v[i]) ? "nan" : "inf"));
-      }
-    }
-    return Status::Ok();
-  };
-  for (const Status& s : {check(b.states(), "states"), check(b.next_states(), "next_states"),
-                          check(b.actions(), "actions"), check(b.rewards(), "rewards")}) {
-    if (!s.ok()) return s;
-  }
-  for (size_t i = 0; i < b.priorities().size(); ++i) {
-    if (!std::isfinite(b.priorities()[i]) || b.priorities()[i] < 0) {
-      return Status::Error("priorities[" + std::to_string(i) +
-                           "] is not a finite non-negative value");
-    }
-  }
-  return Status::Ok();
+// A rejection of a batch in replay.json's rejected_by_reason.
+std::string RejectionKey(const std::string& reason) {
+  return std::string(dds::kTransitions.name) + ": " + reason;
 }
-// Rejects the whole batch if any value is outside what the task can produce
-// (common/sim/uav_env.h ValueBounds): observations, actions in [-1, 1], rewards
-// within the bound implied by the reward configuration.
-Status CheckBatchBounds(const msg::TransitionBatch& b, const ValueBounds& bounds) {
-  const size_t dim = bounds.obs_lo.size();
-  auto check_states = [&](const std::vector<float>& v, const char* name) -> Status {
-    for (size_t i = 0; i < v.size(); ++i) {
-      const size_t c = i % dim;
-      if (v[i] < bounds.obs_lo[c] || v[i] > bounds.obs_hi[c]) {
-        return Status::Error("state outside the observation bounds: " + std::string(name) +
-                             " component " + std::to_string(c) + " = " + std::to_string(v[i]) +
-                             " not in [" + std::to_string(bounds.obs_lo[c]) + ", " +
-                             std::to_string(bounds.obs_hi[c]) + "]");
-      }
-    }
-    return Status::Ok();
-  };
-  if (Status s = check_states(b.states(), "states"); !s.ok()) return s;
-  if (Status s = check_states(b.next_states(), "next_states"); !s.ok()) return s;
-  for (float a : b.actions()) {
-    if (a < -1.0f || a > 1.0f) return Status::Error("action outside [-1, 1]: " + std::to_string(a));
-  }
-  for (float r : b.rewards()) {
-    if (r < bounds.reward_lo || r > bounds.reward_hi) {
-      return Status::Error("reward outside the bound of the reward configuration: " +
-                           std::to_string(r) + " not in [" + std::to_string(bounds.reward_lo) +
-                           ", " + std::to_string(bounds.reward_hi) + "]");
-    }
-  }
-  return Status::Ok();
-}
-// A rejection's reason as a report key: the message up to its first ':'
-// (the bounds' messages put the varying numbers after it), at most 60
-// characters, so that reasons group.
-std::string ReasonKey(const std::string& message) {
-  return message.substr(0, std::min<size_t>(message.find(':'), 60));
-}
-uint64_t IncarnationOfKey(const std::string& key) {
-  const size_t slash = key.rfind('/');
-  return slash == std::string::npos ? 0 : std::strtoull(key.c_str() + slash + 1, nullptr, 16);
+replay::BatchContent ContentOf(const msg::TransitionBatch& b) {
+  return replay::BatchContent{b.task(),        b.count(),      b.state_dim(),
+                              b.states(),      b.actions(),    b.rewards(),
+                              b.next_states(), b.priorities(), b.terminals()};
 }
 }  // namespace
 
@@ -195,23 +120,19 @@ class ReplayService::Session {
   const uint64_t incarnation_;
   const EnvParams env_params_;
   const size_t state_dim_;
-  const ValueBounds bounds_;
+  const replay::BatchLimits limits_;
   const std::string checkpoint_path_;
   std::unique_ptr<replay::ReplayTable> table_;
 
   std::mutex summary_mutex_;
   model::ProcessSummary summary_;  // GUARDED_BY(summary_mutex_)
   // Per actor incarnation ("actor-1/<hex>"); GUARDED_BY(summary_mutex_).
-  std::map<std::string, model::ActorStreamState> streams_;
+  replay::StreamLedger ledger_;
   std::string last_note_;  // GUARDED_BY(summary_mutex_)
-  std::atomic<uint64_t> received_{0}, served_{0}, last_receive_ns_{0}, duplicates_{0};
+  std::atomic<uint64_t> received_{0}, served_{0}, last_receive_ns_{0};
   uint64_t resumes_ = 0;
 
-  // Ingest thread only. Streams this replay incarnation has taken a batch
-  // of: the first batch of a stream after a restart may skip ahead (data
-  // lost with the restart); after that, batches come in order (an actor
-  // re-sends what the acks do not cover, so a gap is never legitimate).
-  std::set<std::string> synced_;
+  // Ingest thread only.
   msg::StreamAck ack_;
   Clock::time_point last_ack_ = Clock::now();
   bool ack_dirty_ = false;
@@ -256,10 +177,11 @@ ReplayService::Session::Session(const config::RunConfig& cfg, const ReplayServic
       incarnation_(NewIncarnation()),
       env_params_(EnvParams::FromConfig(cfg)),
       state_dim_(static_cast<size_t>(env_params_.obs_dim())),
-      bounds_(ValueBoundsOf(env_params_)),
+      limits_(LimitsOf(cfg, env_params_)),
       checkpoint_path_(options.process.out_dir.empty()
                            ? std::string()
-                           : options.process.out_dir + "/replay-checkpoint.pb") {}
+                           : options.process.out_dir + "/replay-checkpoint.pb"),
+      ledger_(replay::StreamLedgerOptions{cfg.replay().max_stream_gap()}) {}
 
 Status ReplayService::Session::Restore() {
   if (checkpoint_path_.empty()) return Status::Error("--resume needs --out DIR");
@@ -272,7 +194,14 @@ Status ReplayService::Session::Restore() {
     return Status::Error("cannot resume from " + *used + ": " + restored.message());
   }
   summary_ = checkpoint.summary();
-  for (const auto& [key, stream] : checkpoint.streams()) streams_[key] = stream;
+  replay::StreamLedger::State streams;
+  for (const auto& [key, stream] : checkpoint.streams()) {
+    streams[key] = {stream.next_sequence(), stream.next_transition(), stream.received()};
+  }
+  {
+    std::lock_guard<std::mutex> lock(summary_mutex_);
+    ledger_.Restore(streams);
+  }
   received_ = summary_.transitions_received();
   served_ = checkpoint.served();
   resumes_ = checkpoint.resumes() + 1;
@@ -289,7 +218,12 @@ Status ReplayService::Session::WriteCheckpoint() {
     std::lock_guard<std::mutex> lock(summary_mutex_);
     *checkpoint.mutable_summary() = summary_;
     checkpoint.mutable_summary()->set_transitions_received(received_);
-    for (const auto& [key, stream] : streams_) (*checkpoint.mutable_streams())[key] = stream;
+    for (const auto& [key, position] : ledger_.state()) {
+      model::ActorStreamState& stream = (*checkpoint.mutable_streams())[key];
+      stream.set_next_sequence(position.next_sequence);
+      stream.set_next_transition(position.next_transition);
+      stream.set_received(position.received);
+    }
   }
   checkpoint.set_served(served_);
   checkpoint.set_resumes(resumes_);
@@ -337,12 +271,9 @@ void ReplayService::Session::PublishAcks() {
   std::vector<uint64_t> producers, next;
   {
     std::lock_guard<std::mutex> lock(summary_mutex_);
-    for (const std::string& key : synced_) {
-      const auto it = streams_.find(key);
-      if (it == streams_.end()) continue;
-      producers.push_back(IncarnationOfKey(key));
-      next.push_back(it->second.next_transition());
-      if (producers.size() >= msg::MAX_STREAMS) break;
+    for (const replay::StreamAck& ack : ledger_.Acks(msg::MAX_STREAMS)) {
+      producers.push_back(ack.producer_incarnation);
+      next.push_back(ack.next_transition);
     }
   }
   ack_.producer_incarnations(std::move(producers));
@@ -363,7 +294,7 @@ void ReplayService::Session::Ingest(const std::stop_token& drain) {
   // short (payloads preallocated at the IDL bound); while the rate limiter
   // holds a batch back, the others wait here instead, so a full reader
   // never makes Fast DDS refuse and re-send them (with 8 actors, that repair
-  // traffic cost more CPU than the training, Step 6). Unacknowledged, they
+  // traffic cost more CPU than the training). Unacknowledged, they
   // stay in their actors' windows.
   std::deque<std::pair<msg::TransitionBatch, ParticipantKey>> pending;
   size_t pending_transitions = 0;
@@ -420,46 +351,31 @@ void ReplayService::Session::Ingest(const std::stop_token& drain) {
       continue;
     }
     last_data = Clock::now();
-    // A malformed batch claims no more transitions than it carries.
-    Status shape = CheckBatchShape(b, cfg_, state_dim_);
-    const size_t n = shape.ok() ? b.count() : std::min<size_t>(b.count(), b.rewards().size());
-    const std::string stream_key = b.actor_id() + "/" + IncarnationHex(b.incarnation());
+    const replay::BatchContent content = ContentOf(b);
+    const replay::BatchCheck shape = replay::CheckBatchShape(content, limits_);
+    const replay::BatchHeader header{b.actor_id(), b.incarnation(), b.sequence_number(),
+                                     b.first_transition(),
+                                     replay::TransitionsClaimed(content, shape)};
+    const size_t n = header.count;
+    const std::string stream_key = replay::StreamLedger::StreamKey(b.actor_id(), b.incarnation());
+    replay::StreamVerdict verdict;
     {
       std::lock_guard<std::mutex> lock(summary_mutex_);
-      const auto it = streams_.find(stream_key);
-      const uint64_t next = it == streams_.end() ? 0 : it->second.next_transition();
-      std::string out_of_sequence;
-      if (b.first_transition() + n <= next && it != streams_.end()) {
-        // An actor re-sends the batches not acknowledged yet when this
-        // replay comes back or restarts; those it already holds are ignored
-        // (and acknowledged again).
-        ++duplicates_;
-        synced_.insert(stream_key);
-        ack_dirty_ = true;
+      verdict = ledger_.Admit(header);
+      if (verdict.code == replay::StreamVerdict::Code::kDuplicate) {
+        ack_dirty_ = true;  // acknowledged again
         continue;
       }
-      if (b.first_transition() < next) {
-        out_of_sequence = "overlaps what the stream holds";
-      } else if (b.first_transition() > next) {
-        const bool first_after_restart = synced_.count(stream_key) == 0 && resumes_ > 0;
-        if (!first_after_restart) {
-          out_of_sequence = "far from the stream's expected next transition";
-        } else if (static_cast<double>(b.first_transition() - next) >
-                   cfg_.replay().max_stream_gap()) {
-          out_of_sequence = "farther than replay.max_stream_gap from the stream's checkpoint";
-        }
-      }
-      if (!out_of_sequence.empty()) {
-        // Not data of the stream: rejected, not counted as a drop, and the
-        // stream does not move.
-        (*summary_.mutable_rejected_by_reason())[std::string(dds::kTransitions.name) + ": " +
-                                                 out_of_sequence] += 1;
+      if (verdict.rejected()) {
+        // Not counted as a drop: the stream does not move.
+        const std::string reason = replay::VerdictText(verdict.code);
+        (*summary_.mutable_rejected_by_reason())[RejectionKey(reason)] += 1;
         summary_.set_batches_rejected(summary_.batches_rejected() + 1);
-        last_note_ = b.actor_id() + ": batch " + out_of_sequence;
+        last_note_ = b.actor_id() + ": batch " + reason;
         spdlog::warn(
             "replay: rejected batch {} of {}: starts at transition {}, the stream expects {} "
             "({})",
-            b.sequence_number(), stream_key, b.first_transition(), next, out_of_sequence);
+            b.sequence_number(), stream_key, b.first_transition(), verdict.expected, reason);
         continue;
       }
     }
@@ -471,16 +387,20 @@ void ReplayService::Session::Ingest(const std::stop_token& drain) {
                                            b.rewards().data(),
                                            b.next_states().data(),
                                            b.terminals().data()};
-    Status stored = shape.ok() ? CheckBatchValues(b) : shape;
-    if (stored.ok()) stored = CheckBatchBounds(b, bounds_);
-    if (stored.ok()) {
+    const replay::BatchCheck checked =
+        shape.ok() ? replay::CheckBatchContent(content, limits_) : shape;
+    bool stored = checked.ok();
+    // If rejected for its content: the report key and the message.
+    std::string reject_key = checked.key, reject_message = checked.message();
+    if (stored) {
       const float* prio = b.priorities().empty() ? nullptr : b.priorities().data();
       // Insert in chunks of at most one learner batch, so a message of any
       // size fits the limiter's window. The limiter holds each chunk (and so
       // the stream) back until the learner has consumed enough; once the
       // drain starts nothing consumes, and accepted data is stored anyway.
       const size_t chunk = static_cast<size_t>(cfg_.replay().batch_size());
-      for (size_t off = 0; stored.ok() && off < n; off += chunk) {
+      Status inserted = Status::Ok();
+      for (size_t off = 0; inserted.ok() && off < n; off += chunk) {
         const size_t c = std::min(chunk, n - off);
         const replay::TransitionBatchView part{c,
                                                state_dim_,
@@ -494,41 +414,39 @@ void ReplayService::Session::Ingest(const std::stop_token& drain) {
                !table.WaitUntilCanInsert(c, std::chrono::milliseconds(2))) {
           pull();
         }
-        stored = table.Insert(part, prio ? prio + off : nullptr);
+        inserted = table.Insert(part, prio ? prio + off : nullptr);
+      }
+      if (!inserted.ok()) {
+        // The table validates what the checks above already did.
+        stored = false;
+        reject_key = "refused by the table";
+        reject_message = inserted.message();
       }
     }
     std::lock_guard<std::mutex> lock(summary_mutex_);
-    model::ActorStreamState& stream = streams_[stream_key];
-    if (b.first_transition() > stream.next_transition()) {
-      // Only the first batch of a stream after a restart gets here: what the
-      // actor sent to the earlier replay incarnation after its last
+    if (verdict.lost > 0) {
+      // What the actor sent to the earlier replay incarnation after its last
       // checkpoint.
       spdlog::warn(
           "replay: {} transitions of {} lost with a replay restart (batch {} starts at {}, the "
           "checkpoint holds {})",
-          b.first_transition() - stream.next_transition(), stream_key, b.sequence_number(),
-          b.first_transition(), stream.next_transition());
-      CountDropped(&summary_, "lost with a replay restart",
-                   b.first_transition() - stream.next_transition());
+          verdict.lost, stream_key, b.sequence_number(), b.first_transition(), verdict.expected);
+      CountDropped(&summary_, replay::kLostWithRestart, verdict.lost);
     }
-    synced_.insert(stream_key);
+    // A batch rejected for its content arrived, so it advances the stream
+    // too (and is acknowledged: re-sending it would not help).
+    ledger_.Record(
+        header, stored ? replay::BatchOutcome::kStored : replay::BatchOutcome::kRejectedForContent);
     ack_dirty_ = true;
-    // A rejected batch of a member arrived, so it advances the stream too
-    // (and is acknowledged: re-sending it would not help).
-    stream.set_next_sequence(std::max(stream.next_sequence(), b.sequence_number() + 1));
-    stream.set_next_transition(
-        std::max<uint64_t>(stream.next_transition(), b.first_transition() + n));
-    if (stored.ok()) {
+    if (stored) {
       received_ += n;
-      stream.set_received(stream.received() + n);
     } else {
       summary_.set_batches_rejected(summary_.batches_rejected() + 1);
-      CountDropped(&summary_, "rejected: " + ReasonKey(stored.message()), n);
-      (*summary_.mutable_rejected_by_reason())[std::string(dds::kTransitions.name) + ": " +
-                                               ReasonKey(stored.message())] += 1;
-      last_note_ = b.actor_id() + ": " + stored.message();
+      CountDropped(&summary_, "rejected: " + reject_key, n);
+      (*summary_.mutable_rejected_by_reason())[RejectionKey(reject_key)] += 1;
+      last_note_ = b.actor_id() + ": " + reject_message;
       spdlog::warn("replay: rejected batch {} from {}: {}", b.sequence_number(), b.actor_id(),
-                   stored.message());
+                   reject_message);
     }
     last_receive_ns_ = static_cast<uint64_t>(Elapsed() * 1e9);
   }
@@ -692,12 +610,14 @@ int ReplayService::Session::Finish() {
     FillCpuTimes(&summary_);
   }
   PublishStatus();
+  uint64_t duplicates = 0;
   {
     std::lock_guard<std::mutex> lock(summary_mutex_);
-    for (const auto& [key, stream] : streams_) {
-      (*summary_.mutable_received_by_incarnation())[key] = stream.received();
-      (*summary_.mutable_seen_by_incarnation())[key] = stream.next_transition();
+    for (const auto& [key, stream] : ledger_.state()) {
+      (*summary_.mutable_received_by_incarnation())[key] = stream.received;
+      (*summary_.mutable_seen_by_incarnation())[key] = stream.next_transition;
     }
+    duplicates = ledger_.count(replay::StreamVerdict::Code::kDuplicate);
     for (const dds::SampleGate* gate : std::initializer_list<const dds::SampleGate*>{
              &dds_->transitions_gate, &dds_->requests_gate, &dds_->priorities_gate,
              &dds_->control_gate, &peers.gate()}) {
@@ -715,7 +635,7 @@ int ReplayService::Session::Finish() {
   (void)dds_->summary_publisher.Publish(summary_, std::chrono::seconds(2));
   spdlog::info(
       "replay: stored {} transitions, dropped {}, served {} batches, ignored {} re-sent batches",
-      received_.load(), summary_.transitions_dropped(), served_.load(), duplicates_.load());
+      received_.load(), summary_.transitions_dropped(), served_.load(), duplicates);
   if (failed_) return 1;
   if (peers.rejoin_needed() && !learner_stop_) return dds::kRejoinExitCode;
   if (peers.gave_up()) {

@@ -1,8 +1,11 @@
 // airdrop-replay's logic: the central prioritised replay service, an app
 // object with three std::jthreads besides the one that calls run():
-//  - ingest: takes transition batches, validates them (task, shapes, finite
-//    values; a bad batch from any participant is rejected and counted, never
-//    stored), and inserts them when the rate limiter allows. While the
+//  - ingest: takes transition batches, places them in their actor
+//    incarnation's stream (replay/stream_ledger.h: in sequence, held
+//    already, overlapping, a gap), validates them (replay/batch_checks.h:
+//    task, shapes, finite values, bounds; a bad batch from any participant
+//    is rejected and counted, never stored), and inserts them when the rate
+//    limiter allows. While the
 //    limiter says no, it takes nothing more, so the backlog stays in DDS and
 //    the actors feel back-pressure instead of losing data.
 //  - serve: applies priority updates, and answers each sample request when

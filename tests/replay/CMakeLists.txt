@@ -6,7 +6,9 @@ foreach(_replay_test IN ITEMS
     prioritized_selector_test
     uniform_selector_test
     replay_table_test
-    table_snapshot_test)
+    table_snapshot_test
+    stream_ledger_test
+    batch_checks_test)
   add_executable(replay_${_replay_test} ${_replay_test}.cc)
   target_link_libraries(replay_${_replay_test} PRIVATE airdrop_replay GTest::gtest_main airdrop_options)
   gtest_discover_tests(replay_${_replay_test} PROPERTIES LABELS unit)
