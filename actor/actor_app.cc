@@ -4,12 +4,12 @@
 
 #include <algorithm>
 #include <chrono>
-#include <deque>
 #include <functional>
 #include <initializer_list>
 #include <stop_token>
 #include <vector>
 
+#include "actor/send_window.h"
 #include "common/base/backoff.h"
 #include "common/dds/messages.h"
 #include "common/dds/participant.h"
@@ -121,14 +121,9 @@ class ActorApp::Session {
   RolloutWorker worker_;
   const size_t publish_batch_;
   // Flow control (airdrop/acks): the batches the replay has not said it
-  // holds, at most window_. A replay that comes back or restarts gets them
-  // again (it ignores those it holds), so nothing the actor sent is lost in
-  // transit; and the writer never needs to block (KEEP_LAST 64 > window_),
-  // so no reader outside the run can stall the actor. The window holds
-  // about 32 learner batches of transitions (8 messages of the default
-  // size): what is in flight at the stop is stored without being trained
-  // on, so a larger window would bend the run's sample to insert ratio.
-  const size_t window_;
+  // holds. The writer never needs to block (KEEP_LAST 64 > the window), so
+  // no reader outside the run can stall the actor.
+  SendWindow<msg::TransitionBatch> window_;
 
   model::ProcessSummary summary_;
   msg::TransitionBatch batch_msg_;
@@ -139,10 +134,6 @@ class ActorApp::Session {
   msg::ProcessStatus status_msg_;
   ParticipantKey sender_{};
 
-  std::deque<msg::TransitionBatch> unacked_;
-  uint64_t acked_ = 0, replay_incarnation_ = 0;
-  Clock::time_point last_ack_progress_ = Clock::now();
-  bool resend_ = false;
   Clock::time_point hold_until_ = Clock::now();
   TransitionBuffer buffer_;
   std::vector<EpisodeRecord> finished_;
@@ -187,8 +178,8 @@ ActorApp::Session::Session(const config::RunConfig& cfg, const ActorOptions& opt
                                    : DeriveSeed(cfg.seed(), static_cast<uint64_t>(options.restart)),
               static_cast<uint64_t>(options.index), MakeInitialActor(cfg)),
       publish_batch_(PublishBatch(cfg, options)),
-      window_(std::clamp<size_t>(
-          32 * static_cast<size_t>(cfg.replay().batch_size()) / publish_batch_, 2, 32)),
+      window_(WindowCapacity(static_cast<size_t>(cfg.replay().batch_size()), publish_batch_),
+              incarnation_, Clock::now()),
       wake_(stop.token(), [this] { acks_.Wake(); }) {
   summary_.set_process(name_);
   summary_.set_role("actor");
@@ -240,22 +231,9 @@ void ActorApp::Session::TakeControl() {
 void ActorApp::Session::TakeAcks() {
   while (acks_.TakeNext(ack_msg_, &sender_)) {
     if (acks_gate_.Admit(sender_) == nullptr || ack_msg_.stream() != 1) continue;
-    if (ack_msg_.consumer_incarnation() != replay_incarnation_) {
-      // A new replay (restarted): it holds what its checkpoint had, so
-      // re-send every batch not acknowledged yet.
-      if (replay_incarnation_ != 0) resend_ = true;
-      replay_incarnation_ = ack_msg_.consumer_incarnation();
-    }
-    const auto& producers = ack_msg_.producer_incarnations();
-    for (size_t i = 0; i < producers.size() && i < ack_msg_.next().size(); ++i) {
-      if (producers[i] != incarnation_) continue;
-      if (ack_msg_.next()[i] > acked_) last_ack_progress_ = Clock::now();
-      acked_ = std::max(acked_, ack_msg_.next()[i]);
-    }
-  }
-  while (!unacked_.empty() &&
-         unacked_.front().first_transition() + unacked_.front().count() <= acked_) {
-    unacked_.pop_front();
+    window_.TakeAck(AckPositions{ack_msg_.consumer_incarnation(), ack_msg_.producer_incarnations(),
+                                 ack_msg_.next()},
+                    Clock::now());
   }
 }
 
@@ -264,8 +242,10 @@ void ActorApp::Session::PollPeers() {
     const bool self_paused = e.kind == PeerTracker::Event::Kind::kSelfPaused;
     if (self_paused || (e.role == "replay" && (e.kind == PeerTracker::Event::Kind::kBack ||
                                                e.kind == PeerTracker::Event::Kind::kRestarted))) {
-      resend_ = self_paused || !e.never_seen;
-      if (resend_) hold_until_ = Clock::now() + kBackGrace;
+      // A replay heard of for the first time has nothing of ours to lose.
+      const bool resend = self_paused || !e.never_seen;
+      window_.set_resend_requested(resend);
+      if (resend) hold_until_ = Clock::now() + kBackGrace;
     }
   }
 }
@@ -325,13 +305,10 @@ bool ActorApp::Session::RetryWrite(Writer& writer, const Message& message) {
 }
 
 bool ActorApp::Session::ResendUnacked(const char* why) {
-  resend_ = false;
-  last_ack_progress_ = Clock::now();
-  if (unacked_.empty()) return true;
+  const std::vector<msg::TransitionBatch> again = window_.Resend(Clock::now());
+  if (again.empty()) return true;
   spdlog::info("{}: {}; re-sending the {} batches it has not acknowledged", name_, why,
-               unacked_.size());
-  // A copy: acks taken while re-sending pop the window.
-  const std::vector<msg::TransitionBatch> again(unacked_.begin(), unacked_.end());
+               again.size());
   for (const msg::TransitionBatch& old : again) {
     if (!RetryWrite(transitions_, old)) return false;
   }
@@ -342,7 +319,7 @@ template <typename Writer, typename Message>
 bool ActorApp::Session::WriteReliably(Writer& writer, const Message& message) {
   Backoff backoff;
   while (WaitForPeers()) {
-    if (resend_) {
+    if (window_.resend_requested()) {
       if (!ResendUnacked("replay is back")) return false;
       continue;
     }
@@ -386,12 +363,12 @@ void ActorApp::Session::PublishEpisodes() {
 void ActorApp::Session::WaitForWindow() {
   // The replay's rate limiter holds acks back, so this is also the
   // learner's back-pressure.
-  while (buffer_.size() >= publish_batch_ && unacked_.size() >= window_) {
+  while (buffer_.size() >= publish_batch_ && window_.full()) {
     if (!WaitForPeers()) break;
     // A replay that came back, or nothing acknowledged for long (the limiter
     // may hold acks back that long; re-sent batches are ignored).
-    if (resend_ && !ResendUnacked("replay is back")) break;
-    if (Clock::now() - last_ack_progress_ > std::chrono::seconds(3) &&
+    if (window_.resend_requested() && !ResendUnacked("replay is back")) break;
+    if (window_.Overdue(Clock::now()) &&
         !ResendUnacked("no acknowledgement from the replay for 3 s")) {
       break;
     }
@@ -408,8 +385,7 @@ void ActorApp::Session::PublishBuffer() {
     sent_ += buffer_.size();
     ++sequence_;
     buffer_.clear();
-    if (unacked_.empty()) last_ack_progress_ = Clock::now();
-    unacked_.push_back(batch_msg_);
+    window_.Push(batch_msg_.first_transition(), batch_msg_.count(), batch_msg_, Clock::now());
   }
 }
 
@@ -437,7 +413,7 @@ void ActorApp::Session::SendRestAtStop() {
   // every step of every reported episode reaches the replay. A refused write
   // is retried 20 times at most (about 0.3 s); a signal ends it at once.
   if (!control_stop_ || !peers_.Alive("replay")) return;
-  while (buffer_.size() > 0 && unacked_.size() < 2 * window_) {
+  while (buffer_.size() > 0 && !window_.full_at_stop()) {
     const size_t n_left = std::min(buffer_.size(), publish_batch_);
     FillBatch(n_left);
     int attempts = 0;
@@ -447,7 +423,7 @@ void ActorApp::Session::SendRestAtStop() {
     }
     sent_ += n_left;
     ++sequence_;
-    unacked_.push_back(batch_msg_);
+    window_.Push(batch_msg_.first_transition(), batch_msg_.count(), batch_msg_, Clock::now());
     buffer_.EraseFront(n_left);
   }
 }
@@ -460,22 +436,19 @@ void ActorApp::Session::AwaitAcknowledgments() {
   // every 500 ms without progress; the replay ignores those it holds. After
   // stop() too: what was sent is stored, not lost, if the replay is there.
   const auto ack_deadline = Clock::now() + std::chrono::seconds(5);
-  auto last_resend = Clock::now();
-  while (!unacked_.empty() && Clock::now() < ack_deadline && !peers_.gave_up()) {
+  window_.BeginStop(Clock::now());
+  while (!window_.empty() && Clock::now() < ack_deadline && !peers_.gave_up()) {
     acks_.Wait(std::chrono::milliseconds(20));
     Service();
-    if (!unacked_.empty() &&
-        Clock::now() - std::max(last_ack_progress_, last_resend) > std::chrono::milliseconds(500)) {
-      const std::vector<msg::TransitionBatch> again(unacked_.begin(), unacked_.end());
-      for (const msg::TransitionBatch& old : again) {
+    if (!window_.empty() && window_.DueAtStop(Clock::now())) {
+      for (const msg::TransitionBatch& old : window_.Resend(Clock::now())) {
         (void)transitions_.Write(old);  // KEEP_LAST: never blocks
       }
-      last_resend = Clock::now();
     }
   }
-  if (!unacked_.empty()) {
+  if (!window_.empty()) {
     spdlog::warn("{}: leaving with {} batches the replay has not acknowledged", name_,
-                 unacked_.size());
+                 window_.size());
   }
   episodes_.WaitForAcknowledgments(std::chrono::seconds(2));
 }

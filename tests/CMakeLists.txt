@@ -42,6 +42,7 @@ if(AIRDROP_BUILD_TESTS)
            COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tests/layers/check_layers_test.py)
   set_tests_properties(layers.CommonIncludesGoDownTheFloors layers.CheckerFindsEachBrokenRule
                        PROPERTIES LABELS unit)
+  add_subdirectory(actor)
   add_subdirectory(common)
   add_subdirectory(learner)
   add_subdirectory(replay)
