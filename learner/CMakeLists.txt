@@ -3,6 +3,7 @@
 # Depends on replay/ and common/ only (the rollouts are common/rl/rollout.h).
 add_library(airdrop_learner STATIC
   ddpg.cc
+  episode_ledger.cc
   learner_loop.cc
   local_trainer.cc
   run_artifacts.cc

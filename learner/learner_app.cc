@@ -8,7 +8,6 @@
 #include <cstdio>
 #include <functional>
 #include <initializer_list>
-#include <map>
 #include <stop_token>
 
 #include "common/base/backoff.h"
@@ -20,6 +19,7 @@
 #include "common/dds/summaries.h"
 #include "common/runtime/incarnation.h"
 #include "common/runtime/process_summary.h"
+#include "learner/episode_ledger.h"
 #include "learner/learner_loop.h"
 
 namespace airdrop {
@@ -43,6 +43,14 @@ void FillWeights(const Mlp& actor, uint64_t incarnation, uint64_t version, uint8
   m->layer_sizes(actor.LayerSizes());
   m->activations(actor.Activations());
   m->params(actor.FlatParams());
+}
+
+// What an episode of this task can be.
+EpisodeLimits EpisodeLimitsOf(const config::RunConfig& cfg) {
+  const EnvParams env = EnvParams::FromConfig(cfg);
+  const ValueBounds bounds = ValueBoundsOf(env);
+  return EpisodeLimits{env.max_steps, bounds.reward_lo, bounds.reward_hi,
+                       static_cast<uint64_t>(cfg.schedule().envs_per_actor())};
 }
 
 Outcome EpisodeOutcome(const msg::EpisodeResult& e) {
@@ -121,11 +129,7 @@ class LearnerApp::Session {
   dds::SampleGate batches_gate_;
   dds::SampleGate episodes_gate_;
   ParticipantKey sender_{};
-  const ValueBounds bounds_;
-  const int max_steps_;
-  // Per actor incarnation: the newest actor_episode seen.
-  std::map<uint64_t, uint64_t> next_episode_;
-  uint64_t episodes_rejected_ = 0;
+  EpisodeLedger episode_ledger_;
 
   Ddpg& ddpg_;
   const uint8_t task_;
@@ -181,8 +185,7 @@ LearnerApp::Session::Session(LearnerLoop& loop, const LearnerOptions& options, S
              PeerTrackerOptions{1.5, options.process.peer_timeout_s}),
       batches_gate_(participant_, std::string(dds::kSampleBatches.name), {"replay"}),
       episodes_gate_(participant_, std::string(dds::kEpisodes.name), {"actor"}),
-      bounds_(ValueBoundsOf(EnvParams::FromConfig(cfg_))),
-      max_steps_(EnvParams::FromConfig(cfg_).max_steps),
+      episode_ledger_(EpisodeLimitsOf(cfg_)),
       ddpg_(loop.ddpg()),
       task_(static_cast<uint8_t>(cfg_.task())),
       state_dim_(ddpg_.options().state_dim),
@@ -304,33 +307,16 @@ bool LearnerApp::Session::TakeEpisodes() {
       episodes_gate_.Ignore(sender_, "episode names another actor or incarnation than its sender");
       continue;
     }
-    // Bounds: what an episode of this task can be.
-    const char* bad = nullptr;
-    if (episode_.steps() < 1 || episode_.steps() > static_cast<uint32_t>(max_steps_)) {
-      bad = "steps outside [1, env.max_steps]";
-    } else if (episode_.win() && episode_.out_of_bounds()) {
-      bad = "both won and out of bounds";
-    } else if (!std::isfinite(episode_.total_reward()) ||
-               episode_.total_reward() < episode_.steps() * std::min(0.0, bounds_.reward_lo) ||
-               episode_.total_reward() > episode_.steps() * std::max(0.0, bounds_.reward_hi)) {
-      bad = "total reward outside the bound of the reward configuration";
-    }
-    // Episodes of a vectorised actor finish out of order, so only a number
-    // far beyond the newest seen is impossible.
-    uint64_t& newest = next_episode_[episode_.incarnation()];
-    if (bad == nullptr &&
-        episode_.actor_episode() >
-            newest + 4096 + static_cast<uint64_t>(cfg_.schedule().envs_per_actor())) {
-      bad = "episode number far from the newest one";
-    }
-    if (bad != nullptr) {
-      ++episodes_rejected_;
+    const EpisodeVerdict verdict = episode_ledger_.Admit(
+        EpisodeReport{episode_.incarnation(), episode_.actor_episode(), episode_.steps(),
+                      episode_.win(), episode_.out_of_bounds(), episode_.total_reward()});
+    if (verdict != EpisodeVerdict::kAccepted) {
+      const char* bad = VerdictText(verdict);
       (*summary_.mutable_rejected_by_reason())[std::string(dds::kEpisodes.name) + ": " + bad] += 1;
       spdlog::warn("learner: rejected episode {} of {}: {}", episode_.actor_episode(),
                    episode_.actor_id(), bad);
       continue;
     }
-    newest = std::max(newest, episode_.actor_episode());
     if (Status s = loop_.AddEpisode(episode_.actor_index(), static_cast<int>(episode_.steps()),
                                     EpisodeOutcome(episode_), episode_.total_reward());
         !s.ok()) {
@@ -489,7 +475,7 @@ int LearnerApp::Session::Finish() {
   }
   loop_.FillProcessSummary(&summary_);
   summary_.set_batches_rejected(rejected_batches_);
-  summary_.set_episodes_rejected(episodes_rejected_);
+  summary_.set_episodes_rejected(episode_ledger_.rejected());
   for (const dds::SampleGate* gate : std::initializer_list<const dds::SampleGate*>{
            &batches_gate_, &episodes_gate_, &peers_.gate(), &summaries_.gate()}) {
     dds::AddIgnored(*gate, summary_.mutable_ignored_by_reason());

@@ -25,3 +25,7 @@ foreach(_test ddpg_checkpoint_test training_log_resume_test learner_loop_test)
   target_link_libraries(${_test} PRIVATE airdrop_learner GTest::gtest_main airdrop_options)
   gtest_discover_tests(${_test} PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 endforeach()
+
+add_executable(episode_ledger_test episode_ledger_test.cc)
+target_link_libraries(episode_ledger_test PRIVATE airdrop_learner GTest::gtest_main airdrop_options)
+gtest_discover_tests(episode_ledger_test PROPERTIES LABELS unit)
