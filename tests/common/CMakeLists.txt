@@ -25,4 +25,15 @@ airdrop_unit_test(dubins_test dubins_test.cc)
 airdrop_unit_test(drop_planner_test drop_planner_test.cc)
 airdrop_unit_test(drop_progress_test drop_progress_test.cc)
 
+# Golden hashes of the environment and the task defaults; the episodes' are
+# recorded for the release preset's kind of build (sim_golden_test.cc).
+add_executable(sim_golden_test sim_golden_test.cc)
+target_link_libraries(sim_golden_test PRIVATE
+  airdrop_sim airdrop_config airdrop_base airdrop_proto GTest::gtest_main airdrop_options)
+if(CMAKE_BUILD_TYPE MATCHES "^(Release|RelWithDebInfo)$" AND AIRDROP_NATIVE
+   AND AIRDROP_OPTIMIZE MATCHES "^-O[23]$" AND NOT AIRDROP_SANITIZE)
+  target_compile_definitions(sim_golden_test PRIVATE AIRDROP_GOLDEN_BUILD)
+endif()
+gtest_discover_tests(sim_golden_test PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+
 include(${CMAKE_CURRENT_SOURCE_DIR}/config_tests.cmake OPTIONAL)
