@@ -26,7 +26,7 @@ REACH = 3.0 * R       # an edge farther than this cannot be hit while turning aw
 
 
 def propagate(x, z, psi, a):
-    """Exact arc over one step at overload a * NY (as common/sim/uav_env.cc)."""
+    """Exact arc over one step at overload a * NY (as common/sim/dynamics.cc)."""
     half = 0.5 * G * a * NY / V * T
     sinc = 1.0 - half * half / 6.0 if abs(half) < 1e-6 else math.sin(half) / half
     chord, mean = V * T * sinc, psi + half

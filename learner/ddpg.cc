@@ -10,7 +10,8 @@
 
 #include "common/config/config_validate.h"
 #include "common/rl/networks.h"
-#include "common/sim/task_defaults.h"
+#include "common/sim/dynamics.h"
+#include "common/sim/tasks.h"
 
 namespace airdrop {
 
@@ -18,9 +19,7 @@ DdpgOptions DdpgOptions::FromConfig(const config::RunConfig& cfg) {
   // The limits are the configuration's (common/config/config_validate.h), which
   // BuildConfig() has checked: a config that fails them here is a bug.
   for (const Status& valid :
-       {config::ValidateAgent(cfg.agent(),
-                              config::ObservationDim(cfg.task(), cfg.env().observe_edges(),
-                                                     cfg.env().observe_planner())),
+       {config::ValidateAgent(cfg.agent(), ObservationSize(EnvParams::FromConfig(cfg))),
         config::ValidateReplay(cfg.replay())}) {
     if (!valid.ok()) {
       std::fprintf(stderr, "DdpgOptions::FromConfig: invalid configuration: %s\n",

@@ -18,6 +18,8 @@
 #include "common/runtime/incarnation.h"
 #include "common/runtime/process_summary.h"
 #include "common/sim/drop_planner.h"
+#include "common/sim/geometry.h"
+#include "common/sim/tasks.h"
 #include "learner/training_log.h"
 
 namespace {
@@ -325,7 +327,7 @@ int main(int argc, char** argv) {
     }
     cfg = std::move(applied.value());
     actor = std::move(net.value());
-    if (actor.input_dim() != airdrop::EnvParams::FromConfig(cfg).obs_dim() ||
+    if (actor.input_dim() != airdrop::ObservationSize(airdrop::EnvParams::FromConfig(cfg)) ||
         actor.output_dim() != 1) {
       std::fprintf(stderr, "airdrop-eval: %s: network shape does not fit task %s\n",
                    o.policy.c_str(), airdrop::config::TaskName(cfg.task()).c_str());

@@ -28,6 +28,7 @@
 #include "common/runtime/checkpoint_file.h"
 #include "common/runtime/incarnation.h"
 #include "common/runtime/process_summary.h"
+#include "common/sim/tasks.h"
 #include "common/sim/uav_env.h"
 #include "replay/beta_schedule.h"
 #include "replay/table_checkpoint.h"
@@ -255,7 +256,7 @@ ReplayService::Session::Session(const config::RunConfig& cfg, const ReplayServic
       start_(Clock::now()),
       incarnation_(NewIncarnation()),
       env_params_(EnvParams::FromConfig(cfg)),
-      state_dim_(static_cast<size_t>(env_params_.obs_dim())),
+      state_dim_(static_cast<size_t>(ObservationSize(env_params_))),
       bounds_(ValueBoundsOf(env_params_)),
       checkpoint_path_(options.process.out_dir.empty()
                            ? std::string()

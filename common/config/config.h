@@ -35,10 +35,11 @@ namespace airdrop::config {
 RunConfig DefaultConfig(Task task);
 
 // Fills every unset field of `cfg`, recursively, creating sub-messages:
-// first the task defaults for cfg->task() (turn round if task is unset, which
-// is the schema default; also turn round if task is TASK_UNSPECIFIED, which
-// Validate() then rejects), with 0 for a reward weight the task's paper
-// shaping does not use when reward.mode is paper (SPEC 3), then
+// first the task defaults for cfg->task() (the task's Task::ApplyDefaults,
+// common/sim/task.h; turn round if task is unset, which is the schema
+// default; also turn round if task is TASK_UNSPECIFIED, which Validate()
+// then rejects), with 0 for a reward weight the task's paper shaping does
+// not use when reward.mode is paper (SPEC 3), then
 // replay.min_size = replay.batch_size and
 // replay.samples_per_insert_tolerance = 16 * replay.batch_size, then every
 // remaining field with its schema default. A repeated field counts as unset
@@ -81,8 +82,10 @@ Status ApplyOverride(RunConfig* cfg, const std::string& assignment);
 // then each section's validator of common/config/config_validate.h, the single
 // source of the limits (physical quantities positive, probabilities and
 // rates in their intervals, sizes consistent, enums set, every double
-// finite, paper-mode weights per task). Returns all problems in one message
-// joined by "; ", each naming the field and value, e.g.
+// finite), then the task's own checks (Task::Validate, common/sim/task.h:
+// its reward modes, paper-mode weights, drop's settings elsewhere). Returns
+// all problems in one message joined by "; ", each naming the field and
+// value, e.g.
 //   env.speed_mps must be > 0 (got -1); agent.actor_lr must be finite (got nan)
 Status Validate(const RunConfig& cfg);
 

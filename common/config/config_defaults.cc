@@ -1,10 +1,10 @@
 // Defaults of the run configuration: ResolveDefaults() / DefaultConfig()
 // (common/config/config.h). Each task's own defaults come from the task
-// (common/sim/task_defaults.h); schema defaults live in
+// (common/sim/task.h, Task::ApplyDefaults); schema defaults live in
 // common/proto/config.proto as [default = ...].
 #include "common/config/config.h"
 #include "common/config/config_reflect.h"
-#include "common/sim/task_defaults.h"
+#include "common/sim/tasks.h"
 
 namespace airdrop::config {
 
@@ -16,7 +16,7 @@ RunConfig DefaultConfig(Task task) {
 }
 
 void ResolveDefaults(RunConfig* cfg) {
-  ApplyTaskDefaults(cfg);
+  TaskOf(cfg->task()).ApplyDefaults(cfg);
   // Derived for every task: replay.min_size = replay.batch_size, and a
   // rate-limiter tolerance of 16 batches (with 2 batches of lead the
   // cluster's processes took turns waiting on each other; 16 lets the

@@ -14,7 +14,8 @@
 #include "common/base/strings.h"
 #include "common/config/config.h"
 #include "common/config/config_reflect.h"
-#include "common/sim/task_defaults.h"
+#include "common/sim/dynamics.h"
+#include "common/sim/tasks.h"
 
 namespace airdrop::config {
 namespace {
@@ -148,6 +149,17 @@ void CheckWind(const EnvConfig& env, Problems* p) {
   }
 }
 
+// "turn_round, guidance or drop": every task of the registry.
+std::string TaskNames() {
+  std::string names;
+  const auto tasks = AllTasks();
+  for (size_t i = 0; i < tasks.size(); ++i) {
+    names += i == 0 ? "" : i + 1 == tasks.size() ? " or " : ", ";
+    names += tasks[i]->name();
+  }
+  return names;
+}
+
 }  // namespace
 
 Status ValidateEnv(const EnvConfig& env) {
@@ -186,16 +198,12 @@ Status ValidateEnv(const EnvConfig& env) {
   return p.Result();
 }
 
-Status ValidateReward(const RewardConfig& reward, Task task) {
+Status ValidateReward(const RewardConfig& reward) {
   Problems p;
   p.Finite(reward, "reward");
   if (reward.mode() == REWARD_MODE_UNSPECIFIED) {
     p.Add("reward.mode must be paper, pbrs or progress (got " + RewardModeName(reward.mode()) +
           ")");
-  }
-  if (reward.mode() == PROGRESS && task != DROP && task != TASK_UNSPECIFIED) {
-    p.Add("reward.mode=progress is defined for drop only (its path is the Dubins planner's), not " +
-          TaskName(task));
   }
   if (reward.mode() == PROGRESS && (reward.w_heading() != 0.0 || reward.w_manoeuvre() != 0.0)) {
     p.Add(
@@ -210,34 +218,6 @@ Status ValidateReward(const RewardConfig& reward, Task task) {
   p.Closed("reward.w_smoothness", reward.w_smoothness(), 0.0, 1e3);
   p.Closed("reward.out_of_bounds_penalty", reward.out_of_bounds_penalty(), 0.0, 1e3);
   p.Closed("reward.run_in_leg_m", reward.run_in_leg_m(), 0.0, 1e6);
-  if (reward.planner_path() && task != DROP && task != TASK_UNSPECIFIED) {
-    p.Add(
-        "reward.planner_path is defined for drop only (the planner flies to a run-in heading), "
-        "not " +
-        TaskName(task));
-  }
-  if (reward.mode() == PAPER && task == DROP) {
-    // SPEC 3's paper shaping (Eqs. 15-16) knows nothing of a run-in heading:
-    // added every step it would pay for flying at the drop position from any
-    // side, and for never finishing (README).
-    p.Add(
-        "reward.mode=paper is not defined for drop, whose run-in heading the paper's shaping does "
-        "not know: use reward.mode=pbrs");
-  } else if (reward.mode() == PAPER && task != TASK_UNSPECIFIED) {
-    // SPEC 3: the paper's shaping of each task has its own two factors.
-    const std::string in_paper_mode =
-        " must be 0 for " + TaskName(task) + " with reward.mode=paper";
-    if (!PaperModeUsesHeading(task) && reward.w_heading() != 0.0) {
-      p.Add("reward.w_heading" + in_paper_mode +
-            ", whose shaping is F = w_d q + w_m m (SPEC 3, Eq. 16) (got " +
-            Format(reward.w_heading()) + ")");
-    }
-    if (!PaperModeUsesDistance(task) && reward.w_distance() != 0.0) {
-      p.Add("reward.w_distance" + in_paper_mode +
-            ", whose shaping is F = w_h h + w_m m (SPEC 3, Eq. 15) (got " +
-            Format(reward.w_distance()) + ")");
-    }
-  }
   return p.Result();
 }
 
@@ -380,24 +360,20 @@ Status ValidateEval(const EvalConfig& eval) {
 Status Validate(const RunConfig& cfg) {
   std::vector<std::string> problems;
   if (cfg.task() == TASK_UNSPECIFIED) {
-    problems.push_back("task must be turn_round, guidance or drop (got " + TaskName(cfg.task()) +
-                       ")");
+    problems.push_back("task must be " + TaskNames() + " (got " + TaskName(cfg.task()) + ")");
   }
+  const airdrop::Task& task = TaskOf(cfg.task());
   for (const Status& section :
-       {ValidateEnv(cfg.env()), ValidateReward(cfg.reward(), cfg.task()),
-        ValidateAgent(cfg.agent(), ObservationDim(cfg.task(), cfg.env().observe_edges(),
-                                                  cfg.env().observe_planner())),
+       {ValidateEnv(cfg.env()), ValidateReward(cfg.reward()),
+        ValidateAgent(cfg.agent(), task.ObservationSize(EnvParams::FromConfig(cfg))),
         ValidateNoise(cfg.noise()), ValidateReplay(cfg.replay()), ValidateSchedule(cfg.schedule()),
         ValidateEval(cfg.eval())}) {
     if (!section.ok()) {
       problems.push_back(section.message());
     }
   }
-  if (cfg.env().observe_planner() && cfg.task() != DROP && cfg.task() != TASK_UNSPECIFIED) {
-    problems.push_back(
-        "env.observe_planner is defined for drop only (the planner flies to a run-in heading), "
-        "not " +
-        TaskName(cfg.task()));
+  if (cfg.task() != TASK_UNSPECIFIED) {
+    task.Validate(cfg, &problems);
   }
   // A block of held actions must not straddle the time-out, whose last
   // transition bootstraps with gamma^k.

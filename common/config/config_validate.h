@@ -29,18 +29,19 @@ namespace airdrop::config {
 Status ValidateEnv(const EnvConfig& env);
 
 // SPEC 3: a mode set, weights and terminal rewards in [0, 1000], the drop
-// run-in leg in [0, 1e6] m. With reward.mode=paper, each task's shaping uses
-// its own factors only (turn round: Eq. 15, F = w_h h + w_m m; guidance:
-// Eq. 16, F = w_d q + w_m m), so a weight its task does not use must be 0
-// (PaperModeUsesHeading/Distance); drop has no paper shaping and refuses
-// the mode. `task` TASK_UNSPECIFIED skips those checks.
-Status ValidateReward(const RewardConfig& reward, Task task);
+// run-in leg in [0, 1e6] m, progress's one weight w_d. What each task
+// accepts of it (its modes; with reward.mode=paper only the weights of its
+// own factors, turn round Eq. 15, F = w_h h + w_m m, guidance Eq. 16,
+// F = w_d q + w_m m) its Task checks (common/sim/task.h, Task::Validate),
+// which Validate() (config.h) runs after the sections.
+Status ValidateReward(const RewardConfig& reward);
 
 // SPEC 4 networks and optimiser: learning rates in (0, 1], gamma in [0, 1],
 // tau in (0, 1], Adam's betas in [0, 1), hidden layers of 1-4096 units, TD3
 // options in range; every value the learner keeps as a float representable
-// as one. `state_dim` (ObservationDim) sizes the actor, which must fit the
-// learner's weights message (config_limits.h).
+// as one. `state_dim` (the task's observation size, common/sim/tasks.h
+// ObservationSize) sizes the actor, which must fit the learner's weights
+// message (config_limits.h).
 Status ValidateAgent(const AgentConfig& agent, int state_dim);
 
 // SPEC 4 OU noise (Eq. 34): kappa >= 0, sigma >= 0, dt > 0, and

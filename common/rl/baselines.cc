@@ -3,6 +3,8 @@
 #include <algorithm>
 
 #include "common/base/status.h"
+#include "common/sim/geometry.h"
+#include "common/sim/tasks.h"
 
 namespace airdrop {
 
@@ -13,8 +15,8 @@ EnvParams BaselineParams(EnvParams params) {
 
 BatchPolicy ProportionalPolicy(const EnvParams& params) {
   const double gain = params.speed / (params.gravity * params.step_s);
-  // delta_psi / pi: row 1 after d_LOS for guidance and drop (uav_env.h).
-  const int heading_row = params.task == config::GUIDANCE || params.task == config::DROP ? 1 : 0;
+  // The row of delta_psi / pi in the task's observation.
+  const int heading_row = TaskOf(params.task).HeadingErrorRow();
   const double ny_max = params.ny_max;
   return [gain, heading_row, ny_max](const ConstMatrixMap& obs, float* actions) {
     for (Eigen::Index j = 0; j < obs.cols(); ++j) {

@@ -2,13 +2,14 @@
 
 #include <algorithm>
 
-#include "common/sim/uav_env.h"
+#include "common/sim/dynamics.h"
+#include "common/sim/tasks.h"
 
 namespace airdrop {
 
 NetworkShape NetworkShape::FromConfig(const config::RunConfig& cfg) {
   NetworkShape s;
-  s.state_dim = EnvParams::FromConfig(cfg).obs_dim();
+  s.state_dim = ObservationSize(EnvParams::FromConfig(cfg));
   const auto& a = cfg.agent();
   s.actor_hidden.assign(a.actor_hidden().begin(), a.actor_hidden().end());
   s.critic_hidden.assign(a.critic_hidden().begin(), a.critic_hidden().end());

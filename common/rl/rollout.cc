@@ -4,6 +4,8 @@
 #include <cmath>
 #include <utility>
 
+#include "common/sim/tasks.h"
+
 namespace airdrop {
 
 OuOptions NoiseOptionsFromConfig(const config::RunConfig& cfg, double sigma_scale) {
@@ -20,7 +22,7 @@ RolloutWorker::RolloutWorker(const EnvParams& params, int num_envs, const OuOpti
       actor_index_(actor_index),
       slot_episode_(static_cast<size_t>(num_envs)),
       slot_reward_(static_cast<size_t>(num_envs)),
-      obs_(static_cast<size_t>(num_envs) * static_cast<size_t>(params.obs_dim())),
+      obs_(static_cast<size_t>(num_envs) * static_cast<size_t>(ObservationSize(params))),
       actions_(static_cast<size_t>(num_envs)),
       params_(params),
       decision_obs_(obs_.size()),
@@ -28,7 +30,7 @@ RolloutWorker::RolloutWorker(const EnvParams& params, int num_envs, const OuOpti
   for (int j = 0; j < std::max(1, params.action_repeat); ++j) {
     block_discount_by_step_.push_back(std::pow(params.gamma, j));
   }
-  AIRDROP_CHECK(policy_.input_dim() == params.obs_dim());
+  AIRDROP_CHECK(policy_.input_dim() == ObservationSize(params));
   for (int i = 0; i < num_envs; ++i) StartEpisode(i);
 }
 

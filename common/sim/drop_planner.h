@@ -23,7 +23,8 @@
 #pragma once
 
 #include "common/sim/dubins.h"
-#include "common/sim/uav_env.h"
+#include "common/sim/dynamics.h"
+#include "common/sim/geometry.h"
 
 namespace airdrop {
 
@@ -31,7 +32,7 @@ namespace airdrop {
 // (m/s, towards North and East) at airspeed `speed`: the heading turned into
 // the cross wind by asin(W_across / v). A cross wind of v or more is clipped
 // (no heading holds the track then).
-// (GroundTrack, in common/sim/uav_env.h, is its inverse.)
+// (GroundTrack, in common/sim/dynamics.h, is its inverse.)
 double CrabHeading(double track, double wind_x, double wind_z, double speed);
 
 // A Dubins path in the air frame to a goal point fixed on the ground.

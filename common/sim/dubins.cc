@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "common/sim/uav_env.h"
+#include "common/sim/geometry.h"
 
 namespace airdrop {
 namespace {

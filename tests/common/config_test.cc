@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "common/config/config_validate.h"
-#include "common/sim/task_defaults.h"
+#include "common/sim/tasks.h"
 #include "common/sim/uav_env.h"
 
 namespace airdrop::config {
@@ -31,6 +31,16 @@ std::string WriteTempFile(const std::string& contents) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   out << contents;
   return path;
+}
+
+// The observation size of `task` with the optional rows on or off
+// (common/sim/tasks.h).
+int ObservationDim(Task task, bool observe_edges, bool observe_planner = false) {
+  EnvParams p;
+  p.task = task;
+  p.observe_edges = observe_edges;
+  p.observe_planner = observe_planner;
+  return ObservationSize(p);
 }
 
 // Substring check with a readable failure (gtest only, no gmock).
@@ -188,7 +198,7 @@ TEST(ConfigDefaults, DropTaskValues) {
   EXPECT_TRUE(cfg.env().observe_planner());
   EXPECT_FALSE(DefaultConfig(GUIDANCE).env().observe_planner());
   EXPECT_FALSE(DefaultConfig(TURN_ROUND).env().observe_planner());
-  EXPECT_EQ(EnvParams::FromConfig(cfg).obs_dim(), 8);
+  EXPECT_EQ(ObservationSize(EnvParams::FromConfig(cfg)), 8);
   EXPECT_EQ(ObservationDim(DROP, false), 7);
   EXPECT_EQ(ObservationDim(DROP, true), 10);
   EXPECT_EQ(ObservationDim(DROP, false, true), 8);
@@ -223,7 +233,7 @@ TEST(ConfigDefaults, SavedDropConfigWithoutObservePlannerReadsSevenRows) {
   RunConfig read;
   ASSERT_TRUE(google::protobuf::TextFormat::ParseFromString(text, &read));
   EXPECT_FALSE(read.env().observe_planner());
-  EXPECT_EQ(EnvParams::FromConfig(read).obs_dim(), 7);
+  EXPECT_EQ(ObservationSize(EnvParams::FromConfig(read)), 7);
   EXPECT_TRUE(Validate(read).ok()) << Validate(read).message();
 }
 

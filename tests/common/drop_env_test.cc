@@ -12,6 +12,9 @@
 #include "common/rl/baselines.h"
 #include "common/rl/evaluation.h"
 #include "common/sim/drop_planner.h"
+#include "common/sim/geometry.h"
+#include "common/sim/tasks.h"
+#include "common/sim/tasks/drop.h"
 #include "common/sim/uav_env.h"
 #include "tests/common/drop_fixtures.h"
 
@@ -274,9 +277,9 @@ TEST(DropVecEnv, EpisodeReplaysBitForBitWhateverTheWidth) {
       ASSERT_EQ(one.state(0).x, many.state(3).x);
       ASSERT_EQ(one.state(0).wind_x, many.state(3).wind_x);
       ASSERT_EQ(one.state(0).wind_z, many.state(3).wind_z);
-      for (int c = 0; c < p.obs_dim(); ++c) {
+      for (int c = 0; c < ObservationSize(p); ++c) {
         ASSERT_EQ(o1.next_obs[static_cast<size_t>(c)],
-                  o8.next_obs[static_cast<size_t>(3 * p.obs_dim() + c)]);
+                  o8.next_obs[static_cast<size_t>(3 * ObservationSize(p) + c)]);
       }
       if (o1.done[0]) break;
     }
@@ -386,7 +389,7 @@ TEST(DropObservation, EachRowIsItsFormula) {
   EnvParams p = Drop();
   p.observe_edges = true;
   p.observe_planner = false;  // its row: PlannerRowIsTheDubinsBaselinesCommand
-  ASSERT_EQ(p.obs_dim(), 10);
+  ASSERT_EQ(ObservationSize(p), 10);
   VecEnv env(p, 1);
   UavState s;
   s.x = 40000;
@@ -436,7 +439,7 @@ TEST(DropObservation, PlannerRowIsTheDubinsBaselinesCommand) {
   EnvParams p = Drop();
   p.observe_edges = true;
   p.observe_planner = true;
-  ASSERT_EQ(p.obs_dim(), 11);
+  ASSERT_EQ(ObservationSize(p), 11);
   EnvParams plain = p;
   plain.observe_edges = false;
   plain.observe_planner = false;

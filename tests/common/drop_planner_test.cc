@@ -12,6 +12,10 @@
 #include "common/config/config.h"
 #include "common/rl/baselines.h"
 #include "common/rl/evaluation.h"
+#include "common/sim/geometry.h"
+#include "common/sim/tasks.h"
+#include "common/sim/tasks/drop.h"
+#include "common/sim/uav_env.h"
 #include "tests/common/drop_sim.h"
 
 namespace airdrop {
@@ -363,9 +367,9 @@ TEST(DropClosedLoop, InWindsBeyondTheTasksTheWindCorrectionCarriesThePlanner) {
 // win rule, or the closed-loop figures above say nothing about the model.
 TEST(DropSimulatorAgreesWithTheModel, SameObservationRowsAndWinRule) {
   const EnvParams p = EnvParams::FromConfig(config::DefaultConfig(config::DROP));
-  ASSERT_GE(p.obs_dim(), kDropPlannerObservationRows);
+  ASSERT_GE(ObservationSize(p), kDropPlannerObservationRows);
   VecEnv env(p, 1);
-  std::vector<float> model(static_cast<size_t>(p.obs_dim()));
+  std::vector<float> model(static_cast<size_t>(ObservationSize(p)));
   std::array<float, kDropPlannerObservationRows> sim{};
   Rng rng(4242, 0);
   int wins = 0;

@@ -12,6 +12,8 @@
 #include "common/config/config.h"
 #include "common/rl/baselines.h"
 #include "common/sim/drop_planner.h"
+#include "common/sim/geometry.h"
+#include "common/sim/tasks/drop.h"
 #include "common/sim/uav_env.h"
 #include "tests/common/drop_fixtures.h"
 

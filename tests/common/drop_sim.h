@@ -15,6 +15,7 @@
 #include "common/base/random.h"
 #include "common/rl/evaluation.h"
 #include "common/sim/drop_planner.h"
+#include "common/sim/geometry.h"
 #include "common/sim/uav_env.h"
 
 namespace airdrop::testing {

@@ -10,6 +10,7 @@
 
 #include "common/base/random.h"
 #include "common/config/config.h"
+#include "common/sim/geometry.h"
 #include "common/sim/uav_env.h"
 
 namespace airdrop {

@@ -8,6 +8,9 @@
 
 #include "common/base/random.h"
 #include "common/config/config.h"
+#include "common/sim/geometry.h"
+#include "common/sim/shaping.h"
+#include "common/sim/tasks.h"
 
 namespace airdrop {
 namespace {
@@ -42,7 +45,7 @@ TEST(EnvParams, DefaultsAreTheConfigurationsTurnRoundDefaults) {
   EXPECT_EQ(p.w_manoeuvre, turn_round.w_manoeuvre);
   EXPECT_EQ(p.guidance_max_range_m, turn_round.guidance_max_range_m);
   EXPECT_EQ(p.gamma, turn_round.gamma);
-  EXPECT_EQ(p.obs_dim(), 2);
+  EXPECT_EQ(ObservationSize(p), 2);
 }
 
 TEST(AngleWrap, WrapsIntoHalfOpenRanges) {
@@ -456,7 +459,7 @@ TEST(EdgeObservation, AppendsThreeClippedRays) {
   p.task = config::GUIDANCE;
   p.observe_edges = true;
   p.edge_ray_range_m = 10000;
-  ASSERT_EQ(p.obs_dim(), 6);
+  ASSERT_EQ(ObservationSize(p), 6);
   VecEnv env(p, 1);
   UavState s;
   s.x = 95000;  // 5 km from the North edge, heading North
@@ -471,7 +474,7 @@ TEST(EdgeObservation, AppendsThreeClippedRays) {
   EXPECT_NEAR(obs[4], 5000 * std::sqrt(2.0) / 10000, 1e-5);  // 45 degrees left
   EXPECT_NEAR(obs[5], 5000 * std::sqrt(2.0) / 10000, 1e-5);  // 45 degrees right
   p.observe_edges = false;
-  EXPECT_EQ(p.obs_dim(), 3);
+  EXPECT_EQ(ObservationSize(p), 3);
 }
 
 TEST(VecEnv, OutOfBoundsPenaltyIsTheTerminalReward) {
@@ -516,10 +519,10 @@ TEST(ValueBounds, HoldEverythingTheModelProduces) {
         p.out_of_bounds_penalty = 2.0;
         p.w_smoothness = 0.1;
         const ValueBounds b = ValueBoundsOf(p);
-        ASSERT_EQ(static_cast<int>(b.obs_lo.size()), p.obs_dim());
+        ASSERT_EQ(static_cast<int>(b.obs_lo.size()), ObservationSize(p));
         VecEnv env(p, 16);
         Rng rng(7, static_cast<uint64_t>(mode) * 2 + edges);
-        std::vector<float> obs(16 * static_cast<size_t>(p.obs_dim())), actions(16);
+        std::vector<float> obs(16 * static_cast<size_t>(ObservationSize(p))), actions(16);
         StepOutput out;
         uint64_t episode = 0, steps = 0;
         for (int i = 0; i < 16; ++i) env.Reset(i, 11, episode++);
@@ -538,9 +541,9 @@ TEST(ValueBounds, HoldEverythingTheModelProduces) {
             const float r = out.reward[static_cast<size_t>(i)];
             ASSERT_GE(r, b.reward_lo) << "task " << p.task << " mode " << mode;
             ASSERT_LE(r, b.reward_hi) << "task " << p.task << " mode " << mode;
-            for (int c = 0; c < p.obs_dim(); ++c) {
+            for (int c = 0; c < ObservationSize(p); ++c) {
               const float v =
-                  out.next_obs[(static_cast<size_t>(i) * static_cast<size_t>(p.obs_dim())) +
+                  out.next_obs[(static_cast<size_t>(i) * static_cast<size_t>(ObservationSize(p))) +
                                static_cast<size_t>(c)];
               ASSERT_GE(v, b.obs_lo[static_cast<size_t>(c)]) << "component " << c;
               ASSERT_LE(v, b.obs_hi[static_cast<size_t>(c)]) << "component " << c;
