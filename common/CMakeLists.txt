@@ -6,6 +6,7 @@
 #   proto    the protobuf schemas (configuration, model, checkpoints)
 #   nn       the MLP and Adam (Eigen)
 #   sim      the UAV model, the tasks, the Dubins geometry and planner
+#   policy   the policy runtime: a trained policy flown by any program
 #   config   the run configuration pipeline (file, overrides, defaults, checks)
 #   rl       rollouts, noise, evaluation, baselines, the run's networks
 #   runtime  process flags and options, shutdown, checkpoints, summaries,
@@ -16,6 +17,7 @@ add_subdirectory(base)
 add_subdirectory(proto)
 add_subdirectory(nn)
 add_subdirectory(sim)
+add_subdirectory(policy)
 add_subdirectory(config)
 add_subdirectory(rl)
 add_subdirectory(runtime)
@@ -28,4 +30,5 @@ endif()
 # directly, not this.
 add_library(airdrop_common INTERFACE)
 target_link_libraries(airdrop_common INTERFACE
-  airdrop_base airdrop_proto airdrop_nn airdrop_sim airdrop_config airdrop_rl airdrop_runtime)
+  airdrop_base airdrop_proto airdrop_nn airdrop_sim airdrop_policy airdrop_config airdrop_rl
+  airdrop_runtime)

@@ -24,4 +24,4 @@ if(AIRDROP_WITH_DDS)
 endif()
 
 add_executable(airdrop-eval eval_main.cc)
-target_link_libraries(airdrop-eval PRIVATE airdrop_learner airdrop_options)
+target_link_libraries(airdrop-eval PRIVATE airdrop_learner airdrop_policy airdrop_options)

@@ -1,8 +1,6 @@
 // airdrop-eval: the Monte-Carlo test of SPEC 5 for a saved policy or for the
 // proportional heading controller, printed readably or as JSON. With
 // --run-dir it also adds up the cluster's exit summaries into report.json.
-#include <google/protobuf/text_format.h>
-
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -12,6 +10,7 @@
 #include <sstream>
 
 #include "common/config/config.h"
+#include "common/policy/policy.h"
 #include "common/rl/baselines.h"
 #include "common/rl/evaluation.h"
 #include "common/runtime/cli.h"
@@ -19,7 +18,6 @@
 #include "common/runtime/process_summary.h"
 #include "common/sim/drop_planner.h"
 #include "common/sim/geometry.h"
-#include "common/sim/tasks.h"
 #include "learner/training_log.h"
 
 namespace {
@@ -61,6 +59,15 @@ Status WriteTraces(const std::string& path, const airdrop::EvalResult& r,
     }
   }
   return Status::Ok();
+}
+
+// The loaded policy as the evaluation's BatchPolicy: its network over the
+// batch's columns (whose rows --set cannot change: cli::RunFlags::ApplyToSaved).
+airdrop::BatchPolicy PolicyOf(airdrop::Policy* policy) {
+  return [policy](const airdrop::ConstMatrixMap& obs, float* actions) {
+    AIRDROP_CHECK(obs.rows() == policy->observation_size());
+    policy->ActBatch(obs.data(), static_cast<int>(obs.cols()), actions);
+  };
 }
 
 // "learner=1,actor-0=2" -> {"learner": 1, "actor-0": 2}.
@@ -301,39 +308,23 @@ int main(int argc, char** argv) {
   }
 
   airdrop::config::RunConfig cfg;
-  airdrop::Mlp actor;
+  std::optional<airdrop::Policy> policy;
   std::string source = "proportional controller";
   if (!o.policy.empty()) {
-    airdrop::model::PolicyProto policy;
-    if (Status s = airdrop::ReadBinaryProto(o.policy, &policy); !s.ok()) {
-      std::fprintf(stderr, "airdrop-eval: %s\n", s.message().c_str());
+    airdrop::StatusOr<airdrop::Policy> loaded = airdrop::Policy::Load(o.policy);
+    if (!loaded.ok()) {
+      std::fprintf(stderr, "airdrop-eval: %s\n", loaded.status().message().c_str());
       return 2;
     }
-    if (!google::protobuf::TextFormat::ParseFromString(policy.config_text(), &cfg)) {
-      std::fprintf(stderr, "airdrop-eval: %s holds no valid configuration\n", o.policy.c_str());
-      return 2;
-    }
-    auto net = airdrop::Mlp::FromProto(policy.actor(), 256);
-    if (!net.ok()) {
-      std::fprintf(stderr, "airdrop-eval: %s: %s\n", o.policy.c_str(),
-                   net.status().message().c_str());
-      return 2;
-    }
-    auto applied = run.ApplyToSaved(cfg);
+    auto applied = run.ApplyToSaved(loaded->config());
     if (!applied.ok()) {
       std::fprintf(stderr, "airdrop-eval: %s: %s\n", o.policy.c_str(),
                    applied.status().message().c_str());
       return 2;
     }
     cfg = std::move(applied.value());
-    actor = std::move(net.value());
-    if (actor.input_dim() != airdrop::ObservationSize(airdrop::EnvParams::FromConfig(cfg)) ||
-        actor.output_dim() != 1) {
-      std::fprintf(stderr, "airdrop-eval: %s: network shape does not fit task %s\n",
-                   o.policy.c_str(), airdrop::config::TaskName(cfg.task()).c_str());
-      return 2;
-    }
-    source = policy.note();
+    policy = std::move(loaded.value());
+    source = policy->note();
   } else {
     auto built = run.Build();
     if (!built.ok()) {
@@ -367,7 +358,7 @@ int main(int argc, char** argv) {
   eo.trace_episodes = std::max(o.traces, o.trace_csv.empty() ? 0 : 8);
   const airdrop::EvalResult r =
       airdrop::Evaluate(params, eo,
-                        o.baseline.empty()       ? airdrop::MlpPolicy(&actor)
+                        o.baseline.empty()       ? PolicyOf(&*policy)
                         : o.baseline == "dubins" ? airdrop::DubinsDropPolicy(params)
                                                  : airdrop::ProportionalPolicy(params));
   if (!o.trace_csv.empty()) {

@@ -43,6 +43,7 @@ if(AIRDROP_BUILD_TESTS)
   set_tests_properties(layers.CommonIncludesGoDownTheFloors layers.CheckerFindsEachBrokenRule
                        PROPERTIES LABELS unit)
   add_subdirectory(common)
+  add_subdirectory(policy)
   add_subdirectory(learner)
   add_subdirectory(replay)
   if(AIRDROP_WITH_DDS)
