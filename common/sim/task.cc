@@ -102,14 +102,14 @@ void Task::ApplyDefaults(config::RunConfig* cfg) const {
   if (!reward->has_mode()) {
     reward->set_mode(d.reward_mode);
   }
-  const PaperFactors paper_factors = this->paper_factors();
+  const PaperFactors factors = PaperShapingFactors();
   const bool paper = reward->mode() == config::PAPER;
   const bool progress = reward->mode() == config::PROGRESS;  // w_d only
   if (!reward->has_w_heading()) {
-    reward->set_w_heading(progress || (paper && !paper_factors.heading) ? 0.0 : d.w_heading);
+    reward->set_w_heading(progress || (paper && !factors.heading) ? 0.0 : d.w_heading);
   }
   if (!reward->has_w_distance()) {
-    reward->set_w_distance(paper && !paper_factors.distance ? 0.0 : d.w_distance);
+    reward->set_w_distance(paper && !factors.distance ? 0.0 : d.w_distance);
   }
   if (!reward->has_w_manoeuvre()) {
     reward->set_w_manoeuvre(progress ? 0.0 : d.w_manoeuvre);

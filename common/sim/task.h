@@ -109,7 +109,7 @@ class Task {
 
   // Configuration: the task's defaults and its paper shaping's factors.
   virtual TaskDefaults Defaults() const = 0;
-  virtual PaperFactors paper_factors() const = 0;
+  virtual PaperFactors PaperShapingFactors() const = 0;
   // Fills the unset task-dependent fields of `cfg` with Defaults(), with 0
   // for a reward weight the task's paper shaping does not use when
   // reward.mode is paper and for w_heading / w_manoeuvre with

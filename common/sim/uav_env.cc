@@ -22,15 +22,16 @@ double ShapingPotential(const UavState& s, const EnvParams& p) {
 }
 
 ValueBounds ValueBoundsOf(const EnvParams& p) {
+  const Task& task = TaskOf(p.task);
   ValueBounds b;
   constexpr float kMargin = 1e-4f;
-  for (const Interval& row : TaskOf(p.task).ObservationBounds(p)) {
+  for (const Interval& row : task.ObservationBounds(p)) {
     b.obs_lo.push_back(static_cast<float>(row.lo) - kMargin);
     b.obs_hi.push_back(static_cast<float>(row.hi) + kMargin);
   }
   // Shaping: each factor is in [0, 1] but the pbrs distance term, which is
   // in [1 - longest / guidance_max_range, 1] (the task's longest distance).
-  Interval step = TaskOf(p.task).ShapingBounds(p);
+  Interval step = task.ShapingBounds(p);
   AddWeighted(-p.w_smoothness, 0, 1, &step);
   double lo = step.lo, hi = step.hi;
   // With action repeat a transition's reward is sum_{i<k} gamma^i r_i, whose

@@ -108,7 +108,7 @@ class DropTask final : public Task {
   Interval ShapingBounds(const EnvParams& p) const override;
 
   TaskDefaults Defaults() const override;
-  PaperFactors paper_factors() const override { return {}; }
+  PaperFactors PaperShapingFactors() const override { return {}; }
   void Validate(const config::RunConfig& cfg, std::vector<std::string>* problems) const override;
 
  protected:

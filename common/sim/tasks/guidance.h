@@ -31,7 +31,7 @@ class GuidanceTask final : public Task {
   Interval ShapingBounds(const EnvParams& p) const override;
 
   TaskDefaults Defaults() const override;
-  PaperFactors paper_factors() const override { return {.heading = false, .distance = true}; }
+  PaperFactors PaperShapingFactors() const override { return {.heading = false, .distance = true}; }
   void Validate(const config::RunConfig& cfg, std::vector<std::string>* problems) const override;
 
  protected:

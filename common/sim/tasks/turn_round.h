@@ -30,7 +30,7 @@ class TurnRoundTask final : public Task {
   Interval ShapingBounds(const EnvParams& p) const override;
 
   TaskDefaults Defaults() const override;
-  PaperFactors paper_factors() const override { return {.heading = true, .distance = false}; }
+  PaperFactors PaperShapingFactors() const override { return {.heading = true, .distance = false}; }
   void Validate(const config::RunConfig& cfg, std::vector<std::string>* problems) const override;
 
  protected:
