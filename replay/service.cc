@@ -25,6 +25,7 @@
 #include "common/runtime/checkpoint_file.h"
 #include "common/runtime/incarnation.h"
 #include "common/runtime/process_summary.h"
+#include "common/sim/tasks.h"
 #include "common/sim/uav_env.h"
 #include "replay/batch_checks.h"
 #include "replay/beta_schedule.h"
@@ -47,7 +48,7 @@ replay::BatchLimits LimitsOf(const config::RunConfig& cfg, const EnvParams& env)
   const ValueBounds bounds = ValueBoundsOf(env);
   return replay::BatchLimits{static_cast<uint32_t>(static_cast<uint8_t>(cfg.task())),
                              static_cast<size_t>(cfg.replay().max_batch_transitions()),
-                             static_cast<size_t>(env.obs_dim()),
+                             static_cast<size_t>(ObservationSize(env)),
                              bounds.obs_lo,
                              bounds.obs_hi,
                              bounds.reward_lo,
@@ -176,7 +177,7 @@ ReplayService::Session::Session(const config::RunConfig& cfg, const ReplayServic
       start_(Clock::now()),
       incarnation_(NewIncarnation()),
       env_params_(EnvParams::FromConfig(cfg)),
-      state_dim_(static_cast<size_t>(env_params_.obs_dim())),
+      state_dim_(static_cast<size_t>(ObservationSize(env_params_))),
       limits_(LimitsOf(cfg, env_params_)),
       checkpoint_path_(options.process.out_dir.empty()
                            ? std::string()
