@@ -142,9 +142,7 @@ Status CheckSameOptions(const ReplayTableOptions& snapshot, const ReplayTableOpt
 StatusOr<std::unique_ptr<ReplayTable>> ReplayTable::Create(const Options& options,
                                                            SelectorKind selector_kind,
                                                            RateLimiter rate_limiter) {
-  if (Status status = ValidateOptions(options, rate_limiter); !status.ok()) {
-    return status;
-  }
+  AIRDROP_RETURN_IF_ERROR(ValidateOptions(options, rate_limiter));
   std::unique_ptr<ItemSelector> selector;
   switch (selector_kind) {
     case SelectorKind::kPrioritized:
@@ -160,9 +158,7 @@ StatusOr<std::unique_ptr<ReplayTable>> ReplayTable::Create(const Options& option
 StatusOr<std::unique_ptr<ReplayTable>> ReplayTable::Create(const Options& options,
                                                            std::unique_ptr<ItemSelector> selector,
                                                            RateLimiter rate_limiter) {
-  if (Status status = ValidateOptions(options, rate_limiter); !status.ok()) {
-    return status;
-  }
+  AIRDROP_RETURN_IF_ERROR(ValidateOptions(options, rate_limiter));
   if (selector == nullptr) {
     return Status::Error("replay: selector is null");
   }
@@ -235,18 +231,10 @@ Status ReplayTable::ValidateBatch(const TransitionBatchView& batch,
 
   const std::size_t state_dim = options_.state_dim;
   const std::size_t action_dim = options_.action_dim;
-  if (Status s = CheckFinite("states", batch.states, n * state_dim, state_dim); !s.ok()) {
-    return s;
-  }
-  if (Status s = CheckFinite("actions", batch.actions, n * action_dim, action_dim); !s.ok()) {
-    return s;
-  }
-  if (Status s = CheckFinite("rewards", batch.rewards, n, 1); !s.ok()) {
-    return s;
-  }
-  if (Status s = CheckFinite("next_states", batch.next_states, n * state_dim, state_dim); !s.ok()) {
-    return s;
-  }
+  AIRDROP_RETURN_IF_ERROR(CheckFinite("states", batch.states, n * state_dim, state_dim));
+  AIRDROP_RETURN_IF_ERROR(CheckFinite("actions", batch.actions, n * action_dim, action_dim));
+  AIRDROP_RETURN_IF_ERROR(CheckFinite("rewards", batch.rewards, n, 1));
+  AIRDROP_RETURN_IF_ERROR(CheckFinite("next_states", batch.next_states, n * state_dim, state_dim));
   for (std::size_t i = 0; i < n; ++i) {
     if (batch.terminals[i] > 1) {
       return Status::Error("replay: batch.terminals[" + std::to_string(i) +
@@ -355,8 +343,8 @@ Status ReplayTable::Sample(std::size_t batch_size, double beta, Rng& rng, Sample
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (size_ < batch_size) {
-      return Status::Error("replay.Sample: cannot sample " + std::to_string(batch_size) +
-                           " items from a table holding " + std::to_string(size_));
+      return Status::OutOfRange("replay.Sample: cannot sample " + std::to_string(batch_size) +
+                                " items from a table holding " + std::to_string(size_));
     }
     SampleLocked(batch_size, beta, rng, out);
   }
@@ -443,11 +431,8 @@ Status ReplayTable::UpdatePriorities(std::span<const std::uint64_t> keys,
     return Status::Error("replay.UpdatePriorities: " + std::to_string(keys.size()) + " keys but " +
                          std::to_string(abs_td_errors.size()) + " td errors");
   }
-  if (Status status = CheckAbsTdErrors("replay.UpdatePriorities: ", "abs_td_errors",
-                                       abs_td_errors.data(), abs_td_errors.size());
-      !status.ok()) {
-    return status;
-  }
+  AIRDROP_RETURN_IF_ERROR(CheckAbsTdErrors("replay.UpdatePriorities: ", "abs_td_errors",
+                                           abs_td_errors.data(), abs_td_errors.size()));
   std::lock_guard<std::mutex> lock(mutex_);
   for (std::size_t i = 0; i < keys.size(); ++i) {
     if (keys[i] >= next_key_) {
@@ -537,9 +522,10 @@ ReplayTableSnapshot ReplayTable::Snapshot() const {
 
 Status ReplayTable::CheckRestorableLocked(const ReplayTableSnapshot& snapshot) const {
   if (next_key_ != 0 || samples_ != 0 || rejected_batches_ != 0) {
-    return Status::Error("replay.Restore: the table must be fresh, but it has had " +
-                         std::to_string(next_key_) + " inserts, " + std::to_string(samples_) +
-                         " samples and " + std::to_string(rejected_batches_) + " rejected batches");
+    return Status::FailedPrecondition("replay.Restore: the table must be fresh, but it has had " +
+                                      std::to_string(next_key_) + " inserts, " +
+                                      std::to_string(samples_) + " samples and " +
+                                      std::to_string(rejected_batches_) + " rejected batches");
   }
   const RateLimiterSnapshot& limiter = snapshot.rate_limiter;
   if (limiter.samples_per_insert != rate_limiter_.samples_per_insert()) {
@@ -559,21 +545,15 @@ Status ReplayTable::CheckRestorableLocked(const ReplayTableSnapshot& snapshot) c
 }
 
 Status ReplayTable::Restore(const ReplayTableSnapshot& snapshot) {
-  if (Status status = ValidateSnapshot(snapshot); !status.ok()) {
-    return Status::Error("replay.Restore: " + status.message());
-  }
-  if (Status status = CheckSameOptions(snapshot.options, options_); !status.ok()) {
-    return status;
-  }
+  AIRDROP_RETURN_IF_ERROR(ValidateSnapshot(snapshot).WithPrefix("replay.Restore: "));
+  AIRDROP_RETURN_IF_ERROR(CheckSameOptions(snapshot.options, options_));
   const std::size_t capacity = options_.capacity;
   const std::size_t count = snapshot.size();
   const std::uint64_t first_key = snapshot.next_key - count;
   const std::size_t first_slot = first_key % capacity;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (Status status = CheckRestorableLocked(snapshot); !status.ok()) {
-      return status;
-    }
+    AIRDROP_RETURN_IF_ERROR(CheckRestorableLocked(snapshot));
     WriteToRing(snapshot.states, first_slot, options_.state_dim, &states_);
     WriteToRing(snapshot.actions, first_slot, options_.action_dim, &actions_);
     WriteToRing(snapshot.rewards, first_slot, 1, &rewards_);

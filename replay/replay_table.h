@@ -96,9 +96,9 @@ class ReplayTable {
 
   // Draws batch_size items with replacement from the selector into *out, with
   // their probabilities and importance weights for exponent beta in [0, 1].
-  // Fails if batch_size is 0, beta is out of range or the table holds fewer
-  // than batch_size items. Does not allocate once *out and the table have
-  // seen a batch this large.
+  // Fails if batch_size is 0, beta is out of range (kInvalidArgument) or the
+  // table holds fewer than batch_size items (kOutOfRange: it may later).
+  // Does not allocate once *out and the table have seen a batch this large.
   Status Sample(std::size_t batch_size, double beta, Rng& rng, SampledBatch* out);
 
   // Sample, but only if the rate limiter allows batch_size samples and the
@@ -127,9 +127,10 @@ class ReplayTable {
   ReplayTableSnapshot Snapshot() const;
 
   // Rebuilds this table from `snapshot`. Only on a fresh table: nothing ever
-  // inserted, sampled or rejected. Validates first (ValidateSnapshot, then
-  // options and rate limiter parameters equal to this table's) and changes
-  // nothing on error; the Status names the field. Wakes waiters on success.
+  // inserted, sampled or rejected (else kFailedPrecondition). Validates first
+  // (ValidateSnapshot, then options and rate limiter parameters equal to
+  // this table's: kInvalidArgument) and changes nothing on error; the Status
+  // names the field. Wakes waiters on success.
   Status Restore(const ReplayTableSnapshot& snapshot);
 
   // Wakes every waiter; from now on waits and Try* calls return false at

@@ -6,8 +6,10 @@
 namespace airdrop::replay {
 namespace {
 
+// A state of the current format with a field missing, of the wrong length
+// or breaking an invariant was damaged after ToProto wrote it whole.
 Status Missing(const char* field) {
-  return Status::Error(std::string("replay checkpoint: ") + field + " is missing");
+  return Status::DataLoss(std::string("replay checkpoint: ") + field + " is missing");
 }
 
 // Every field but the arrays (which may be empty) must be present: a missing
@@ -45,9 +47,9 @@ Status CheckPresent(const model::ReplayTableState& state) {
 }
 
 Status LengthError(const char* field, std::size_t got, std::size_t want, const char* why) {
-  return Status::Error(std::string("replay checkpoint: ") + field + " holds " +
-                       std::to_string(got) + " values, expected " + std::to_string(want) + " (" +
-                       why + ")");
+  return Status::DataLoss(std::string("replay checkpoint: ") + field + " holds " +
+                          std::to_string(got) + " values, expected " + std::to_string(want) + " (" +
+                          why + ")");
 }
 
 Status CheckLengths(const model::ReplayTableState& state) {
@@ -129,16 +131,12 @@ StatusOr<ReplayTableSnapshot> FromProto(const model::ReplayTableState& state) {
     return Missing("format_version");
   }
   if (state.format_version() != kReplayStateFormatVersion) {
-    return Status::Error("replay checkpoint: format_version is " +
-                         std::to_string(state.format_version()) + ", this build reads " +
-                         std::to_string(kReplayStateFormatVersion));
+    return Status::FailedPrecondition(
+        "replay checkpoint: format_version is " + std::to_string(state.format_version()) +
+        ", this build reads " + std::to_string(kReplayStateFormatVersion));
   }
-  if (Status status = CheckPresent(state); !status.ok()) {
-    return status;
-  }
-  if (Status status = CheckLengths(state); !status.ok()) {
-    return status;
-  }
+  AIRDROP_RETURN_IF_ERROR(CheckPresent(state));
+  AIRDROP_RETURN_IF_ERROR(CheckLengths(state));
   ReplayTableSnapshot snapshot;
   const model::ReplayTableOptionsProto& o = state.options();
   snapshot.options = {.capacity = o.capacity(),
@@ -168,7 +166,7 @@ StatusOr<ReplayTableSnapshot> FromProto(const model::ReplayTableState& state) {
                            .samples = r.samples(),
                            .deletes = r.deletes()};
   if (Status status = ValidateSnapshot(snapshot); !status.ok()) {
-    return Status::Error("replay checkpoint: " + status.message());
+    return Status::DataLoss("replay checkpoint: " + status.message());
   }
   return snapshot;
 }

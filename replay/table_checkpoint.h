@@ -26,7 +26,8 @@ void ToProto(const ReplayTableSnapshot& snapshot, model::ReplayTableState* out);
 // format_version is not kReplayStateFormatVersion, a field is missing, an
 // array's length does not match the item count (keys) and dimensions, or
 // the snapshot breaks an invariant of ValidateSnapshot (NaN priority,
-// non-consecutive keys, ...).
+// non-consecutive keys, ...). The code is kFailedPrecondition for another
+// format_version, kDataLoss for the rest (the state was damaged).
 StatusOr<ReplayTableSnapshot> FromProto(const model::ReplayTableState& state);
 
 }  // namespace airdrop::replay

@@ -9,9 +9,7 @@ StatusOr<std::unique_ptr<ReplayTable>> MakeReplayTable(const config::RunConfig& 
   const auto& r = cfg.replay();
   // The configuration's limits are the table's: ValidateReplay is what
   // config::Validate() runs on this section.
-  if (Status valid = config::ValidateReplay(r); !valid.ok()) {
-    return valid;
-  }
+  AIRDROP_RETURN_IF_ERROR(config::ValidateReplay(r));
   ReplayTableOptions options;
   options.capacity = static_cast<size_t>(r.capacity());
   options.state_dim = static_cast<size_t>(state_dim);
@@ -23,7 +21,7 @@ StatusOr<std::unique_ptr<ReplayTable>> MakeReplayTable(const config::RunConfig& 
   // ValidateReplay holds the tolerance to the limiter's least, max(1, k / K).
   auto limiter = RateLimiter::Create(spi, static_cast<uint64_t>(r.min_size()),
                                      r.samples_per_insert_tolerance());
-  if (!limiter.ok()) return Status::Error("replay rate limiter: " + limiter.status().message());
+  if (!limiter.ok()) return limiter.status().WithPrefix("replay rate limiter: ");
   return ReplayTable::Create(options, SelectorKind::kPrioritized, *limiter);
 }
 

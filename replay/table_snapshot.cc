@@ -114,18 +114,10 @@ Status CheckFinite(const char* field, const std::vector<float>& values) {
 }
 
 Status CheckItems(const ReplayTableSnapshot& s) {
-  if (Status status = CheckFinite("states", s.states); !status.ok()) {
-    return status;
-  }
-  if (Status status = CheckFinite("actions", s.actions); !status.ok()) {
-    return status;
-  }
-  if (Status status = CheckFinite("rewards", s.rewards); !status.ok()) {
-    return status;
-  }
-  if (Status status = CheckFinite("next_states", s.next_states); !status.ok()) {
-    return status;
-  }
+  AIRDROP_RETURN_IF_ERROR(CheckFinite("states", s.states));
+  AIRDROP_RETURN_IF_ERROR(CheckFinite("actions", s.actions));
+  AIRDROP_RETURN_IF_ERROR(CheckFinite("rewards", s.rewards));
+  AIRDROP_RETURN_IF_ERROR(CheckFinite("next_states", s.next_states));
   for (std::size_t i = 0; i < s.terminals.size(); ++i) {
     if (s.terminals[i] > 1) {
       return Status::Error("snapshot.terminals[" + ToString(i) + "] must be 0 or 1, got " +
@@ -190,9 +182,7 @@ Status ValidateSnapshot(const ReplayTableSnapshot& snapshot) {
   using Check = Status (*)(const ReplayTableSnapshot&);
   for (const Check check : {&CheckOptions, &CheckLengths, &CheckCounters, &CheckItems,
                             &CheckSelectorOrder, &CheckRateLimiter}) {
-    if (Status status = check(snapshot); !status.ok()) {
-      return status;
-    }
+    AIRDROP_RETURN_IF_ERROR(check(snapshot));
   }
   return Status::Ok();
 }

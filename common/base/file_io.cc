@@ -14,8 +14,37 @@ namespace airdrop {
 
 namespace {
 
+// What a caller can do about an OS error: a missing file (start afresh), a
+// full disk (free space), no access (fix permissions), a device that lost
+// data; anything else is unexpected.
+StatusCode CodeOfErrno(int error) {
+  switch (error) {
+    case ENOENT:
+      return StatusCode::kNotFound;
+    case EACCES:
+    case EPERM:
+    case EROFS:
+      return StatusCode::kPermissionDenied;
+    case ENOSPC:
+    case EDQUOT:
+    case EFBIG:
+    case ENOMEM:
+    case EMFILE:
+    case ENFILE:
+      return StatusCode::kResourceExhausted;
+    case EIO:
+      return StatusCode::kDataLoss;
+    case ENOTDIR:
+    case EISDIR:
+      return StatusCode::kFailedPrecondition;
+    default:
+      return StatusCode::kInternal;
+  }
+}
+
 Status OsError(const std::string& what, const std::string& path, int error) {
-  return Status::Error("cannot " + what + " " + path + ": " + std::strerror(error));
+  return Status::FromCode(CodeOfErrno(error),
+                          "cannot " + what + " " + path + ": " + std::strerror(error));
 }
 
 // Writes all of `bytes`; returns 0 or the errno of the failed write.
@@ -81,8 +110,8 @@ Status WriteFileAtomic(const std::string& path, std::string_view bytes,
     } else if (errno != ENOENT) {
       error = errno;
       ::unlink(temporary.c_str());
-      return Status::Error("cannot rename " + path + " to " + previous_path + ": " +
-                           std::strerror(error));
+      return Status::FromCode(CodeOfErrno(error), "cannot rename " + path + " to " + previous_path +
+                                                      ": " + std::strerror(error));
     }
   }
   if (::rename(temporary.c_str(), path.c_str()) != 0) {
@@ -159,8 +188,8 @@ StatusOr<AppendFile> AppendFile::OpenAfter(const std::string& path, uint64_t kee
   }
   if (static_cast<uint64_t>(info.st_size) < keep_bytes) {
     ::close(fd);
-    return Status::Error("cannot keep " + std::to_string(keep_bytes) + " bytes of " + path +
-                         ": it holds only " + std::to_string(info.st_size));
+    return Status::DataLoss("cannot keep " + std::to_string(keep_bytes) + " bytes of " + path +
+                            ": it holds only " + std::to_string(info.st_size));
   }
   if (static_cast<uint64_t>(info.st_size) > keep_bytes &&
       ::ftruncate(fd, static_cast<off_t>(keep_bytes)) != 0) {
@@ -217,7 +246,7 @@ Status AppendFile::Flush() {
     return Status::Ok();
   }
   if (fd_ < 0) {
-    return Status::Error("cannot write " + path_ + ": the file is not open");
+    return Status::FailedPrecondition("cannot write " + path_ + ": the file is not open");
   }
   size_t written = 0;
   const int error = WriteAll(fd_, buffer_, &written);
@@ -227,7 +256,7 @@ Status AppendFile::Flush() {
       message += std::string(" (and cannot cut it back to its last complete line: ") +
                  std::strerror(errno) + ")";
     }
-    return Status::Error(message);
+    return Status::FromCode(CodeOfErrno(error), message);
   }
   written_ += buffer_.size();
   buffer_.clear();
@@ -235,9 +264,7 @@ Status AppendFile::Flush() {
 }
 
 Status AppendFile::Sync() {
-  if (Status s = Flush(); !s.ok()) {
-    return s;
-  }
+  AIRDROP_RETURN_IF_ERROR(Flush());
   if (fd_ >= 0 && ::fsync(fd_) != 0) {
     return OsError("sync", path_, errno);
   }

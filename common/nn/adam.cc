@@ -99,14 +99,10 @@ Status Adam::LoadProto(const model::AdamProto& proto, const Mlp& net) {
     }
     Moments m{Matrix(l.weight.rows(), l.weight.cols()), Matrix(l.weight.rows(), l.weight.cols()),
               Vector(l.bias.size()), Vector(l.bias.size())};
-    for (const Status& s : {CopyIn(p.weight_m(), name + " weight_m", &m.weight_m),
-                            CopyIn(p.weight_v(), name + " weight_v", &m.weight_v),
-                            CopyIn(p.bias_m(), name + " bias_m", &m.bias_m),
-                            CopyIn(p.bias_v(), name + " bias_v", &m.bias_v)}) {
-      if (!s.ok()) {
-        return s;
-      }
-    }
+    AIRDROP_RETURN_IF_ERROR(CopyIn(p.weight_m(), name + " weight_m", &m.weight_m));
+    AIRDROP_RETURN_IF_ERROR(CopyIn(p.weight_v(), name + " weight_v", &m.weight_v));
+    AIRDROP_RETURN_IF_ERROR(CopyIn(p.bias_m(), name + " bias_m", &m.bias_m));
+    AIRDROP_RETURN_IF_ERROR(CopyIn(p.bias_v(), name + " bias_v", &m.bias_v));
     moments.push_back(std::move(m));
   }
   moments_ = std::move(moments);

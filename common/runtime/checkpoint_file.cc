@@ -48,45 +48,44 @@ std::string MagicPrefix() {
 Status ReadEnvelope(const std::string& path, std::string_view kind, const std::string& type,
                     model::CheckpointFile* envelope) {
   std::string bytes;
-  if (Status s = ReadFile(path, &bytes); !s.ok()) {
-    return s;
-  }
+  AIRDROP_RETURN_IF_ERROR(ReadFile(path, &bytes));
   if (bytes.empty()) {
-    return Status::Error(path + " is empty (0 bytes)");
+    return Status::DataLoss(path + " is empty (0 bytes)");
   }
   const std::string prefix = MagicPrefix();
   const size_t compared = std::min(bytes.size(), prefix.size());
   if (bytes.compare(0, compared, prefix, 0, compared) != 0) {
-    return Status::Error(path + " is not an airdrop checkpoint (bad magic)");
+    return Status::FailedPrecondition(path + " is not an airdrop checkpoint (bad magic)");
   }
   const std::string size = " (" + std::to_string(bytes.size()) + " bytes)";
   if (!envelope->ParseFromString(bytes)) {
-    return Status::Error(path + " is truncated or corrupt: it does not parse" + size);
+    return Status::DataLoss(path + " is truncated or corrupt: it does not parse" + size);
   }
   if (!envelope->has_payload() || !envelope->has_payload_crc32c() ||
       !envelope->has_created_unix_s()) {
-    return Status::Error(path + " is truncated: fields are missing" + size);
+    return Status::DataLoss(path + " is truncated: fields are missing" + size);
   }
   if (envelope->format_version() == 0) {
-    return Status::Error(path + " is corrupt: no format version");
+    return Status::DataLoss(path + " is corrupt: no format version");
   }
   if (envelope->format_version() > kCheckpointFormatVersion) {
-    return Status::Error(path + " has format version " +
-                         std::to_string(envelope->format_version()) + ", newer than " +
-                         std::to_string(kCheckpointFormatVersion) +
-                         " that this program reads (written by a newer airdrop?)");
+    return Status::FailedPrecondition(path + " has format version " +
+                                      std::to_string(envelope->format_version()) + ", newer than " +
+                                      std::to_string(kCheckpointFormatVersion) +
+                                      " that this program reads (written by a newer airdrop?)");
   }
   const uint32_t computed = Crc32c(envelope->payload());
   if (computed != envelope->payload_crc32c()) {
-    return Status::Error(path + " is corrupt: payload checksum mismatch (stored " +
-                         Hex(envelope->payload_crc32c()) + ", computed " + Hex(computed) + ")");
+    return Status::DataLoss(path + " is corrupt: payload checksum mismatch (stored " +
+                            Hex(envelope->payload_crc32c()) + ", computed " + Hex(computed) + ")");
   }
   if (envelope->kind() != kind) {
-    return Status::Error(path + " holds a \"" + envelope->kind() + "\" checkpoint, expected \"" +
-                         std::string(kind) + "\"");
+    return Status::FailedPrecondition(path + " holds a \"" + envelope->kind() +
+                                      "\" checkpoint, expected \"" + std::string(kind) + "\"");
   }
   if (envelope->payload_type() != type) {
-    return Status::Error(path + " holds a " + envelope->payload_type() + ", expected " + type);
+    return Status::FailedPrecondition(path + " holds a " + envelope->payload_type() +
+                                      ", expected " + type);
   }
   return Status::Ok();
 }
@@ -111,13 +110,13 @@ Status WriteCheckpoint(const std::string& path, std::string_view kind,
   envelope.set_kind(std::string(kind));
   envelope.set_payload_type(payload.GetTypeName());
   if (!payload.SerializeToString(envelope.mutable_payload())) {
-    return Status::Error("cannot serialise the " + payload.GetTypeName() + " for " + path);
+    return Status::Internal("cannot serialise the " + payload.GetTypeName() + " for " + path);
   }
   envelope.set_payload_crc32c(Crc32c(envelope.payload()));
   envelope.set_created_unix_s(static_cast<int64_t>(std::time(nullptr)));
   std::string bytes;
   if (!envelope.SerializeToString(&bytes)) {
-    return Status::Error("cannot serialise the checkpoint envelope for " + path);
+    return Status::Internal("cannot serialise the checkpoint envelope for " + path);
   }
   // Rotate only a valid checkpoint: an unusable `path` must not push out a
   // good `path.prev`.
@@ -137,13 +136,11 @@ Status WriteCheckpoint(const std::string& path, std::string_view kind,
 Status ReadCheckpoint(const std::string& path, std::string_view kind,
                       google::protobuf::Message* payload) {
   model::CheckpointFile envelope;
-  if (Status s = ReadEnvelope(path, kind, payload->GetTypeName(), &envelope); !s.ok()) {
-    return s;
-  }
+  AIRDROP_RETURN_IF_ERROR(ReadEnvelope(path, kind, payload->GetTypeName(), &envelope));
   std::unique_ptr<google::protobuf::Message> parsed(payload->New());
   if (!parsed->ParseFromString(envelope.payload())) {
-    return Status::Error(path + " is corrupt: its payload does not parse as a " +
-                         payload->GetTypeName());
+    return Status::DataLoss(path + " is corrupt: its payload does not parse as a " +
+                            payload->GetTypeName());
   }
   payload->CopyFrom(*parsed);
   return Status::Ok();
@@ -161,7 +158,11 @@ StatusOr<std::string> ReadNewestCheckpoint(const std::string& path, std::string_
     spdlog::warn("{}; using the previous checkpoint {}", newest.message(), previous);
     return previous;
   }
-  return Status::Error("no usable checkpoint: " + newest.message() + "; " + older.message());
+  // Both missing is a fresh start (kNotFound); otherwise the newest file's
+  // own failure, when it has one, says what went wrong.
+  const StatusCode code = newest.IsNotFound() ? older.code() : newest.code();
+  return Status::FromCode(code,
+                          "no usable checkpoint: " + newest.message() + "; " + older.message());
 }
 
 }  // namespace airdrop

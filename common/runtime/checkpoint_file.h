@@ -35,19 +35,25 @@ std::string PreviousCheckpointPath(const std::string& path);
 // Serialises `payload` into an envelope of `kind` and writes it to `path`
 // atomically (common/base/file_io.h), after rotating a valid existing `path` to
 // `path.prev` (an invalid one is simply replaced, keeping `path.prev`).
-// Fails, leaving both files as they were, on any write error.
+// Fails, leaving both files as they were, on any write error (with the code
+// of the OS error, e.g. kResourceExhausted for a full disk).
 Status WriteCheckpoint(const std::string& path, std::string_view kind,
                        const google::protobuf::Message& payload);
 
 // Reads `path` into *payload, which is left unchanged on failure. Fails with
-// a message naming the file and the reason: missing or unreadable, empty,
-// not a checkpoint (wrong magic), truncated, checksum mismatch (a flipped
-// bit), a newer format version, a different kind or payload type.
+// a message naming the file and the reason, and a code saying its kind:
+// missing (kNotFound) or otherwise unreadable (file_io's OS error codes);
+// empty, truncated, checksum mismatch (a flipped bit) or a payload that does
+// not parse (kDataLoss); not a checkpoint (wrong magic), a newer format
+// version, a different kind or payload type (kFailedPrecondition: intact,
+// but not a file this call can use).
 Status ReadCheckpoint(const std::string& path, std::string_view kind,
                       google::protobuf::Message* payload);
 
 // ReadCheckpoint on `path`, else (logging why with spdlog::warn) on
-// `path.prev`. Returns the file used; fails naming both if neither is usable.
+// `path.prev`. Returns the file used; fails naming both if neither is usable,
+// with kNotFound if neither exists, else the code of the newest file that
+// does.
 StatusOr<std::string> ReadNewestCheckpoint(const std::string& path, std::string_view kind,
                                            google::protobuf::Message* payload);
 

@@ -3,9 +3,6 @@
 #include <google/protobuf/util/json_util.h>
 #include <sys/resource.h>
 
-#include <fstream>
-#include <sstream>
-
 #include "common/base/file_io.h"
 #include "common/runtime/incarnation.h"
 
@@ -18,7 +15,7 @@ StatusOr<std::string> SummaryToJson(const model::ProcessSummary& summary) {
   options.always_print_primitive_fields = true;
   options.preserve_proto_field_names = true;
   if (!google::protobuf::util::MessageToJsonString(summary, &json, options).ok()) {
-    return Status::Error("cannot serialise the summary of " + summary.process());
+    return Status::Internal("cannot serialise the summary of " + summary.process());
   }
   return json + "\n";
 }
@@ -26,7 +23,7 @@ StatusOr<std::string> SummaryToJson(const model::ProcessSummary& summary) {
 StatusOr<model::ProcessSummary> SummaryFromJson(const std::string& json) {
   model::ProcessSummary summary;
   const auto status = google::protobuf::util::JsonStringToMessage(json, &summary);
-  if (!status.ok()) return Status::Error(std::string(status.message()));
+  if (!status.ok()) return Status::InvalidArgument(std::string(status.message()));
   return summary;
 }
 
@@ -39,17 +36,18 @@ std::string SummaryFileName(const model::ProcessSummary& summary) {
 
 Status WriteSummaryJson(const std::string& path, const model::ProcessSummary& summary) {
   auto json = SummaryToJson(summary);
-  if (!json.ok()) return Status::Error(json.status().message() + " for " + path);
+  if (!json.ok()) {
+    return Status::FromCode(json.status().code(), json.status().message() + " for " + path);
+  }
   return WriteFileAtomic(path, *json);
 }
 
 StatusOr<model::ProcessSummary> ReadSummaryJson(const std::string& path) {
-  std::ifstream f(path);
-  if (!f) return Status::Error("cannot read " + path);
-  std::stringstream text;
-  text << f.rdbuf();
-  auto summary = SummaryFromJson(text.str());
-  if (!summary.ok()) return Status::Error(path + ": " + summary.status().message());
+  std::string text;
+  AIRDROP_RETURN_IF_ERROR(ReadFile(path, &text));
+  auto summary = SummaryFromJson(text);
+  // A file that does not parse is damaged (this program wrote it whole).
+  if (!summary.ok()) return Status::DataLoss(path + ": " + summary.status().message());
   return summary;
 }
 

@@ -17,3 +17,8 @@ add_executable(replay_table_checkpoint_test table_checkpoint_test.cc)
 target_link_libraries(replay_table_checkpoint_test
   PRIVATE airdrop_replay_config GTest::gtest_main airdrop_options)
 gtest_discover_tests(replay_table_checkpoint_test PROPERTIES LABELS unit)
+# The codes of the core's errors, checkpoints included.
+add_executable(replay_status_codes_test status_codes_test.cc)
+target_link_libraries(replay_status_codes_test
+  PRIVATE airdrop_replay_config GTest::gtest_main airdrop_options)
+gtest_discover_tests(replay_status_codes_test PROPERTIES LABELS unit)
