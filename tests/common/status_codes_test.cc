@@ -15,6 +15,7 @@
 #include "common/proto/model.pb.h"
 #include "common/runtime/checkpoint_file.h"
 #include "common/runtime/process_summary.h"
+#include "tests/common/tmpfs_mount.h"
 
 namespace airdrop {
 namespace {
@@ -81,6 +82,16 @@ TEST_F(StatusCodesTest, AFullDeviceIsResourceExhausted) {
   ASSERT_TRUE(file.ok()) << file.status().message();
   ASSERT_TRUE(file->Append("a,b\n").ok());
   const Status s = file->Flush();
+  EXPECT_EQ(s.code(), StatusCode::kResourceExhausted) << s.message();
+}
+
+TEST_F(StatusCodesTest, AFullDiskUnderACheckpointIsResourceExhausted) {
+  testing::TmpfsMount disk;
+  if (const std::string why = disk.Mount(dir_ + "/disk", 64 * 1024); !why.empty()) {
+    GTEST_SKIP() << why;
+  }
+  disk.Fill();
+  const Status s = WriteCheckpoint(disk.dir() + "/checkpoint.pb", "learner", Payload());
   EXPECT_EQ(s.code(), StatusCode::kResourceExhausted) << s.message();
 }
 
