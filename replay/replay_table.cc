@@ -251,7 +251,7 @@ Status ReplayTable::ValidateBatch(const TransitionBatchView& batch,
 }
 
 void ReplayTable::CountRejectedBatch() {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   ++rejected_batches_;
 }
 
@@ -264,10 +264,10 @@ Status ReplayTable::Insert(const TransitionBatchView& batch, const float* abs_td
     return status;
   }
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    MutexLock lock(mutex_);
     InsertLocked(batch, abs_td_errors);
   }
-  changed_.notify_all();
+  changed_.NotifyAll();
   return Status::Ok();
 }
 
@@ -281,15 +281,16 @@ StatusOr<bool> ReplayTable::TryInsert(const TransitionBatchView& batch, const fl
     return status;
   }
   {
-    std::unique_lock<std::mutex> lock(mutex_);
-    const bool allowed = changed_.wait_for(
-        lock, timeout, [&] { return closed_ || rate_limiter_.CanInsert(batch.count); });
+    MutexLock lock(mutex_);
+    const bool allowed = changed_.WaitFor(mutex_, timeout, [&]() REQUIRES(mutex_) {
+      return closed_ || rate_limiter_.CanInsert(batch.count);
+    });
     if (!allowed || closed_) {
       return false;
     }
     InsertLocked(batch, abs_td_errors);
   }
-  changed_.notify_all();
+  changed_.NotifyAll();
   return true;
 }
 
@@ -341,14 +342,14 @@ Status ReplayTable::Sample(std::size_t batch_size, double beta, Rng& rng, Sample
     return Status::Error("replay.Sample: beta must be in [0, 1], got " + ToString(beta));
   }
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    MutexLock lock(mutex_);
     if (size_ < batch_size) {
       return Status::OutOfRange("replay.Sample: cannot sample " + std::to_string(batch_size) +
                                 " items from a table holding " + std::to_string(size_));
     }
     SampleLocked(batch_size, beta, rng, out);
   }
-  changed_.notify_all();
+  changed_.NotifyAll();
   return Status::Ok();
 }
 
@@ -362,15 +363,15 @@ StatusOr<bool> ReplayTable::TrySample(std::size_t batch_size, double beta, Rng& 
     return Status::Error("replay.TrySample: beta must be in [0, 1], got " + ToString(beta));
   }
   {
-    std::unique_lock<std::mutex> lock(mutex_);
-    const bool allowed =
-        changed_.wait_for(lock, timeout, [&] { return closed_ || CanSampleLocked(batch_size); });
+    MutexLock lock(mutex_);
+    const bool allowed = changed_.WaitFor(
+        mutex_, timeout, [&]() REQUIRES(mutex_) { return closed_ || CanSampleLocked(batch_size); });
     if (!allowed || closed_) {
       return false;
     }
     SampleLocked(batch_size, beta, rng, out);
   }
-  changed_.notify_all();
+  changed_.NotifyAll();
   return true;
 }
 
@@ -433,7 +434,7 @@ Status ReplayTable::UpdatePriorities(std::span<const std::uint64_t> keys,
   }
   AIRDROP_RETURN_IF_ERROR(CheckAbsTdErrors("replay.UpdatePriorities: ", "abs_td_errors",
                                            abs_td_errors.data(), abs_td_errors.size()));
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   for (std::size_t i = 0; i < keys.size(); ++i) {
     if (keys[i] >= next_key_) {
       return Status::Error("replay.UpdatePriorities: keys[" + std::to_string(i) +
@@ -479,7 +480,7 @@ ReplayTableSnapshot ReplayTable::Snapshot() const {
   std::size_t count = 0;
   std::size_t first_slot = 0;
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    MutexLock lock(mutex_);
     count = size_;
     first_slot = (next_key_ - size_) % capacity;
     CopyFromRing(states_, first_slot, count, state_dim, &snapshot.states);
@@ -552,7 +553,7 @@ Status ReplayTable::Restore(const ReplayTableSnapshot& snapshot) {
   const std::uint64_t first_key = snapshot.next_key - count;
   const std::size_t first_slot = first_key % capacity;
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    MutexLock lock(mutex_);
     AIRDROP_RETURN_IF_ERROR(CheckRestorableLocked(snapshot));
     WriteToRing(snapshot.states, first_slot, options_.state_dim, &states_);
     WriteToRing(snapshot.actions, first_slot, options_.action_dim, &actions_);
@@ -576,72 +577,74 @@ Status ReplayTable::Restore(const ReplayTableSnapshot& snapshot) {
     stale_updates_ = snapshot.stale_updates;
     max_priority_ = snapshot.max_priority;
   }
-  changed_.notify_all();
+  changed_.NotifyAll();
   return Status::Ok();
 }
 
 bool ReplayTable::WaitUntilCanInsert(std::size_t count, std::chrono::nanoseconds timeout) {
-  std::unique_lock<std::mutex> lock(mutex_);
-  changed_.wait_for(lock, timeout, [&] { return closed_ || rate_limiter_.CanInsert(count); });
+  MutexLock lock(mutex_);
+  changed_.WaitFor(mutex_, timeout,
+                   [&]() REQUIRES(mutex_) { return closed_ || rate_limiter_.CanInsert(count); });
   return !closed_ && rate_limiter_.CanInsert(count);
 }
 
 bool ReplayTable::WaitUntilCanSample(std::size_t batch_size, std::chrono::nanoseconds timeout) {
-  std::unique_lock<std::mutex> lock(mutex_);
-  changed_.wait_for(lock, timeout, [&] { return closed_ || CanSampleLocked(batch_size); });
+  MutexLock lock(mutex_);
+  changed_.WaitFor(mutex_, timeout,
+                   [&]() REQUIRES(mutex_) { return closed_ || CanSampleLocked(batch_size); });
   return !closed_ && CanSampleLocked(batch_size);
 }
 
 void ReplayTable::Close() {
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    MutexLock lock(mutex_);
     closed_ = true;
   }
-  changed_.notify_all();
+  changed_.NotifyAll();
 }
 
 bool ReplayTable::closed() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   return closed_;
 }
 
 std::size_t ReplayTable::size() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   return size_;
 }
 
 std::uint64_t ReplayTable::inserts() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   return next_key_;
 }
 
 std::uint64_t ReplayTable::samples() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   return samples_;
 }
 
 std::uint64_t ReplayTable::evictions() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   return evictions_;
 }
 
 std::uint64_t ReplayTable::rejected_batches() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   return rejected_batches_;
 }
 
 std::uint64_t ReplayTable::stale_updates() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   return stale_updates_;
 }
 
 double ReplayTable::max_priority() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   return max_priority_;
 }
 
 RateLimiter ReplayTable::rate_limiter() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   return rate_limiter_;
 }
 

@@ -37,18 +37,18 @@
 // mutable state takes one internal mutex, so calls from DDS listener threads
 // and a serving thread may interleave freely; data validation runs before the
 // lock is taken. Close() wakes all waiters for shutdown. Each thread passes
-// its own Rng and its own SampledBatch.
+// its own Rng and its own SampledBatch. The compiler checks the locking
+// (common/base/mutex.h).
 #pragma once
 
 #include <chrono>
-#include <condition_variable>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
-#include <mutex>
 #include <span>
 #include <vector>
 
+#include "common/base/mutex.h"
 #include "common/base/random.h"
 #include "common/base/status.h"
 #include "replay/rate_limiter.h"
@@ -85,69 +85,73 @@ class ReplayTable {
   // limiter says. `abs_td_errors` is null (new items get max_priority()) or
   // holds batch.count values >= 0. On error nothing is stored. An empty batch
   // is a no-op.
-  Status Insert(const TransitionBatchView& batch, const float* abs_td_errors);
+  Status Insert(const TransitionBatchView& batch, const float* abs_td_errors) EXCLUDES(mutex_);
 
   // Insert, but only if the rate limiter allows batch.count inserts, waiting
   // up to `timeout` for it to. Returns true if stored, false if the limiter
   // still refused at the deadline or the table is closed (nothing stored), or
   // the validation error.
   StatusOr<bool> TryInsert(const TransitionBatchView& batch, const float* abs_td_errors,
-                           std::chrono::nanoseconds timeout = std::chrono::nanoseconds(0));
+                           std::chrono::nanoseconds timeout = std::chrono::nanoseconds(0))
+      EXCLUDES(mutex_);
 
   // Draws batch_size items with replacement from the selector into *out, with
   // their probabilities and importance weights for exponent beta in [0, 1].
   // Fails if batch_size is 0, beta is out of range (kInvalidArgument) or the
   // table holds fewer than batch_size items (kOutOfRange: it may later).
   // Does not allocate once *out and the table have seen a batch this large.
-  Status Sample(std::size_t batch_size, double beta, Rng& rng, SampledBatch* out);
+  Status Sample(std::size_t batch_size, double beta, Rng& rng, SampledBatch* out) EXCLUDES(mutex_);
 
   // Sample, but only if the rate limiter allows batch_size samples and the
   // table holds at least batch_size items, waiting up to `timeout`. Returns
   // true if sampled, false on timeout or when closed, or an argument error.
   StatusOr<bool> TrySample(std::size_t batch_size, double beta, Rng& rng, SampledBatch* out,
-                           std::chrono::nanoseconds timeout = std::chrono::nanoseconds(0));
+                           std::chrono::nanoseconds timeout = std::chrono::nanoseconds(0))
+      EXCLUDES(mutex_);
 
   // Sets p = |delta| + eps for each key (paper Algorithm 1, line 13). Keys
   // whose items were evicted are skipped and counted in stale_updates(); a
   // key repeated in one call takes its last value. Fails, updating nothing,
   // if the spans differ in length, a value is NaN, Inf or negative, or a key
   // was never inserted.
-  Status UpdatePriorities(std::span<const std::uint64_t> keys,
-                          std::span<const float> abs_td_errors);
+  Status UpdatePriorities(std::span<const std::uint64_t> keys, std::span<const float> abs_td_errors)
+      EXCLUDES(mutex_);
 
   // Block until the limiter allows the operation (sampling also needs
   // size() >= batch_size), the timeout passes, or Close() is called. True
   // only if the operation is allowed at return; another thread may act
   // before the caller does (TryInsert/TrySample are the atomic forms).
-  bool WaitUntilCanInsert(std::size_t count, std::chrono::nanoseconds timeout);
-  bool WaitUntilCanSample(std::size_t batch_size, std::chrono::nanoseconds timeout);
+  bool WaitUntilCanInsert(std::size_t count, std::chrono::nanoseconds timeout) EXCLUDES(mutex_);
+  bool WaitUntilCanSample(std::size_t batch_size, std::chrono::nanoseconds timeout)
+      EXCLUDES(mutex_);
 
   // A consistent copy of the whole state, taken under the lock (which is held
   // only for bulk copies of the arrays); safe against concurrent calls.
-  ReplayTableSnapshot Snapshot() const;
+  ReplayTableSnapshot Snapshot() const EXCLUDES(mutex_);
 
   // Rebuilds this table from `snapshot`. Only on a fresh table: nothing ever
   // inserted, sampled or rejected (else kFailedPrecondition). Validates first
   // (ValidateSnapshot, then options and rate limiter parameters equal to
   // this table's: kInvalidArgument) and changes nothing on error; the Status
   // names the field. Wakes waiters on success.
-  Status Restore(const ReplayTableSnapshot& snapshot);
+  Status Restore(const ReplayTableSnapshot& snapshot) EXCLUDES(mutex_);
 
   // Wakes every waiter; from now on waits and Try* calls return false at
   // once. Insert, Sample and UpdatePriorities keep working. Idempotent.
-  void Close();
-  bool closed() const;
+  void Close() EXCLUDES(mutex_);
+  bool closed() const EXCLUDES(mutex_);
 
   // Counters (items, not calls, except rejected_batches).
-  std::size_t size() const;
-  std::uint64_t inserts() const;           // items stored, ever (= next key)
-  std::uint64_t samples() const;           // items returned by samples, ever
-  std::uint64_t evictions() const;         // items evicted by FIFO
-  std::uint64_t rejected_batches() const;  // Insert/TryInsert calls that failed validation
-  std::uint64_t stale_updates() const;     // priority updates for evicted keys
-  double max_priority() const;             // largest p = |delta| + eps so far; 1.0 initially
+  std::size_t size() const EXCLUDES(mutex_);
+  std::uint64_t inserts() const EXCLUDES(mutex_);    // items stored, ever (= next key)
+  std::uint64_t samples() const EXCLUDES(mutex_);    // items returned by samples, ever
+  std::uint64_t evictions() const EXCLUDES(mutex_);  // items evicted by FIFO
+  // Insert/TryInsert calls that failed validation.
+  std::uint64_t rejected_batches() const EXCLUDES(mutex_);
+  std::uint64_t stale_updates() const EXCLUDES(mutex_);  // priority updates for evicted keys
+  double max_priority() const EXCLUDES(mutex_);  // largest p = |delta| + eps so far; 1.0 initially
   // Snapshot of the limiter's counters.
-  RateLimiter rate_limiter() const;
+  RateLimiter rate_limiter() const EXCLUDES(mutex_);
 
   const Options& options() const { return options_; }
   std::size_t capacity() const { return options_.capacity; }
@@ -162,38 +166,41 @@ class ReplayTable {
   double SelectorPriority(double priority) const;
 
   // Bodies of Insert/Sample, called with mutex_ held and arguments validated.
-  void InsertLocked(const TransitionBatchView& batch, const float* abs_td_errors);
-  void SampleLocked(std::size_t batch_size, double beta, Rng& rng, SampledBatch* out);
-  bool CanSampleLocked(std::size_t batch_size) const;
-  void CountRejectedBatch();
+  void InsertLocked(const TransitionBatchView& batch, const float* abs_td_errors) REQUIRES(mutex_);
+  void SampleLocked(std::size_t batch_size, double beta, Rng& rng, SampledBatch* out)
+      REQUIRES(mutex_);
+  bool CanSampleLocked(std::size_t batch_size) const REQUIRES(mutex_);
+  void CountRejectedBatch() EXCLUDES(mutex_);
   // Restore's checks that need the lock: freshness and limiter parameters.
-  Status CheckRestorableLocked(const ReplayTableSnapshot& snapshot) const;
+  Status CheckRestorableLocked(const ReplayTableSnapshot& snapshot) const REQUIRES(mutex_);
 
   const Options options_;
 
-  mutable std::mutex mutex_;
-  std::condition_variable changed_;  // signalled on insert, sample and Close
+  mutable Mutex mutex_;
+  CondVar changed_;  // signalled on insert, sample, Restore and Close
 
-  // Everything below is GUARDED_BY(mutex_).
-  std::unique_ptr<ItemSelector> selector_;
-  RateLimiter rate_limiter_;
-  std::vector<float> states_;               // capacity * state_dim
-  std::vector<float> actions_;              // capacity * action_dim
-  std::vector<float> rewards_;              // capacity
-  std::vector<float> next_states_;          // capacity * state_dim
-  std::vector<std::uint8_t> terminals_;     // capacity
-  std::vector<double> priorities_;          // capacity; p = |delta| + eps, for Snapshot
-  std::vector<std::size_t> sampled_slots_;  // scratch for Sample
-  std::vector<std::size_t> update_slots_;   // scratch for UpdatePriorities
-  std::vector<double> update_priorities_;   // scratch for UpdatePriorities
-  std::uint64_t next_key_ = 0;              // key of the next insert = inserts so far
-  std::size_t size_ = 0;                    // items held; oldest key is next_key_ - size_
-  std::uint64_t samples_ = 0;
-  std::uint64_t evictions_ = 0;
-  std::uint64_t rejected_batches_ = 0;
-  std::uint64_t stale_updates_ = 0;
-  double max_priority_ = 1.0;
-  bool closed_ = false;
+  std::unique_ptr<ItemSelector> selector_ GUARDED_BY(mutex_) PT_GUARDED_BY(mutex_);
+  RateLimiter rate_limiter_ GUARDED_BY(mutex_);
+  std::vector<float> states_ GUARDED_BY(mutex_);            // capacity * state_dim
+  std::vector<float> actions_ GUARDED_BY(mutex_);           // capacity * action_dim
+  std::vector<float> rewards_ GUARDED_BY(mutex_);           // capacity
+  std::vector<float> next_states_ GUARDED_BY(mutex_);       // capacity * state_dim
+  std::vector<std::uint8_t> terminals_ GUARDED_BY(mutex_);  // capacity
+  // capacity; p = |delta| + eps, for Snapshot
+  std::vector<double> priorities_ GUARDED_BY(mutex_);
+  std::vector<std::size_t> sampled_slots_ GUARDED_BY(mutex_);  // scratch for Sample
+  std::vector<std::size_t> update_slots_ GUARDED_BY(mutex_);   // scratch for UpdatePriorities
+  std::vector<double> update_priorities_ GUARDED_BY(mutex_);   // scratch for UpdatePriorities
+  // Key of the next insert = inserts so far.
+  std::uint64_t next_key_ GUARDED_BY(mutex_) = 0;
+  // Items held; the oldest key is next_key_ - size_.
+  std::size_t size_ GUARDED_BY(mutex_) = 0;
+  std::uint64_t samples_ GUARDED_BY(mutex_) = 0;
+  std::uint64_t evictions_ GUARDED_BY(mutex_) = 0;
+  std::uint64_t rejected_batches_ GUARDED_BY(mutex_) = 0;
+  std::uint64_t stale_updates_ GUARDED_BY(mutex_) = 0;
+  double max_priority_ GUARDED_BY(mutex_) = 1.0;
+  bool closed_ GUARDED_BY(mutex_) = false;
 };
 
 }  // namespace airdrop::replay

@@ -16,13 +16,13 @@
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <fastdds/statistics/topic_names.hpp>
 #include <functional>
-#include <mutex>
 #include <optional>
 #include <set>
 #include <stdexcept>
 #include <string_view>
 #include <utility>
 
+#include "common/base/mutex.h"
 #include "common/dds/participant.h"
 #include "fastdds_statistics/fastdds_statistics_types.h"
 #include "fastdds_statistics/fastdds_statistics_typesPubSubTypes.h"
@@ -507,23 +507,23 @@ class StatisticsMonitor::Discovery final : public fdds::DomainParticipantListene
     if (next_ != nullptr) next_->on_subscriber_discovery(participant, std::move(info));
   }
 
-  std::string TopicOf(const Guid& guid) const {
-    std::lock_guard<std::mutex> lock(mutex_);
+  std::string TopicOf(const Guid& guid) const EXCLUDES(mutex_) {
+    MutexLock lock(mutex_);
     const auto it = topics_.find(guid);
     return it == topics_.end() ? std::string() : it->second;
   }
 
  private:
   // Kept after the endpoint is removed: its statistics stay in the report.
-  void Record(const Guid& guid, std::string topic) {
-    std::lock_guard<std::mutex> lock(mutex_);
+  void Record(const Guid& guid, std::string topic) EXCLUDES(mutex_) {
+    MutexLock lock(mutex_);
     topics_[guid] = std::move(topic);
   }
 
   fdds::DomainParticipant& participant_;
   fdds::DomainParticipantListener* next_;
-  mutable std::mutex mutex_;
-  std::map<Guid, std::string> topics_;  // GUARDED_BY(mutex_)
+  mutable Mutex mutex_;
+  std::map<Guid, std::string> topics_ GUARDED_BY(mutex_);
 };
 
 class StatisticsMonitor::Tap {

@@ -11,13 +11,16 @@
 //
 // SleepFor is the same interruptible wait for any std::stop_token, such as a
 // std::jthread's own.
-// Thread-safety: every method may be called from any thread.
+// Thread-safety: every method may be called from any thread. The state that
+// ready() and change() touch is guarded by the StopState's mutex, which no
+// caller can name, so the compiler does not check it (common/base/mutex.h).
 #pragma once
 
 #include <chrono>
 #include <condition_variable>
-#include <mutex>
 #include <stop_token>
+
+#include "common/base/mutex.h"
 
 namespace airdrop {
 
@@ -26,10 +29,12 @@ namespace airdrop {
 // passed.
 inline bool SleepFor(std::chrono::nanoseconds duration, const std::stop_token& token) {
   if (token.stop_requested()) return false;
-  std::mutex mutex;
+  // Nothing is guarded: the mutex only pairs the wait with the token's
+  // wake-up (std::condition_variable_any takes a Mutex itself).
+  Mutex mutex;
   std::condition_variable_any cv;
-  std::unique_lock<std::mutex> lock(mutex);
-  cv.wait_for(lock, token, duration, [] { return false; });
+  MutexLock lock(mutex);
+  cv.wait_for(mutex, token, duration, [] { return false; });
   return !token.stop_requested();
 }
 
@@ -43,47 +48,49 @@ class StopState {
 
   // Sets the state (stopped() is true from here on), runs the stop callbacks
   // registered on token() and wakes every wait. Idempotent.
-  void Stop() {
+  void Stop() EXCLUDES(mutex_) {
     source_.request_stop();
     // A waiter between its check of the state and its wait holds the mutex:
     // taking it here means the notification cannot fall into that gap.
-    { std::lock_guard<std::mutex> lock(mutex_); }
-    cv_.notify_all();
+    { MutexLock lock(mutex_); }
+    cv_.NotifyAll();
   }
   bool stopped() const { return source_.stop_requested(); }
   // Stopped by Stop(): for std::stop_callback, Backoff::Wait and SleepFor.
   std::stop_token token() const { return source_.get_token(); }
 
   // Waits until `deadline` or Stop(). Returns false if stopped.
-  bool WaitUntil(Clock::time_point deadline) {
+  bool WaitUntil(Clock::time_point deadline) EXCLUDES(mutex_) {
     WaitUntil(deadline, [] { return false; });
     return !stopped();
   }
   // Waits up to `duration` or until Stop(). Returns false if stopped.
-  bool WaitFor(Clock::duration duration) { return WaitUntil(Clock::now() + duration); }
+  bool WaitFor(Clock::duration duration) EXCLUDES(mutex_) {
+    return WaitUntil(Clock::now() + duration);
+  }
   // Waits until `ready()` (called with the lock held), Stop() or `deadline`.
   // Returns ready(). State that ready() reads must change under Notify().
   template <typename Ready>
-  bool WaitUntil(Clock::time_point deadline, Ready ready) {
-    std::unique_lock<std::mutex> lock(mutex_);
-    cv_.wait_until(lock, deadline, [&] { return stopped() || ready(); });
+  bool WaitUntil(Clock::time_point deadline, Ready ready) EXCLUDES(mutex_) {
+    MutexLock lock(mutex_);
+    cv_.WaitUntil(mutex_, deadline, [&] { return stopped() || ready(); });
     return ready();
   }
 
   // Runs `change` with the lock held, then wakes every wait to re-check.
   template <typename Change>
-  void Notify(Change change) {
+  void Notify(Change change) EXCLUDES(mutex_) {
     {
-      std::lock_guard<std::mutex> lock(mutex_);
+      MutexLock lock(mutex_);
       change();
     }
-    cv_.notify_all();
+    cv_.NotifyAll();
   }
 
  private:
-  std::stop_source source_;
-  std::mutex mutex_;
-  std::condition_variable cv_;
+  std::stop_source source_;  // thread-safe itself
+  Mutex mutex_;
+  CondVar cv_;
 };
 
 }  // namespace airdrop

@@ -55,9 +55,9 @@ std::filesystem::path ExecutableDir() {
 // Fast DDS keeps loaded profiles in a process-wide registry. A file is loaded
 // once per process; loading it again would be harmless but noisy.
 void LoadProfilesOnce(const std::string& path) {
-  static std::mutex mutex;
-  static std::set<std::string> loaded;  // GUARDED_BY(mutex)
-  std::lock_guard<std::mutex> lock(mutex);
+  static Mutex mutex;
+  static std::set<std::string> loaded GUARDED_BY(mutex);
+  MutexLock lock(mutex);
   if (loaded.count(path) != 0) {
     return;
   }
@@ -331,7 +331,7 @@ double Participant::lease_duration_s() const {
 
 Participant::~Participant() {
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    MutexLock lock(mutex_);
     // Every Writer/Reader must be gone: they hold raw pointers into the participant.
     AIRDROP_CHECK(topics_.empty());
   }
@@ -343,7 +343,7 @@ Participant::~Participant() {
 }
 
 fdds::Topic* Participant::AcquireTopic(std::string_view topic_name, const fdds::TypeSupport& type) {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   const std::string& type_name = type.get_type_name();
   if (auto it = topics_.find(topic_name); it != topics_.end()) {
     if (it->second.topic->get_type_name() != type_name) {
@@ -370,7 +370,7 @@ fdds::Topic* Participant::AcquireTopic(std::string_view topic_name, const fdds::
 }
 
 void Participant::ReleaseTopic(fdds::Topic* topic) {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   auto it = topics_.find(topic->get_name());
   AIRDROP_CHECK(it != topics_.end() && it->second.topic == topic);
   if (--it->second.users == 0) {

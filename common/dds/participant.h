@@ -14,11 +14,11 @@
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <map>
 #include <memory>
-#include <mutex>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "common/base/mutex.h"
 #include "common/runtime/network_options.h"
 #include "common/runtime/process_options.h"
 #include "common/runtime/run_roster.h"
@@ -125,8 +125,9 @@ class Participant {
   // Throws std::runtime_error if the topic exists with another type or
   // cannot be created.
   eprosima::fastdds::dds::Topic* AcquireTopic(std::string_view topic_name,
-                                              const eprosima::fastdds::dds::TypeSupport& type);
-  void ReleaseTopic(eprosima::fastdds::dds::Topic* topic);
+                                              const eprosima::fastdds::dds::TypeSupport& type)
+      EXCLUDES(mutex_);
+  void ReleaseTopic(eprosima::fastdds::dds::Topic* topic) EXCLUDES(mutex_);
 
  private:
   struct TopicEntry {
@@ -145,8 +146,8 @@ class Participant {
   std::unique_ptr<Listener> listener_;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
 
-  std::mutex mutex_;
-  std::map<std::string, TopicEntry, std::less<>> topics_;  // GUARDED_BY(mutex_)
+  Mutex mutex_;
+  std::map<std::string, TopicEntry, std::less<>> topics_ GUARDED_BY(mutex_);
 };
 
 }  // namespace airdrop::dds

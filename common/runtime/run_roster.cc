@@ -22,7 +22,7 @@ const char* RunRoster::VerdictName(Verdict v) {
 }
 
 std::string RunRoster::Add(const ParticipantKey& key, const RunClaims& claims) {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   std::string line;
   auto it = entries_.find(key);
   if (it != entries_.end() && it->second.departed) {  // back under the same identity: a new entry
@@ -53,16 +53,16 @@ std::string RunRoster::Add(const ParticipantKey& key, const RunClaims& claims) {
              "' already is: its samples are ignored until that one leaves the domain";
     }
   }
-  changed_.notify_all();
+  changed_.NotifyAll();
   return line;
 }
 
 std::string RunRoster::Remove(const ParticipantKey& key) {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   auto it = entries_.find(key);
   if (it == entries_.end() || it->second.departed) return "";
   const std::string process = it->second.claims.process;
-  const bool held = [&] {
+  const bool held = [&]() REQUIRES(mutex_) {
     auto h = holders_.find(process);
     return h != holders_.end() && h->second == key;
   }();
@@ -112,23 +112,24 @@ RunRoster::Identity RunRoster::LookupLocked(const ParticipantKey& key) const {
 }
 
 RunRoster::Identity RunRoster::Lookup(const ParticipantKey& key) const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   return LookupLocked(key);
 }
 
 RunRoster::Identity RunRoster::LookupOrWait(const ParticipantKey& key,
                                             std::chrono::milliseconds wait) const {
-  std::unique_lock<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   const auto deadline = std::chrono::steady_clock::now() + wait;
-  while (true) {
-    Identity id = LookupLocked(key);
-    if (id.verdict != Verdict::kUnknown) return id;
-    if (changed_.wait_until(lock, deadline) == std::cv_status::timeout) return LookupLocked(key);
-  }
+  Identity id;
+  changed_.WaitUntil(mutex_, deadline, [&]() REQUIRES(mutex_) {
+    id = LookupLocked(key);
+    return id.verdict != Verdict::kUnknown;
+  });
+  return id;
 }
 
 RunRoster::Identity RunRoster::Admit(const ParticipantKey& key, std::string* note) {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   Identity id = LookupLocked(key);
   const auto now = std::chrono::steady_clock::now();
   auto it = entries_.find(key);
@@ -155,7 +156,7 @@ RunRoster::Identity RunRoster::Admit(const ParticipantKey& key, std::string* not
 }
 
 std::vector<RunClaims> RunRoster::Members() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   std::vector<RunClaims> out;
   for (const auto& [process, key] : holders_) out.push_back(entries_.at(key).claims);
   return out;

@@ -27,13 +27,13 @@
 
 #include <array>
 #include <chrono>
-#include <condition_variable>
 #include <cstdint>
 #include <map>
-#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
+
+#include "common/base/mutex.h"
 
 namespace airdrop {
 
@@ -67,26 +67,27 @@ class RunRoster {
 
   // Discovery: a participant appeared (or changed its announcement).
   // Returns a log line when it is an impostor or replaces one, else "".
-  std::string Add(const ParticipantKey& key, const RunClaims& claims);
+  std::string Add(const ParticipantKey& key, const RunClaims& claims) EXCLUDES(mutex_);
   // Discovery: a participant left (removed or dropped). The next claimant
   // of its process name, if any, takes it over; returns a log line then.
   // The one that left keeps its verdict: its last samples can still be
   // waiting in a reader's queue (a stopping actor's final batches), and they
   // are the run's data.
-  std::string Remove(const ParticipantKey& key);
+  std::string Remove(const ParticipantKey& key) EXCLUDES(mutex_);
 
-  Identity Lookup(const ParticipantKey& key) const;
+  Identity Lookup(const ParticipantKey& key) const EXCLUDES(mutex_);
   // As Lookup for a sample just received: a member is marked as heard now;
   // an impostor takes the name over if its holder has been silent for
   // `takeover` (and a log line says so in *note).
-  Identity Admit(const ParticipantKey& key, std::string* note = nullptr);
+  Identity Admit(const ParticipantKey& key, std::string* note = nullptr) EXCLUDES(mutex_);
   // As Lookup, but waits up to `wait` for an unknown key to be discovered
   // (a sample can overtake its writer's discovery callback by a moment).
-  Identity LookupOrWait(const ParticipantKey& key, std::chrono::milliseconds wait) const;
+  Identity LookupOrWait(const ParticipantKey& key, std::chrono::milliseconds wait) const
+      EXCLUDES(mutex_);
 
   const std::string& run_id() const { return run_id_; }
   // Members holding their names, for tests and logs.
-  std::vector<RunClaims> Members() const;
+  std::vector<RunClaims> Members() const EXCLUDES(mutex_);
 
   static const char* VerdictName(Verdict v);
 
@@ -99,16 +100,16 @@ class RunRoster {
     std::chrono::steady_clock::time_point heard;  // discovery, then each admitted sample
   };
   static constexpr size_t kMaxDeparted = 4096;
-  Identity LookupLocked(const ParticipantKey& key) const;
+  Identity LookupLocked(const ParticipantKey& key) const REQUIRES(mutex_);
 
   const std::string run_id_;
   const std::chrono::milliseconds takeover_;
-  mutable std::mutex mutex_;
-  mutable std::condition_variable changed_;
-  std::map<ParticipantKey, Entry> entries_;        // GUARDED_BY(mutex_)
-  std::map<std::string, ParticipantKey> holders_;  // process name -> holder; GUARDED_BY(mutex_)
-  uint64_t next_order_ = 0;                        // GUARDED_BY(mutex_)
-  size_t departed_ = 0;                            // GUARDED_BY(mutex_)
+  mutable Mutex mutex_;
+  mutable CondVar changed_;  // signalled by Add
+  std::map<ParticipantKey, Entry> entries_ GUARDED_BY(mutex_);
+  std::map<std::string, ParticipantKey> holders_ GUARDED_BY(mutex_);  // process name -> holder
+  uint64_t next_order_ GUARDED_BY(mutex_) = 0;
+  size_t departed_ GUARDED_BY(mutex_) = 0;
 };
 
 }  // namespace airdrop
