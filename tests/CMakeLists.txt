@@ -42,6 +42,15 @@ if(AIRDROP_BUILD_TESTS)
            COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tests/layers/check_layers_test.py)
   set_tests_properties(layers.CommonIncludesGoDownTheFloors layers.CheckerFindsEachBrokenRule
                        PROPERTIES LABELS unit)
+  # The locking the code declares (common/base/mutex.h: GUARDED_BY, REQUIRES,
+  # ...), checked by clang++ -Wthread-safety over every source that includes
+  # it, with this build's compile commands (deploy/check_thread_safety.sh).
+  # Skipped when clang++ is not installed.
+  add_test(NAME tidy.ThreadSafetyAnnotationsHold
+           COMMAND ${PROJECT_SOURCE_DIR}/deploy/check_thread_safety.sh
+                   --build-dir ${PROJECT_BINARY_DIR} --jobs 2)
+  set_tests_properties(tidy.ThreadSafetyAnnotationsHold PROPERTIES
+                       LABELS unit SKIP_RETURN_CODE 77 PROCESSORS 2 TIMEOUT 900)
   add_subdirectory(common)
   add_subdirectory(learner)
   add_subdirectory(replay)
