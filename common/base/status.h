@@ -32,18 +32,20 @@ enum class StatusCode {
   // The input is intact but the system is not in the state the operation
   // needs, and retrying will not help until someone changes that: restoring
   // into a table that is not fresh, a checkpoint of another kind or of a
-  // newer format, a file that is not a checkpoint at all.
+  // newer format, a file that is not a checkpoint at all, a folder where a
+  // file should be (EISDIR, ENOTDIR).
   kFailedPrecondition,
   // The operating system refused access (EACCES, EPERM, EROFS).
   kPermissionDenied,
   // Out of space, quota, memory or file descriptors (ENOSPC, EDQUOT, ...).
   kResourceExhausted,
   // Stored data is lost or damaged: a file that is empty, truncated, fails
-  // its checksum or does not parse; a read the device could not complete.
+  // its checksum or does not parse, or shorter than expected; a read or write
+  // the device could not complete (EIO).
   kDataLoss,
   // The operation failed for a reason that is neither the caller's input nor
-  // a state they can fix: an unexpected OS error on a write, a serialiser
-  // that refused.
+  // a state they can fix: an OS error not named above, a serialiser that
+  // refused.
   kInternal,
 };
 
