@@ -211,11 +211,14 @@ class [[nodiscard]] StatusOr {
 
 #define AIRDROP_STATUS_CONCAT_INNER_(a, b) a##b
 #define AIRDROP_STATUS_CONCAT_(a, b) AIRDROP_STATUS_CONCAT_INNER_(a, b)
+// `statusor` is a name and `lhs` a declaration: neither can be parenthesised.
+// NOLINTBEGIN(bugprone-macro-parentheses)
 #define AIRDROP_ASSIGN_OR_RETURN_IMPL_(statusor, lhs, rexpr) \
   auto statusor = (rexpr);                                   \
   if (!statusor.ok()) {                                      \
     return statusor.status();                                \
   }                                                          \
   lhs = std::move(statusor).value()
+// NOLINTEND(bugprone-macro-parentheses)
 
 }  // namespace airdrop
