@@ -142,9 +142,7 @@ Status CheckSameOptions(const ReplayTableOptions& snapshot, const ReplayTableOpt
 StatusOr<std::unique_ptr<ReplayTable>> ReplayTable::Create(const Options& options,
                                                            SelectorKind selector_kind,
                                                            RateLimiter rate_limiter) {
-  if (Status status = ValidateOptions(options, rate_limiter); !status.ok()) {
-    return status;
-  }
+  AIRDROP_RETURN_IF_ERROR(ValidateOptions(options, rate_limiter));
   std::unique_ptr<ItemSelector> selector;
   switch (selector_kind) {
     case SelectorKind::kPrioritized:
@@ -160,9 +158,7 @@ StatusOr<std::unique_ptr<ReplayTable>> ReplayTable::Create(const Options& option
 StatusOr<std::unique_ptr<ReplayTable>> ReplayTable::Create(const Options& options,
                                                            std::unique_ptr<ItemSelector> selector,
                                                            RateLimiter rate_limiter) {
-  if (Status status = ValidateOptions(options, rate_limiter); !status.ok()) {
-    return status;
-  }
+  AIRDROP_RETURN_IF_ERROR(ValidateOptions(options, rate_limiter));
   if (selector == nullptr) {
     return Status::Error("replay: selector is null");
   }
@@ -235,18 +231,10 @@ Status ReplayTable::ValidateBatch(const TransitionBatchView& batch,
 
   const std::size_t state_dim = options_.state_dim;
   const std::size_t action_dim = options_.action_dim;
-  if (Status s = CheckFinite("states", batch.states, n * state_dim, state_dim); !s.ok()) {
-    return s;
-  }
-  if (Status s = CheckFinite("actions", batch.actions, n * action_dim, action_dim); !s.ok()) {
-    return s;
-  }
-  if (Status s = CheckFinite("rewards", batch.rewards, n, 1); !s.ok()) {
-    return s;
-  }
-  if (Status s = CheckFinite("next_states", batch.next_states, n * state_dim, state_dim); !s.ok()) {
-    return s;
-  }
+  AIRDROP_RETURN_IF_ERROR(CheckFinite("states", batch.states, n * state_dim, state_dim));
+  AIRDROP_RETURN_IF_ERROR(CheckFinite("actions", batch.actions, n * action_dim, action_dim));
+  AIRDROP_RETURN_IF_ERROR(CheckFinite("rewards", batch.rewards, n, 1));
+  AIRDROP_RETURN_IF_ERROR(CheckFinite("next_states", batch.next_states, n * state_dim, state_dim));
   for (std::size_t i = 0; i < n; ++i) {
     if (batch.terminals[i] > 1) {
       return Status::Error("replay: batch.terminals[" + std::to_string(i) +
@@ -263,7 +251,7 @@ Status ReplayTable::ValidateBatch(const TransitionBatchView& batch,
 }
 
 void ReplayTable::CountRejectedBatch() {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   ++rejected_batches_;
 }
 
@@ -276,10 +264,10 @@ Status ReplayTable::Insert(const TransitionBatchView& batch, const float* abs_td
     return status;
   }
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    MutexLock lock(mutex_);
     InsertLocked(batch, abs_td_errors);
   }
-  changed_.notify_all();
+  changed_.NotifyAll();
   return Status::Ok();
 }
 
@@ -293,15 +281,16 @@ StatusOr<bool> ReplayTable::TryInsert(const TransitionBatchView& batch, const fl
     return status;
   }
   {
-    std::unique_lock<std::mutex> lock(mutex_);
-    const bool allowed = changed_.wait_for(
-        lock, timeout, [&] { return closed_ || rate_limiter_.CanInsert(batch.count); });
+    MutexLock lock(mutex_);
+    const bool allowed = changed_.WaitFor(mutex_, timeout, [&]() REQUIRES(mutex_) {
+      return closed_ || rate_limiter_.CanInsert(batch.count);
+    });
     if (!allowed || closed_) {
       return false;
     }
     InsertLocked(batch, abs_td_errors);
   }
-  changed_.notify_all();
+  changed_.NotifyAll();
   return true;
 }
 
@@ -353,14 +342,14 @@ Status ReplayTable::Sample(std::size_t batch_size, double beta, Rng& rng, Sample
     return Status::Error("replay.Sample: beta must be in [0, 1], got " + ToString(beta));
   }
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    MutexLock lock(mutex_);
     if (size_ < batch_size) {
-      return Status::Error("replay.Sample: cannot sample " + std::to_string(batch_size) +
-                           " items from a table holding " + std::to_string(size_));
+      return Status::OutOfRange("replay.Sample: cannot sample " + std::to_string(batch_size) +
+                                " items from a table holding " + std::to_string(size_));
     }
     SampleLocked(batch_size, beta, rng, out);
   }
-  changed_.notify_all();
+  changed_.NotifyAll();
   return Status::Ok();
 }
 
@@ -374,15 +363,15 @@ StatusOr<bool> ReplayTable::TrySample(std::size_t batch_size, double beta, Rng& 
     return Status::Error("replay.TrySample: beta must be in [0, 1], got " + ToString(beta));
   }
   {
-    std::unique_lock<std::mutex> lock(mutex_);
-    const bool allowed =
-        changed_.wait_for(lock, timeout, [&] { return closed_ || CanSampleLocked(batch_size); });
+    MutexLock lock(mutex_);
+    const bool allowed = changed_.WaitFor(
+        mutex_, timeout, [&]() REQUIRES(mutex_) { return closed_ || CanSampleLocked(batch_size); });
     if (!allowed || closed_) {
       return false;
     }
     SampleLocked(batch_size, beta, rng, out);
   }
-  changed_.notify_all();
+  changed_.NotifyAll();
   return true;
 }
 
@@ -443,12 +432,9 @@ Status ReplayTable::UpdatePriorities(std::span<const std::uint64_t> keys,
     return Status::Error("replay.UpdatePriorities: " + std::to_string(keys.size()) + " keys but " +
                          std::to_string(abs_td_errors.size()) + " td errors");
   }
-  if (Status status = CheckAbsTdErrors("replay.UpdatePriorities: ", "abs_td_errors",
-                                       abs_td_errors.data(), abs_td_errors.size());
-      !status.ok()) {
-    return status;
-  }
-  std::lock_guard<std::mutex> lock(mutex_);
+  AIRDROP_RETURN_IF_ERROR(CheckAbsTdErrors("replay.UpdatePriorities: ", "abs_td_errors",
+                                           abs_td_errors.data(), abs_td_errors.size()));
+  MutexLock lock(mutex_);
   for (std::size_t i = 0; i < keys.size(); ++i) {
     if (keys[i] >= next_key_) {
       return Status::Error("replay.UpdatePriorities: keys[" + std::to_string(i) +
@@ -494,7 +480,7 @@ ReplayTableSnapshot ReplayTable::Snapshot() const {
   std::size_t count = 0;
   std::size_t first_slot = 0;
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    MutexLock lock(mutex_);
     count = size_;
     first_slot = (next_key_ - size_) % capacity;
     CopyFromRing(states_, first_slot, count, state_dim, &snapshot.states);
@@ -537,9 +523,10 @@ ReplayTableSnapshot ReplayTable::Snapshot() const {
 
 Status ReplayTable::CheckRestorableLocked(const ReplayTableSnapshot& snapshot) const {
   if (next_key_ != 0 || samples_ != 0 || rejected_batches_ != 0) {
-    return Status::Error("replay.Restore: the table must be fresh, but it has had " +
-                         std::to_string(next_key_) + " inserts, " + std::to_string(samples_) +
-                         " samples and " + std::to_string(rejected_batches_) + " rejected batches");
+    return Status::FailedPrecondition("replay.Restore: the table must be fresh, but it has had " +
+                                      std::to_string(next_key_) + " inserts, " +
+                                      std::to_string(samples_) + " samples and " +
+                                      std::to_string(rejected_batches_) + " rejected batches");
   }
   const RateLimiterSnapshot& limiter = snapshot.rate_limiter;
   if (limiter.samples_per_insert != rate_limiter_.samples_per_insert()) {
@@ -559,21 +546,15 @@ Status ReplayTable::CheckRestorableLocked(const ReplayTableSnapshot& snapshot) c
 }
 
 Status ReplayTable::Restore(const ReplayTableSnapshot& snapshot) {
-  if (Status status = ValidateSnapshot(snapshot); !status.ok()) {
-    return Status::Error("replay.Restore: " + status.message());
-  }
-  if (Status status = CheckSameOptions(snapshot.options, options_); !status.ok()) {
-    return status;
-  }
+  AIRDROP_RETURN_IF_ERROR(ValidateSnapshot(snapshot).WithPrefix("replay.Restore: "));
+  AIRDROP_RETURN_IF_ERROR(CheckSameOptions(snapshot.options, options_));
   const std::size_t capacity = options_.capacity;
   const std::size_t count = snapshot.size();
   const std::uint64_t first_key = snapshot.next_key - count;
   const std::size_t first_slot = first_key % capacity;
   {
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (Status status = CheckRestorableLocked(snapshot); !status.ok()) {
-      return status;
-    }
+    MutexLock lock(mutex_);
+    AIRDROP_RETURN_IF_ERROR(CheckRestorableLocked(snapshot));
     WriteToRing(snapshot.states, first_slot, options_.state_dim, &states_);
     WriteToRing(snapshot.actions, first_slot, options_.action_dim, &actions_);
     WriteToRing(snapshot.rewards, first_slot, 1, &rewards_);
@@ -596,72 +577,74 @@ Status ReplayTable::Restore(const ReplayTableSnapshot& snapshot) {
     stale_updates_ = snapshot.stale_updates;
     max_priority_ = snapshot.max_priority;
   }
-  changed_.notify_all();
+  changed_.NotifyAll();
   return Status::Ok();
 }
 
 bool ReplayTable::WaitUntilCanInsert(std::size_t count, std::chrono::nanoseconds timeout) {
-  std::unique_lock<std::mutex> lock(mutex_);
-  changed_.wait_for(lock, timeout, [&] { return closed_ || rate_limiter_.CanInsert(count); });
+  MutexLock lock(mutex_);
+  changed_.WaitFor(mutex_, timeout,
+                   [&]() REQUIRES(mutex_) { return closed_ || rate_limiter_.CanInsert(count); });
   return !closed_ && rate_limiter_.CanInsert(count);
 }
 
 bool ReplayTable::WaitUntilCanSample(std::size_t batch_size, std::chrono::nanoseconds timeout) {
-  std::unique_lock<std::mutex> lock(mutex_);
-  changed_.wait_for(lock, timeout, [&] { return closed_ || CanSampleLocked(batch_size); });
+  MutexLock lock(mutex_);
+  changed_.WaitFor(mutex_, timeout,
+                   [&]() REQUIRES(mutex_) { return closed_ || CanSampleLocked(batch_size); });
   return !closed_ && CanSampleLocked(batch_size);
 }
 
 void ReplayTable::Close() {
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    MutexLock lock(mutex_);
     closed_ = true;
   }
-  changed_.notify_all();
+  changed_.NotifyAll();
 }
 
 bool ReplayTable::closed() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   return closed_;
 }
 
 std::size_t ReplayTable::size() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   return size_;
 }
 
 std::uint64_t ReplayTable::inserts() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   return next_key_;
 }
 
 std::uint64_t ReplayTable::samples() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   return samples_;
 }
 
 std::uint64_t ReplayTable::evictions() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   return evictions_;
 }
 
 std::uint64_t ReplayTable::rejected_batches() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   return rejected_batches_;
 }
 
 std::uint64_t ReplayTable::stale_updates() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   return stale_updates_;
 }
 
 double ReplayTable::max_priority() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   return max_priority_;
 }
 
 RateLimiter ReplayTable::rate_limiter() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   return rate_limiter_;
 }
 

@@ -43,6 +43,15 @@ if(AIRDROP_BUILD_TESTS)
   set_tests_properties(layers.CommonIncludesGoDownTheFloors layers.CheckerFindsEachBrokenRule
                        PROPERTIES LABELS unit)
   add_subdirectory(actor)
+  # The locking the code declares (common/base/mutex.h: GUARDED_BY, REQUIRES,
+  # ...), checked by clang++ -Wthread-safety over every source that includes
+  # it, with this build's compile commands (deploy/check_thread_safety.sh).
+  # Skipped when clang++ is not installed.
+  add_test(NAME tidy.ThreadSafetyAnnotationsHold
+           COMMAND ${PROJECT_SOURCE_DIR}/deploy/check_thread_safety.sh
+                   --build-dir ${PROJECT_BINARY_DIR} --jobs 2)
+  set_tests_properties(tidy.ThreadSafetyAnnotationsHold PROPERTIES
+                       LABELS unit SKIP_RETURN_CODE 77 PROCESSORS 2 TIMEOUT 900)
   add_subdirectory(common)
   add_subdirectory(policy)
   add_subdirectory(learner)
