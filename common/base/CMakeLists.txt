@@ -3,6 +3,7 @@
 # backoff, annotated mutexes. Includes nothing of airdrop's.
 add_library(airdrop_base STATIC
   file_io.cc
+  parse.cc
   strings.cc)
 target_include_directories(airdrop_base PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(airdrop_base

@@ -4,7 +4,6 @@
 #include <google/protobuf/descriptor.h>
 #include <google/protobuf/message.h>
 
-#include <charconv>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -13,6 +12,7 @@
 #include <variant>
 #include <vector>
 
+#include "common/base/parse.h"
 #include "common/base/strings.h"
 #include "common/config/config.h"
 #include "common/config/config_reflect.h"
@@ -31,17 +31,6 @@ struct EnumNumber {
 };
 using Scalar = std::variant<int32_t, int64_t, uint32_t, uint64_t, double, float, bool, EnumNumber,
                             std::string>;
-
-template <typename T>
-std::optional<T> ParseNumber(std::string_view text) {
-  T value{};
-  const char* end = text.data() + text.size();
-  const auto result = std::from_chars(text.data(), end, value);
-  if (text.empty() || result.ec != std::errc() || result.ptr != end) {
-    return std::nullopt;
-  }
-  return value;
-}
 
 // Parses one element for `field`; nullopt if it does not parse for its type.
 std::optional<Scalar> ParseScalar(const FD* field, std::string_view raw) {

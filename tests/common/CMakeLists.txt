@@ -19,6 +19,7 @@ target_compile_definitions(cli_test PRIVATE AIRDROP_TEST_VERSION="${PROJECT_VERS
 airdrop_unit_test(mlp_alloc_test mlp_alloc_test.cc)
 target_link_libraries(mlp_alloc_test PRIVATE airdrop_learner)
 airdrop_unit_test(file_io_test file_io_test.cc)
+airdrop_unit_test(parse_test parse_test.cc)
 airdrop_unit_test(checkpoint_file_test checkpoint_file_test.cc)
 airdrop_unit_test(optimizer_state_test optimizer_state_test.cc)
 airdrop_unit_test(dubins_test dubins_test.cc)
