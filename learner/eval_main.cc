@@ -1,24 +1,22 @@
 // airdrop-eval: the Monte-Carlo test of SPEC 5 for a saved policy or for the
 // proportional heading controller, printed readably or as JSON. With
-// --run-dir it also adds up the cluster's exit summaries into report.json.
+// --run-dir it also writes the cluster run's report.json
+// (learner/run_artifacts.h adds up the processes' exit summaries).
 #include <google/protobuf/text_format.h>
 
 #include <cstdio>
-#include <filesystem>
 #include <fstream>
-#include <map>
-#include <optional>
-#include <set>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 #include "common/config/config.h"
 #include "common/rl/baselines.h"
 #include "common/rl/evaluation.h"
+#include "common/runtime/checkpoint_file.h"
 #include "common/runtime/cli.h"
-#include "common/runtime/incarnation.h"
-#include "common/runtime/process_summary.h"
 #include "common/sim/drop_planner.h"
-#include "learner/training_log.h"
+#include "learner/run_artifacts.h"
 
 namespace {
 
@@ -32,8 +30,7 @@ struct Options {
   int traces = 0;
   bool json = false;
   double wall_seconds = -1;
-  std::string replay_name;
-  std::string restarts;  // "learner=1,actor-0=2" (run_local.sh's supervisor)
+  std::vector<std::pair<std::string, uint64_t>> restarts;  // --restarts
 };
 
 // One row per state; the last four columns (the wind the next step applies,
@@ -61,161 +58,21 @@ Status WriteTraces(const std::string& path, const airdrop::EvalResult& r,
   return Status::Ok();
 }
 
-// "learner=1,actor-0=2" -> {"learner": 1, "actor-0": 2}.
-StatusOr<std::string> RestartsJson(const std::string& spec) {
-  std::string json;
+// "learner=1,actor-0=2" (run_local.sh's supervisor) -> {{"learner", 1}, {"actor-0", 2}}.
+StatusOr<std::vector<std::pair<std::string, uint64_t>>> ParseRestarts(const std::string& spec) {
+  std::vector<std::pair<std::string, uint64_t>> restarts;
   std::stringstream in(spec);
   std::string item;
   while (std::getline(in, item, ',')) {
     const size_t eq = item.find('=');
     if (eq == std::string::npos || eq == 0) {
-      return Status::Error("--restarts: '" + item + "' is not NAME=COUNT");
+      return Status::Error("'" + item + "' is not NAME=COUNT");
     }
     auto n = airdrop::cli::ParseInt(item.substr(eq + 1), 0, 1000000);
-    if (!n.ok()) return Status::Error("--restarts: " + item + ": " + n.status().message());
-    if (!json.empty()) json.append(", ");
-    json.append("\"").append(item, 0, eq).append("\": ").append(std::to_string(*n));
+    if (!n.ok()) return Status::Error(item + ": " + n.status().message());
+    restarts.emplace_back(item.substr(0, eq), static_cast<uint64_t>(*n));
   }
-  return "{" + json + "}";
-}
-
-// Adds up the cluster's exit summaries (every incarnation of every process)
-// into DIR/report.json. Transition accounting: sent (every actor
-// incarnation) == received + dropped (the replay's counts). An actor
-// incarnation that was killed wrote no summary: what it sent is what the
-// replay saw of its stream. Transitions an actor sent that the replay's
-// final incarnation never saw (sent to a replay that crashed after its last
-// checkpoint, with nothing later from that stream to reveal the gap) are
-// counted as dropped when the replay was restarted, or when the actor left
-// to rejoin after a pause longer than the DDS lease (DDS drops a writer's
-// unacknowledged samples then); otherwise they stay unaccounted and
-// transitions_accounted is false.
-Status WriteRunReport(const Options& o, const airdrop::config::RunConfig& cfg,
-                      const airdrop::EvalResult& r, const std::string& source) {
-  airdrop::RunSummary summary;
-  summary.replay = cfg.replay().prioritized() ? "per" : "uniform";
-  summary.eval = r;
-  summary.policy_source = source;
-  summary.actors = 0;
-  std::set<std::string> actor_names;
-  std::map<std::string, uint64_t> sent_by_stream;  // "actor-1/<hex>" -> sent
-  std::set<std::string> rejoined;                  // streams of actors that left to rejoin
-  std::optional<airdrop::model::ProcessSummary> replay;
-  uint64_t resumes = 0, actor_incarnations = 0;
-  // Samples ignored (from outside the run) and rejected (a member's, out of
-  // bounds), by "<role>: <topic>: <reason>", kept apart from the run's own
-  // transition accounting.
-  std::map<std::string, uint64_t> ignored, rejected;
-  // CPU seconds (user + system) by role, summed over incarnations.
-  std::map<std::string, double> cpu_seconds;
-  double update_seconds = 0;
-  for (const auto& entry : std::filesystem::directory_iterator(o.run_dir)) {
-    const std::string name = entry.path().filename().string();
-    if (entry.path().extension() != ".json" || name == "report.json") continue;
-    auto s = airdrop::ReadSummaryJson(entry.path().string());
-    if (!s.ok()) return s.status();
-    for (const auto& [reason, n] : s->ignored_by_reason()) ignored[s->role() + ": " + reason] += n;
-    for (const auto& [reason, n] : s->rejected_by_reason()) {
-      rejected[s->role() + ": " + reason] += n;
-    }
-    cpu_seconds[s->role()] += s->cpu_user_seconds() + s->cpu_system_seconds();
-    if (s->role() == "learner") update_seconds = s->update_seconds();
-    if (s->role() == "actor") {
-      actor_names.insert(s->process());
-      ++actor_incarnations;
-      summary.transitions.sent += s->transitions_sent();
-      const std::string stream = s->process() + "/" + airdrop::IncarnationHex(s->incarnation());
-      sent_by_stream[stream] = s->transitions_sent();
-      if (s->exit_reason() == "rejoin") rejoined.insert(stream);
-    } else if (s->role() == "replay") {
-      replay = *s;
-    } else if (s->role() == "learner") {
-      summary.episodes = s->episodes();
-      summary.env_steps = s->env_steps();
-      summary.learner_updates = s->learner_updates();
-      summary.wall_seconds = s->wall_seconds();
-      summary.train_win_rate = s->train_win_rate();
-      resumes = s->resumes();
-    }
-  }
-  summary.actors = static_cast<int>(actor_names.size());
-  std::map<std::string, uint64_t> reasons;
-  uint64_t killed = 0, unaccounted = 0;
-  if (replay) {
-    summary.transitions.received = replay->transitions_received();
-    summary.transitions.dropped = replay->transitions_dropped();
-    for (const auto& [reason, count] : replay->dropped_by_reason()) reasons[reason] += count;
-    for (const auto& [stream, seen] : replay->seen_by_incarnation()) {
-      if (!sent_by_stream.count(stream)) {
-        ++killed;
-        summary.transitions.sent += seen;
-      }
-    }
-    for (const auto& [stream, sent] : sent_by_stream) {
-      const auto it = replay->seen_by_incarnation().find(stream);
-      const uint64_t seen = it == replay->seen_by_incarnation().end() ? 0 : it->second;
-      if (sent <= seen) continue;
-      if (rejoined.count(stream)) {
-        reasons["in flight when a paused actor left to rejoin"] += sent - seen;
-        summary.transitions.dropped += sent - seen;
-      } else if (replay->resumes() > 0) {
-        reasons["lost with a replay restart"] += sent - seen;
-        summary.transitions.dropped += sent - seen;
-      } else {
-        unaccounted += sent - seen;
-      }
-    }
-  }
-  auto json_map = [](const std::map<std::string, uint64_t>& m, uint64_t* total) {
-    std::string json;
-    for (const auto& [reason, count] : m) {
-      std::string key;
-      for (char c : reason) {
-        if (c == '"' || c == '\\') key += '\\';
-        key += c;
-      }
-      json += (json.empty() ? "" : ", ") + ("\"" + key + "\": " + std::to_string(count));
-      if (total) *total += count;
-    }
-    return "{" + json + "}";
-  };
-  const std::string reasons_json = json_map(reasons, nullptr);
-  uint64_t ignored_total = 0, rejected_total = 0;
-  const std::string ignored_json = json_map(ignored, &ignored_total);
-  const std::string rejected_json = json_map(rejected, &rejected_total);
-  const double learner_wall =
-      summary.wall_seconds;  // the learner's own, before the cluster's wall replaces it
-  auto Num = [](double v) {
-    char text[32];
-    std::snprintf(text, sizeof(text), "%.6g", v);
-    return std::string(text);
-  };
-  if (o.wall_seconds >= 0) summary.wall_seconds = o.wall_seconds;
-  std::string cpu_json = "{";
-  for (const auto& [role, seconds] : cpu_seconds) {
-    if (cpu_json.size() > 1) cpu_json.append(", ");
-    cpu_json.append("\"").append(role).append("\": ").append(Num(seconds));
-  }
-  cpu_json.append("}");
-  const uint64_t accounted = summary.transitions.received + summary.transitions.dropped;
-  auto restarts = RestartsJson(o.restarts);
-  if (!restarts.ok()) return restarts.status();
-  summary.extra_json =
-      "\"dropped_by_reason\": " + reasons_json + ", \"transitions_accounted\": " +
-      std::string(accounted == summary.transitions.sent ? "true" : "false") +
-      ",\n  \"actor_incarnations\": " + std::to_string(actor_incarnations + killed) +
-      ", \"killed_actor_incarnations\": " + std::to_string(killed) +
-      ", \"transitions_unaccounted\": " + std::to_string(unaccounted) +
-      ",\n  \"resumes\": " + std::to_string(resumes) +
-      ", \"replay_resumes\": " + std::to_string(replay ? replay->resumes() : 0) +
-      ", \"restarts\": " + *restarts +
-      ",\n  \"ignored_samples\": " + std::to_string(ignored_total) +
-      ", \"ignored_by_reason\": " + ignored_json +
-      ",\n  \"rejected_samples\": " + std::to_string(rejected_total) +
-      ", \"rejected_by_reason\": " + rejected_json + ",\n  \"cpu_seconds\": " + cpu_json +
-      ",\n  \"learner_update_seconds\": " + Num(update_seconds) +
-      ", \"learner_utilisation\": " + Num(learner_wall > 0 ? update_seconds / learner_wall : 0);
-  return airdrop::WriteTextFile(o.run_dir + "/report.json", airdrop::ReportJson(cfg, summary));
+  return restarts;
 }
 
 }  // namespace
@@ -285,7 +142,9 @@ int main(int argc, char** argv) {
                   });
   parser.AddValue("restarts", "NAME=N,...", "process restarts to report (run_local.sh counts them)",
                   [&](const std::string& v) {
-                    o.restarts = v;
+                    auto restarts = ParseRestarts(v);
+                    if (!restarts.ok()) return restarts.status();
+                    o.restarts = std::move(restarts.value());
                     return Status::Ok();
                   });
   parser.AddSwitch("json", "print the result as one JSON object", [&] { o.json = true; });
@@ -375,7 +234,9 @@ int main(int argc, char** argv) {
     }
   }
   if (!o.run_dir.empty()) {
-    if (Status s = WriteRunReport(o, cfg, r, source); !s.ok()) {
+    const airdrop::ClusterRun cluster{o.wall_seconds, o.restarts};
+    if (Status s = airdrop::RunArtifacts(o.run_dir).WriteClusterReport(cfg, r, source, cluster);
+        !s.ok()) {
       std::fprintf(stderr, "airdrop-eval: %s\n", s.message().c_str());
       return 1;
     }

@@ -1,10 +1,9 @@
 #include "learner/training_log.h"
 
 #include <cstdio>
-#include <cstdlib>
 #include <sstream>
 
-#include "common/config/config.h"
+#include "common/base/parse.h"
 
 namespace airdrop {
 
@@ -52,28 +51,10 @@ std::optional<std::string> Field(std::string_view row, int column) {
   return std::string(row.substr(begin, end == std::string_view::npos ? end : end - begin));
 }
 
-std::optional<uint64_t> ParseCount(const std::optional<std::string>& text) {
-  if (!text || text->empty()) {
-    return std::nullopt;
-  }
-  char* end = nullptr;
-  const unsigned long long value = std::strtoull(text->c_str(), &end, 10);
-  if (*end != '\0') {
-    return std::nullopt;
-  }
-  return static_cast<uint64_t>(value);
-}
-
-std::optional<double> ParseNumber(const std::optional<std::string>& text) {
-  if (!text || text->empty()) {
-    return std::nullopt;
-  }
-  char* end = nullptr;
-  const double value = std::strtod(text->c_str(), &end);
-  if (*end != '\0') {
-    return std::nullopt;
-  }
-  return value;
+// A CSV field as a T (common/base/parse.h), or nullopt.
+template <typename T>
+std::optional<T> ParseField(const std::optional<std::string>& text) {
+  return text ? ParseNumber<T>(*text) : std::nullopt;
 }
 
 }  // namespace
@@ -106,9 +87,9 @@ StatusOr<EpisodeLog> EpisodeLog::Resume(const std::string& path, uint64_t episod
       return false;
     }
     const std::string where = path + " row " + std::to_string(index + 1);
-    const auto episode = ParseCount(Field(row, 0));
-    const auto win = ParseCount(Field(row, 4));
-    const auto reward = ParseNumber(Field(row, 5));
+    const auto episode = ParseField<uint64_t>(Field(row, 0));
+    const auto win = ParseField<uint64_t>(Field(row, 4));
+    const auto reward = ParseField<double>(Field(row, 5));
     if (!episode || !win || !reward) {
       return Status::Error("cannot resume " + where + ": malformed row");
     }
@@ -247,7 +228,7 @@ StatusOr<BestPolicyKeeper> BestPolicyKeeper::Resume(const config::RunConfig& cfg
       return Status::Error("cannot resume the validation log: " + s.message());
     }
     auto keep = [&](uint64_t, std::string_view row) -> StatusOr<bool> {
-      const auto episode = ParseCount(Field(row, 0));
+      const auto episode = ParseField<uint64_t>(Field(row, 0));
       if (!episode) {
         return Status::Error("cannot resume " + csv_path + ": malformed row \"" + std::string(row) +
                              "\"");
@@ -382,60 +363,6 @@ void BestPolicyKeeper::Record(const EvalResult& r, uint64_t episodes_done, uint6
       csv_status_ = s;
     }
   }
-}
-
-std::string ReportJson(const config::RunConfig& cfg, const RunSummary& s) {
-  std::ostringstream o;
-  char num[64];
-  auto f = [&](double v) {
-    std::snprintf(num, sizeof(num), "%.6g", v);
-    return std::string(num);
-  };
-  o << "{\n";
-  o << "  \"task\": \"" << config::TaskName(cfg.task()) << "\",\n";
-  o << "  \"replay\": \"" << s.replay << "\",\n";
-  o << "  \"actors\": " << s.actors << ",\n";
-  o << "  \"seed\": " << cfg.seed() << ",\n";
-  o << "  \"episodes\": " << s.episodes << ",\n";
-  o << "  \"env_steps\": " << s.env_steps << ",\n";
-  o << "  \"learner_updates\": " << s.learner_updates << ",\n";
-  o << "  \"wall_seconds\": " << f(s.wall_seconds) << ",\n";
-  o << "  \"train_win_rate\": " << f(s.train_win_rate) << ",\n";
-  o << "  \"policy\": \"" << s.policy_source << "\",\n";
-  o << "  \"eval\": " << s.eval.ToJson() << ",\n";
-  o << "  \"transitions\": {\"sent\": " << s.transitions.sent
-    << ", \"received\": " << s.transitions.received << ", \"dropped\": " << s.transitions.dropped
-    << "},\n";
-  if (s.extra_json.find("\"resumes\"") == std::string::npos) {
-    o << "  \"resumes\": " << s.resumes << ",\n";
-  }
-  if (!s.extra_json.empty()) o << "  " << s.extra_json << ",\n";
-  o << "  \"config\": " << config::ToJson(cfg) << "\n";
-  o << "}\n";
-  return o.str();
-}
-
-Status WriteTextFile(const std::string& path, const std::string& text) {
-  return WriteFileAtomic(path, text);
-}
-
-Status WriteBinaryProto(const std::string& path, const google::protobuf::Message& message) {
-  std::string bytes;
-  if (!message.SerializeToString(&bytes)) {
-    return Status::Error("cannot serialise the " + message.GetTypeName() + " for " + path);
-  }
-  return WriteFileAtomic(path, bytes);
-}
-
-Status ReadBinaryProto(const std::string& path, google::protobuf::Message* message) {
-  std::string bytes;
-  if (Status s = ReadFile(path, &bytes); !s.ok()) {
-    return s;
-  }
-  if (!message->ParseFromString(bytes)) {
-    return Status::Error(path + " is not a valid " + message->GetTypeName());
-  }
-  return Status::Ok();
 }
 
 }  // namespace airdrop

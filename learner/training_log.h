@@ -1,6 +1,6 @@
 // Bookkeeping shared by the in-process trainer and the distributed learner:
-// the per-episode metrics CSV, a moving win rate, periodic validation that
-// keeps the best policy, and the run report (report.json).
+// the per-episode metrics CSV, a moving win rate, and periodic validation
+// that keeps the best policy. The run's report is learner/run_artifacts.h's.
 //
 // Both CSV writers are checked (common/base/file_io.h AppendFile): rows are
 // buffered, a failed write never leaves a partial row, and the error comes
@@ -150,32 +150,5 @@ class BestPolicyKeeper {
   AppendFile csv_;
   Status csv_status_;
 };
-
-struct TransitionCounts {
-  uint64_t sent = 0, received = 0, dropped = 0;
-};
-
-struct RunSummary {
-  std::string replay;  // "per" or "uniform"
-  int actors = 1;
-  uint64_t episodes = 0;
-  uint64_t env_steps = 0;
-  uint64_t learner_updates = 0;
-  double wall_seconds = 0;
-  double train_win_rate = 0;  // over all training episodes (with noise)
-  EvalResult eval;
-  std::string policy_source;  // "final" or "best validation ..."
-  TransitionCounts transitions;
-  uint32_t resumes = 0;    // times the run was resumed from a checkpoint
-  std::string extra_json;  // appended fields, e.g. "\"dropped_by_reason\": {...}"
-};
-
-// report.json. "resumes" is printed unless extra_json already holds it.
-std::string ReportJson(const config::RunConfig& cfg, const RunSummary& summary);
-// Whole-file writes, atomic (common/base/file_io.h WriteFileAtomic): `path` holds
-// the old or the new content, never a partial one.
-Status WriteTextFile(const std::string& path, const std::string& text);
-Status WriteBinaryProto(const std::string& path, const google::protobuf::Message& message);
-Status ReadBinaryProto(const std::string& path, google::protobuf::Message* message);
 
 }  // namespace airdrop

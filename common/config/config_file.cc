@@ -14,17 +14,14 @@
 #include <google/protobuf/text_format.h>
 #include <google/protobuf/util/json_util.h>
 
-#include <cerrno>
 #include <cstdint>
-#include <cstdio>
-#include <cstring>
 #include <limits>
 #include <map>
-#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "common/base/file_io.h"
 #include "common/base/strings.h"
 #include "common/config/config.h"
 #include "common/config/config_reflect.h"
@@ -359,37 +356,16 @@ class SchemaCheck {
   std::vector<std::string> problems_;
 };
 
-struct FileCloser {
-  void operator()(std::FILE* file) const { std::fclose(file); }
-};
-
-StatusOr<std::string> ReadFile(const std::string& path) {
-  const std::unique_ptr<std::FILE, FileCloser> file(std::fopen(path.c_str(), "rb"));
-  if (!file) {
-    return Status::Error("cannot open config file " + Quote(path) + ": " + std::strerror(errno));
-  }
-  std::string contents;
-  char buffer[4096];
-  size_t n = 0;
-  while ((n = std::fread(buffer, 1, sizeof(buffer), file.get())) > 0) {
-    contents.append(buffer, n);
-  }
-  if (std::ferror(file.get())) {
-    return Status::Error("cannot read config file " + Quote(path) + ": " + std::strerror(errno));
-  }
-  return contents;
-}
-
 }  // namespace
 
 StatusOr<RunConfig> LoadConfigFile(const std::string& path) {
-  StatusOr<std::string> text = ReadFile(path);
-  if (!text.ok()) {
-    return text.status();
+  std::string text;
+  if (Status read = ReadFile(path, &text); !read.ok()) {
+    return Status::Error("config file: " + read.message());
   }
-  const Positions positions(path, *text);
+  const Positions positions(path, text);
 
-  const std::vector<std::string> problems = SchemaCheck(*text, positions).Run();
+  const std::vector<std::string> problems = SchemaCheck(text, positions).Run();
   if (!problems.empty()) {
     return Status::Error(strings::Join(problems, "; "));
   }
@@ -398,7 +374,7 @@ StatusOr<RunConfig> LoadConfigFile(const std::string& path) {
   pb::TextFormat::Parser parser;
   parser.RecordErrorsTo(&errors);
   RunConfig cfg;
-  if (parser.ParseFromString(*text, &cfg)) {
+  if (parser.ParseFromString(text, &cfg)) {
     return cfg;
   }
   std::vector<std::string> messages;

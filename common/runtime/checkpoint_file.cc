@@ -93,6 +93,26 @@ Status ReadEnvelope(const std::string& path, std::string_view kind, const std::s
 
 }  // namespace
 
+Status WriteBinaryProto(const std::string& path, const google::protobuf::Message& message,
+                        const std::string& previous_path) {
+  std::string bytes;
+  if (!message.SerializeToString(&bytes)) {
+    return Status::Error("cannot serialise the " + message.GetTypeName() + " for " + path);
+  }
+  return WriteFileAtomic(path, bytes, previous_path);
+}
+
+Status ReadBinaryProto(const std::string& path, google::protobuf::Message* message) {
+  std::string bytes;
+  if (Status s = ReadFile(path, &bytes); !s.ok()) {
+    return s;
+  }
+  if (!message->ParseFromString(bytes)) {
+    return Status::Error(path + " is not a valid " + message->GetTypeName());
+  }
+  return Status::Ok();
+}
+
 uint32_t Crc32c(std::string_view bytes) {
   uint32_t crc = 0xFFFFFFFFU;
   for (const char c : bytes) {
@@ -115,10 +135,6 @@ Status WriteCheckpoint(const std::string& path, std::string_view kind,
   }
   envelope.set_payload_crc32c(Crc32c(envelope.payload()));
   envelope.set_created_unix_s(static_cast<int64_t>(std::time(nullptr)));
-  std::string bytes;
-  if (!envelope.SerializeToString(&bytes)) {
-    return Status::Error("cannot serialise the checkpoint envelope for " + path);
-  }
   // Rotate only a valid checkpoint: an unusable `path` must not push out a
   // good `path.prev`.
   std::string previous;
@@ -131,7 +147,7 @@ Status WriteCheckpoint(const std::string& path, std::string_view kind,
       spdlog::warn("replacing an unusable checkpoint: {}", valid.message());
     }
   }
-  return WriteFileAtomic(path, bytes, previous);
+  return WriteBinaryProto(path, envelope, previous);
 }
 
 Status ReadCheckpoint(const std::string& path, std::string_view kind,

@@ -1,4 +1,5 @@
-// Versioned, checksummed checkpoint files. A checkpoint is a protobuf
+// Protobuf messages in binary files: plain (policy.pb), or as versioned,
+// checksummed checkpoints. A checkpoint is a protobuf
 // payload inside a CheckpointFile envelope (common/proto/model.proto) that
 // records its kind ("learner", "trainer", "replay", ...), the format version
 // and a CRC-32C of the payload, so a missing, truncated, bit-flipped, foreign
@@ -25,6 +26,15 @@ namespace airdrop {
 
 inline constexpr uint32_t kCheckpointMagic = 0x4B434441;  // "ADCK" in the file (little endian)
 inline constexpr uint32_t kCheckpointFormatVersion = 1;
+
+// Serialises `message` and writes it to `path` atomically
+// (common/base/file_io.h WriteFileAtomic, which also says what
+// `previous_path` does). Fails naming `path`.
+Status WriteBinaryProto(const std::string& path, const google::protobuf::Message& message,
+                        const std::string& previous_path = "");
+// Reads `path` into *message. Fails naming the file if it cannot be read or
+// does not parse as a message of that type.
+Status ReadBinaryProto(const std::string& path, google::protobuf::Message* message);
 
 // CRC-32C (Castagnoli polynomial, reflected), as in iSCSI and LevelDB.
 uint32_t Crc32c(std::string_view bytes);

@@ -19,8 +19,8 @@ add_executable(best_policy_test best_policy_test.cc)
 target_link_libraries(best_policy_test PRIVATE airdrop_learner GTest::gtest_main airdrop_options)
 gtest_discover_tests(best_policy_test PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
-# Checkpoints and resuming (issue "Step 4").
-foreach(_test ddpg_checkpoint_test training_log_resume_test learner_loop_test)
+# Checkpoints and resuming, and the run folder's files.
+foreach(_test ddpg_checkpoint_test training_log_resume_test learner_loop_test run_artifacts_test)
   add_executable(${_test} ${_test}.cc)
   target_link_libraries(${_test} PRIVATE airdrop_learner GTest::gtest_main airdrop_options)
   gtest_discover_tests(${_test} PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
