@@ -1,5 +1,5 @@
-# airdrop-spy: a thin main over airdrop_dds_spy (options, formatting, the app),
-# which the tests link too.
+# airdrop-spy: a thin main over airdrop_dds_spy (options, formatting, the
+# spy and its app object), which the tests link too.
 
 # airdrop_fastdds_statistics_types: the types of Fast DDS's statistics topics
 # (_fastdds_statistics_*), for airdrop-spy --statistics. Debian's
@@ -40,7 +40,9 @@ target_compile_options(airdrop_fastdds_statistics_types PRIVATE -w)
 set_target_properties(airdrop_fastdds_statistics_types PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 add_library(airdrop_dds_spy
+  app.cc
   format.cc
+  options.cc
   spy.cc
   statistics.cc)
 target_include_directories(airdrop_dds_spy PUBLIC ${PROJECT_SOURCE_DIR})

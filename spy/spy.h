@@ -3,21 +3,11 @@
 // a sample count or a duration is reached. It reads all of kAllTopics,
 // including the replay's flow-control acknowledgements (airdrop/acks).
 //
-// Partitions: every run's endpoints live in partition "airdrop.<run_id>"
-// (common/dds/participant.h RunPartition). By default the spy joins
-// {"*", ""}: "*" matches every named partition (every run), and "" is needed
-// as well because Fast DDS 2.9 matches a writer of the default partition (no
-// partition at all) only with a reader that lists the empty partition
-// literally; "*" alone does not match it (seen by experiment, and so is
-// EDP::valid_matching's code). --run-id ID joins the one partition of run ID
-// (and announces ID, role "monitor", in the discovery data); --partition P
-// (repeatable) joins the given names or fnmatch patterns instead.
-//
-// --secure: DDS Security with the "monitor" identity of a folder made by
-// deploy/security/make_security.sh (--security-dir, default
-// DefaultSecurityDir()); its permissions let it read every airdrop/* topic in
-// any partition and write nothing. A missing file is reported by
-// CheckSecurityFiles before any DDS entity exists.
+// Every run's endpoints live in partition "airdrop.<run_id>"
+// (common/dds/participant.h RunPartition); which partitions the spy joins,
+// and its other options, are spy/options.h's. With --secure, the "monitor"
+// identity's permissions let it read every airdrop/* topic in any partition
+// and write nothing.
 //
 // It never slows the system it watches: lossless topics (profiles "lossless"
 // and "transitions"), episodes and acks are read with the BEST_EFFORT
@@ -44,15 +34,9 @@
 #include <cstdint>
 #include <iosfwd>
 #include <memory>
-#include <optional>
-#include <string>
-#include <string_view>
 #include <vector>
 
-#include "common/base/status.h"
-#include "common/dds/topics.h"
-#include "common/runtime/network_options.h"
-#include "spy/format.h"
+#include "spy/options.h"
 
 namespace eprosima::fastdds::dds {
 class GuardCondition;
@@ -65,52 +49,6 @@ class Participant;
 namespace airdrop::dds::spy {
 
 class StatisticsMonitor;
-
-struct SpyOptions {
-  int domain_id = -1;
-  Format format = Format::kText;
-  std::optional<std::uint64_t> count;  // stop after this many samples in total
-  std::optional<double> duration_s;    // stop after this many seconds
-  // Default: all of kAllTopics; with --statistics, none unless named.
-  std::vector<const TopicSpec*> topics;
-  std::string qos_file;  // empty: ResolveQosFile's default
-  std::string run_id;    // --run-id: announced, and its partition joined
-  // The partitions joined, always explicit after ParseArgs: RunPartition(run_id)
-  // with --run-id, the --partition values, else kDefaultPartitions.
-  std::vector<std::string> partitions;
-  bool secure = false;       // --secure or --security-dir
-  std::string security_dir;  // with secure: the folder (default DefaultSecurityDir())
-  // --transport, --discovery-server (joined as a SUPER_CLIENT), --peers.
-  NetworkOptions network = [] {
-    NetworkOptions n;
-    n.monitor = true;
-    return n;
-  }();
-  bool statistics = false;      // --statistics: summarise Fast DDS's statistics topics
-  double stats_period_s = 5.0;  // --stats-period: seconds between two summaries
-  bool help = false;            // --help given: print Usage(), run nothing
-  bool version = false;         // --version given: print it, run nothing
-  int log_level = -1;           // --log-level as spdlog's level; -1: the default
-};
-
-// The partitions joined without --run-id or --partition: every run ("*")
-// and writers of the default partition ("", see above).
-inline const std::vector<std::string> kDefaultPartitions{"*", ""};
-
-// The identity the spy uses with --secure.
-inline constexpr std::string_view kSpyRole = "monitor";
-
-// The --help text.
-std::string Usage();
-
-// Parses argv (argv[0] is the program name). An error names the offending
-// flag, value or topic.
-StatusOr<SpyOptions> ParseArgs(int argc, const char* const* argv);
-
-// With options.secure, checks that options.security_dir holds every file of
-// the "monitor" identity; the error names the missing or unreadable file.
-// Ok without --secure.
-Status CheckSecurityFiles(const SpyOptions& options);
 
 class Spy {
  public:

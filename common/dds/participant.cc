@@ -163,14 +163,7 @@ ParticipantOptions MemberOptions(const ProcessOptions& process, const std::strin
 std::string RunPartition(const std::string& run_id) { return "airdrop." + run_id; }
 
 std::string RunIdError(const std::string& run_id) {
-  if (run_id.size() > 64) return "run id '" + run_id + "' is longer than 64 characters";
-  for (char c : run_id) {
-    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.')) {
-      return "run id '" + run_id + "' has the character '" + std::string(1, c) +
-             "'; use letters, digits, '_', '-' and '.'";
-    }
-  }
-  return "";
+  return run_id.empty() ? "" : RunIdProblem(run_id);
 }
 
 // Feeds the roster from discovery. Fast DDS calls it from its own threads.

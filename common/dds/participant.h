@@ -34,7 +34,7 @@ namespace airdrop::dds {
 // The DDS partition of run `run_id`: every publisher and subscriber of the
 // run's processes is in it. Tools join with this name or "*".
 std::string RunPartition(const std::string& run_id);
-// Checks a run id: 1..64 characters of [A-Za-z0-9_.-]. Empty = fine.
+// Checks a run id (common/runtime/process_options.h RunIdProblem); empty = fine.
 std::string RunIdError(const std::string& run_id);
 
 // How a process joins a run (all optional: the defaults make a participant

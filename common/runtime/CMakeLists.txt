@@ -7,6 +7,7 @@ add_library(airdrop_runtime STATIC
   network_options.cc
   pause_clock.cc
   peer_tracker.cc
+  process_options.cc
   process_summary.cc
   run_roster.cc
   shutdown.cc)

@@ -3,11 +3,12 @@
 #include <google/protobuf/text_format.h>
 #include <spdlog/spdlog.h>
 
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
+#include <optional>
 
+#include "common/base/parse.h"
+#include "common/base/strings.h"
 #include "common/config/config.h"
 
 #ifndef AIRDROP_VERSION
@@ -47,59 +48,72 @@ FlagParser::FlagParser(std::string program, std::string summary)
 void FlagParser::AddValue(const std::string& name, const std::string& value_name,
                           const std::string& help,
                           std::function<Status(const std::string&)> on_value) {
+  AIRDROP_CHECK(flags_.count(name) == 0);
   flags_[name] = {value_name, help, std::move(on_value), nullptr};
   order_.push_back(name);
 }
 
 void FlagParser::AddSwitch(const std::string& name, const std::string& help,
                            std::function<void()> on_set) {
+  AIRDROP_CHECK(flags_.count(name) == 0);
   flags_[name] = {"", help, nullptr, std::move(on_set)};
   order_.push_back(name);
 }
 
-void FlagParser::AllowPositional(const std::string& name, const std::string& help) {
-  allow_positional_ = true;
+void FlagParser::AllowPositional(const std::string& name, const std::string& help,
+                                 std::function<Status(const std::string&)> on_value) {
   positional_name_ = name;
   positional_help_ = help;
+  on_positional_ = std::move(on_value);
+}
+
+void FlagParser::SetHelp(const std::string& name, const std::string& help) {
+  auto it = flags_.find(name);
+  AIRDROP_CHECK(it != flags_.end());
+  it->second.help = help;
 }
 
 std::string FlagParser::Usage() const {
-  std::string u = "usage: " + program_ + " [flags]" +
-                  (allow_positional_ ? " [" + positional_name_ + " ...]" : "") + "\n" + summary_ +
-                  "\n\nflags:\n";
+  constexpr size_t kHelpColumn = 29;
+  const auto line = [&](std::string left, const std::string& help) {
+    // A name too long for its column keeps one space before the help.
+    if (left.size() + 1 < kHelpColumn) left.resize(kHelpColumn - 1, ' ');
+    left += ' ';
+    for (char c : help) {
+      left += c;
+      if (c == '\n') left.append(kHelpColumn, ' ');
+    }
+    return left + "\n";
+  };
+  const bool positional = static_cast<bool>(on_positional_);
+  std::string u =
+      "usage: " + program_ + " " +
+      (!synopsis_.empty() ? synopsis_
+                          : "[flags]" + (positional ? " [" + positional_name_ + " ...]" : "")) +
+      "\n" + summary_ + "\n\nflags:\n";
   for (const std::string& name : order_) {
     const Flag& f = flags_.at(name);
-    std::string left = "  --" + name + (f.value_name.empty() ? "" : " " + f.value_name);
-    if (left.size() < 28) left.resize(28, ' ');
-    u += left + " " + f.help + "\n";
+    u += line("  --" + name + (f.value_name.empty() ? "" : " " + f.value_name), f.help);
   }
-  u += "  --version                  print the version and exit\n";
-  u += "  --help                     print this help and exit\n";
-  if (allow_positional_) u += "\n" + positional_name_ + ": " + positional_help_ + "\n";
+  u += line("  --version", "print the version and exit");
+  u += line("  --help", "print this help and exit");
+  if (positional) u += "\n" + positional_name_ + ": " + positional_help_ + "\n";
   return u;
 }
 
-bool FlagParser::Parse(int argc, char** argv, int* exit_code) {
+StatusOr<FlagParser::Request> FlagParser::ParseArgs(int argc, const char* const* argv) {
   for (int i = 1; i < argc; ++i) {
-    std::string arg = argv[i];
-    if (arg == "--help" || arg == "-h") {
-      std::fputs(Usage().c_str(), stdout);
-      *exit_code = 0;
-      return false;
-    }
-    if (arg == "--version") {
-      std::printf("%s %s\n", program_.c_str(), Version());
-      *exit_code = 0;
-      return false;
+    const std::string arg = argv[i];
+    if (arg == "--help" || arg == "-h") return Request::kHelp;
+    if (arg == "--version") return Request::kVersion;
+    if (arg.size() > 1 && arg[0] == '-' && arg[1] != '-') {
+      return Status::Error("unknown flag '" + arg + "' (see --help)");
     }
     if (arg.rfind("--", 0) != 0) {
-      if (!allow_positional_) {
-        std::fprintf(stderr, "%s: unexpected argument \"%s\" (see --help)\n", program_.c_str(),
-                     arg.c_str());
-        *exit_code = 2;
-        return false;
+      if (!on_positional_) {
+        return Status::Error("unexpected argument '" + arg + "' (see --help)");
       }
-      positional_.push_back(arg);
+      if (Status s = on_positional_(arg); !s.ok()) return s;
       continue;
     }
     std::string name = arg.substr(2), value;
@@ -111,60 +125,53 @@ bool FlagParser::Parse(int argc, char** argv, int* exit_code) {
     }
     auto it = flags_.find(name);
     if (it == flags_.end()) {
-      std::fprintf(stderr, "%s: unknown flag --%s (see --help)\n", program_.c_str(), name.c_str());
-      *exit_code = 2;
-      return false;
+      return Status::Error("unknown flag '--" + name + "' (see --help)");
     }
     Flag& f = it->second;
     if (f.on_set) {
-      if (has_value) {
-        std::fprintf(stderr, "%s: flag --%s takes no value\n", program_.c_str(), name.c_str());
-        *exit_code = 2;
-        return false;
-      }
+      if (has_value) return Status::Error("flag '--" + name + "' takes no value");
       f.on_set();
       continue;
     }
     if (!has_value) {
       if (i + 1 >= argc) {
-        std::fprintf(stderr, "%s: flag --%s needs a value (%s)\n", program_.c_str(), name.c_str(),
-                     f.value_name.c_str());
-        *exit_code = 2;
-        return false;
+        return Status::Error("flag '--" + name + "' needs a value (" + f.value_name + ")");
       }
       value = argv[++i];
     }
     if (Status s = f.on_value(value); !s.ok()) {
-      std::fprintf(stderr, "%s: --%s %s: %s\n", program_.c_str(), name.c_str(), value.c_str(),
-                   s.message().c_str());
-      *exit_code = 2;
-      return false;
+      return Status::Error("bad --" + name + " '" + value + "': " + s.message());
     }
   }
-  return true;
+  return Request::kRun;
+}
+
+int FlagParser::Print(const StatusOr<Request>& request) const {
+  if (!request.ok()) {
+    std::fprintf(stderr, "%s: %s\n", program_.c_str(), request.status().message().c_str());
+    return 2;
+  }
+  if (*request == Request::kHelp) std::fputs(Usage().c_str(), stdout);
+  if (*request == Request::kVersion) std::printf("%s %s\n", program_.c_str(), Version());
+  return 0;
+}
+
+bool FlagParser::Parse(int argc, char** argv, int* exit_code) {
+  const StatusOr<Request> request = ParseArgs(argc, argv);
+  if (request.ok() && *request == Request::kRun) return true;
+  *exit_code = Print(request);
+  return false;
 }
 
 StatusOr<long long> ParseInt(const std::string& text, long long min, long long max) {
-  if (text.empty()) return Status::Error("empty value, expected an integer");
-  char* end = nullptr;
-  errno = 0;
-  const long long v = std::strtoll(text.c_str(), &end, 10);
-  if (errno != 0 || end == text.c_str() || *end != '\0') return Status::Error("not an integer");
-  if (v < min || v > max) {
-    return Status::Error("must be in [" + std::to_string(min) + ", " + std::to_string(max) + "]");
-  }
-  return v;
+  return ParseNumberIn<long long>(text, min, max);
 }
 
 StatusOr<double> ParseDouble(const std::string& text) {
   if (text.empty()) return Status::Error("empty value, expected a number");
-  char* end = nullptr;
-  errno = 0;
-  const double v = std::strtod(text.c_str(), &end);
-  if (errno != 0 || end == text.c_str() || *end != '\0' || !std::isfinite(v)) {
-    return Status::Error("not a finite number");
-  }
-  return v;
+  const std::optional<double> v = ParseNumber<double>(text);
+  if (!v || !std::isfinite(*v)) return Status::Error("not a finite number");
+  return *v;
 }
 
 void RunFlags::Register(FlagParser* parser) {
@@ -183,7 +190,9 @@ void RunFlags::Register(FlagParser* parser) {
                      overrides_.push_back(v);
                      return Status::Ok();
                    });
-  parser->AddValue("task", "turn_round|guidance|drop", "the task (default turn_round)",
+  parser->AddValue("task", "turn_round|guidance|drop",
+                   "the task (default " + config::TaskName(kDefaultTask) +
+                       ", unless the --config file names one)",
                    [this](const std::string& v) {
                      auto t = config::ParseTask(v);
                      if (!t.ok()) return t.status();
@@ -229,24 +238,15 @@ int PrintCheckedConfig(const config::RunConfig& cfg, const char* program) {
 }
 
 void ProcessFlags::Register(FlagParser* parser, const std::string& out_help) {
-  parser->AddValue("domain", "D", "DDS domain id (0..232, default 0)",
-                   [this](const std::string& v) {
-                     auto n = ParseInt(v, 0, 232);
-                     if (!n.ok()) return n.status();
-                     options.domain = static_cast<int>(*n);
-                     return Status::Ok();
-                   });
-  parser->AddValue("qos", "FILE", "Fast DDS XML QoS profiles (default deploy/qos/airdrop_qos.xml)",
-                   [this](const std::string& v) {
-                     options.qos_file = v;
-                     return Status::Ok();
-                   });
+  RegisterDomainFlag(parser, &options.domain);
+  RegisterQosFlag(parser, &options.qos_file);
   parser->AddValue("out", "DIR", out_help, [this](const std::string& v) {
     options.out_dir = v;
     return Status::Ok();
   });
   parser->AddValue("peer-timeout", "SEC",
-                   "exit non-zero when a peer it needs is missing this long (default 300)",
+                   "exit non-zero when a peer it needs is missing this long (default " +
+                       strings::Format(ProcessOptions{}.peer_timeout_s) + ")",
                    [this](const std::string& v) {
                      auto x = ParseDouble(v);
                      if (!x.ok()) return x.status();
@@ -256,38 +256,92 @@ void ProcessFlags::Register(FlagParser* parser, const std::string& out_help) {
                    });
   parser->AddSwitch("resume", "continue the run in --out from its last checkpoint",
                     [this] { options.resume = true; });
+  RegisterRunIdFlag(parser, &options.run_id);
+  RegisterSecurityFlags(parser, &options.secure, &options.security_dir);
+  RegisterNetworkFlags(parser, &options.network);
+  parser->AddSwitch("print-flags",
+                    "print the value of every run and process flag (given, else its default) as "
+                    "name=value lines and exit without running",
+                    [this] { print_flags = true; });
+}
+
+int PrintFlags(const config::RunConfig& cfg, const ProcessOptions& process) {
+  const auto flag = [](const char* name, const std::string& value) {
+    std::printf("%s=%s\n", name, value.c_str());
+  };
+  const auto boolean = [](bool b) { return std::string(b ? "true" : "false"); };
+  flag("task", config::TaskName(cfg.task()));
+  flag("replay", cfg.replay().prioritized() ? "per" : "uniform");
+  flag("seed", std::to_string(cfg.seed()));
+  flag("episodes", std::to_string(cfg.schedule().episodes()));
+  flag("domain", std::to_string(process.domain));
+  flag("qos", process.qos_file);
+  flag("out", process.out_dir);
+  flag("peer-timeout", strings::Format(process.peer_timeout_s));
+  flag("resume", boolean(process.resume));
+  flag("run-id", process.run_id);
+  flag("secure", boolean(process.secure));
+  flag("security-dir", process.security_dir);
+  flag("transport", TransportName(process.network.transport));
+  flag("discovery-server", process.network.discovery_server);
+  flag("peers", strings::Join(process.network.peers, ","));
+  flag("statistics", boolean(process.network.statistics));
+  return 0;
+}
+
+void RegisterDomainFlag(FlagParser* parser, int* domain) {
+  parser->AddValue("domain", "D", "DDS domain id (0..232, default 0)",
+                   [domain](const std::string& v) {
+                     auto n = ParseInt(v, 0, 232);
+                     if (!n.ok()) return n.status();
+                     *domain = static_cast<int>(*n);
+                     return Status::Ok();
+                   });
+}
+
+void RegisterQosFlag(FlagParser* parser, std::string* qos_file) {
+  parser->AddValue("qos", "FILE",
+                   "Fast DDS XML profiles (default: FASTRTPS_DEFAULT_PROFILES_FILE,\nelse the "
+                   "installed or source-tree deploy/qos/airdrop_qos.xml)",
+                   [qos_file](const std::string& v) {
+                     *qos_file = v;
+                     return Status::Ok();
+                   });
+}
+
+void RegisterRunIdFlag(FlagParser* parser, std::string* run_id) {
   parser->AddValue(
       "run-id", "ID",
       "the run this process belongs to (default 'default'): its DDS partition is airdrop.ID, "
       "and samples from outside the run are ignored",
-      [this](const std::string& v) {
-        if (v.empty() || v.size() > 64 ||
-            v.find_first_not_of(
-                "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_.-") !=
-                std::string::npos) {
-          return Status::Error("expected 1..64 characters of letters, digits, '_', '-', '.'");
+      [run_id](const std::string& v) {
+        if (const std::string problem = RunIdProblem(v); !problem.empty()) {
+          return Status::Error(problem);
         }
-        options.run_id = v;
+        *run_id = v;
         return Status::Ok();
       });
+}
+
+void RegisterSecurityFlags(FlagParser* parser, bool* secure, std::string* security_dir) {
   parser->AddSwitch(
       "secure",
       "DDS Security: authenticate (PKI-DH), check permissions, encrypt (AES-GCM); identities "
       "from --security-dir",
-      [this] { options.secure = true; });
+      [secure] { *secure = true; });
   parser->AddValue(
       "security-dir", "DIR",
       "identities, governance and permissions made by deploy/security/make_security.sh "
       "(default $AIRDROP_SECURITY_DIR, else deploy/security/pki); implies --secure",
-      [this](const std::string& v) {
-        options.security_dir = v;
-        options.secure = true;
+      [secure, security_dir](const std::string& v) {
+        if (v.empty()) return Status::Error("want a folder");
+        *security_dir = v;
+        *secure = true;
         return Status::Ok();
       });
-  RegisterNetworkFlags(parser, &options.network);
 }
 
-void RegisterNetworkFlags(FlagParser* parser, NetworkOptions* network) {
+void RegisterTransportFlags(FlagParser* parser, NetworkOptions* network) {
   parser->AddValue(
       "transport", "KIND",
       "shm+udp (default: shared memory to processes on this host, UDPv4 to other hosts) or udp "
@@ -318,6 +372,10 @@ void RegisterNetworkFlags(FlagParser* parser, NetworkOptions* network) {
         network->peers.push_back(v);
         return Status::Ok();
       });
+}
+
+void RegisterNetworkFlags(FlagParser* parser, NetworkOptions* network) {
+  RegisterTransportFlags(parser, network);
   parser->AddSwitch(
       "statistics",
       "publish Fast DDS's statistics topics (_fastdds_statistics_*: latency, throughput, resent "
@@ -326,7 +384,16 @@ void RegisterNetworkFlags(FlagParser* parser, NetworkOptions* network) {
 }
 
 StatusOr<config::RunConfig> RunFlags::Build() const {
-  return config::BuildConfig(config_file_, task_, overrides_);
+  config::Task task = task_;
+  if (task == config::TASK_UNSPECIFIED) {
+    // The file's own task wins over the default (a --set task=... wins over
+    // both, as every override does); a file that does not load fails below.
+    const StatusOr<config::RunConfig> file = config_file_.empty()
+                                                 ? StatusOr<config::RunConfig>(config::RunConfig())
+                                                 : config::LoadConfigFile(config_file_);
+    if (file.ok() && !file->has_task()) task = kDefaultTask;
+  }
+  return config::BuildConfig(config_file_, task, overrides_);
 }
 
 StatusOr<config::RunConfig> RunFlags::ApplyToSaved(const config::RunConfig& saved) const {

@@ -5,7 +5,7 @@
 // a missing peer. One struct, embedded as `process` in each app's options
 // (ActorOptions, LearnerOptions, ReplayServiceOptions), and filled by one
 // set of flags (cli::ProcessFlags, common/runtime/cli.h).
-// Value type; no synchronisation.
+// Value type; no synchronisation. RunIdProblem is a pure function.
 #pragma once
 
 #include <string>
@@ -25,5 +25,11 @@ struct ProcessOptions {
   std::string security_dir;        // empty with secure: dds::DefaultSecurityDir()
   NetworkOptions network;          // transports, discovery, statistics
 };
+
+// Why `run_id` cannot name a run, or "" if it can: a run id is 1..64
+// letters, digits, '_', '-' and '.', so that it fits a DDS partition name
+// (airdrop.<run_id>) and a file name. The reason names the culprit, e.g.
+// "run id 'run/1' has the character '/'; use letters, digits, '_', '-' and '.'".
+std::string RunIdProblem(const std::string& run_id);
 
 }  // namespace airdrop

@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 #include <spdlog/spdlog.h>
 
+#include <fstream>
+#include <initializer_list>
 #include <string>
 #include <utility>
 #include <vector>
@@ -150,6 +152,109 @@ TEST(Cli, SavedPolicyRefusesAnotherTaskTrainingOnlyFlagsAndAnotherObservation) {
     ASSERT_FALSE(cfg.ok()) << args.back();
     EXPECT_NE(cfg.status().message().find(expected), std::string::npos)
         << args.back() << ": " << cfg.status().message();
+  }
+}
+
+// One default task for every program (README: the main job trains guidance).
+TEST(Cli, TaskDefaultsToGuidanceUnlessTheConfigFileNamesOne) {
+  const std::string with_task = ::testing::TempDir() + "cli_test_drop.cfg";
+  const std::string without_task = ::testing::TempDir() + "cli_test_seed.cfg";
+  std::ofstream(with_task) << "task: DROP\n";
+  std::ofstream(without_task) << "seed: 9\n";
+  const std::vector<std::pair<std::vector<std::string>, config::Task>> cases = {
+      {{}, config::GUIDANCE},
+      {{"--config", with_task}, config::DROP},
+      {{"--config", without_task}, config::GUIDANCE},
+      {{"--set", "task=turn_round"}, config::TURN_ROUND},
+      {{"--config", with_task, "--task", "turn_round"}, config::TURN_ROUND},
+  };
+  for (const auto& [flags, task] : cases) {
+    FlagParser parser("prog", "a test");
+    RunFlags run;
+    run.Register(&parser);
+    std::vector<std::string> args{"prog"};
+    args.insert(args.end(), flags.begin(), flags.end());
+    ASSERT_EQ(ParseArgs(parser, args), -1);
+    auto cfg = run.Build();
+    ASSERT_TRUE(cfg.ok()) << cfg.status().message();
+    EXPECT_EQ(cfg->task(), task) << (flags.empty() ? "no flags" : flags.back());
+    EXPECT_NE(parser.Usage().find("(default guidance"), std::string::npos) << parser.Usage();
+  }
+}
+
+TEST(Cli, UsageErrorsNameTheFlagAndTheValue) {
+  FlagParser parser("prog", "a test");
+  ProcessFlags process;
+  process.Register(&parser, "output");
+  const auto error = [&](std::initializer_list<const char*> args) {
+    std::vector<const char*> argv{"prog"};
+    for (const char* arg : args) argv.push_back(arg);
+    auto parsed = parser.ParseArgs(static_cast<int>(argv.size()), argv.data());
+    return parsed.ok() ? std::string("(parsed)") : parsed.status().message();
+  };
+  EXPECT_EQ(error({"--domain", "999"}), "bad --domain '999': must be in [0, 232]");
+  EXPECT_EQ(error({"--domain"}), "flag '--domain' needs a value (D)");
+  EXPECT_EQ(error({"--resume=yes"}), "flag '--resume' takes no value");
+  EXPECT_EQ(error({"--bogus"}), "unknown flag '--bogus' (see --help)");
+  EXPECT_EQ(error({"-v"}), "unknown flag '-v' (see --help)");
+  EXPECT_EQ(error({"extra"}), "unexpected argument 'extra' (see --help)");
+  EXPECT_EQ(error({"--security-dir="}), "bad --security-dir '': want a folder");
+  EXPECT_NE(error({"--run-id", "run/1"}).find("has the character '/'"), std::string::npos);
+  EXPECT_EQ(error({"--domain=3", "--run-id", "r1"}), "(parsed)");
+  EXPECT_EQ(process.options.domain, 3);
+  EXPECT_EQ(process.options.run_id, "r1");
+}
+
+TEST(Cli, HelpContinuesAFlagsHelpUnderItsColumn) {
+  FlagParser parser("prog", "a test");
+  parser.AddSwitch("two-lines", "first line\nsecond line", [] {});
+  parser.SetSynopsis("--two-lines");
+  const std::string usage = parser.Usage();
+  EXPECT_EQ(usage.rfind("usage: prog --two-lines\n", 0), 0u) << usage;
+  EXPECT_NE(usage.find("  --two-lines                first line\n"
+                       "                             second line\n"),
+            std::string::npos)
+      << usage;
+  parser.SetHelp("two-lines", "one line");
+  EXPECT_NE(parser.Usage().find("  --two-lines                one line\n"), std::string::npos);
+}
+
+// What deploy/lib/cluster.sh reads instead of keeping defaults of its own.
+TEST(Cli, PrintFlagsGivesEveryFlagsValueAndRunsNothing) {
+  FlagParser parser("prog", "a test");
+  RunFlags run;
+  run.Register(&parser);
+  ProcessFlags process;
+  process.Register(&parser, "output");
+  struct Options {
+    ProcessOptions process;
+  } options;
+  options.process.out_dir = "runs/default-out";
+  std::vector<std::string> args = {"prog",    "--print-flags", "--domain", "3",       "--replay",
+                                   "uniform", "--peers",       "10.0.0.1", "--peers", "10.0.0.2"};
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  bool ran = false;
+  testing::internal::CaptureStdout();
+  const int code = ParseAndRun(parser, run, process, options, static_cast<int>(argv.size()),
+                               argv.data(), "prog", [&](const config::RunConfig&, const Options&) {
+                                 ran = true;
+                                 return 1;
+                               });
+  const std::string printed = testing::internal::GetCapturedStdout();
+  EXPECT_EQ(code, 0);
+  EXPECT_FALSE(ran);
+  const auto guidance = config::DefaultConfig(config::GUIDANCE);
+  for (const std::string& line :
+       {std::string("task=guidance"), std::string("replay=uniform"),
+        "seed=" + std::to_string(guidance.seed()),
+        "episodes=" + std::to_string(guidance.schedule().episodes()), std::string("domain=3"),
+        std::string("out=runs/default-out"), std::string("peer-timeout=300"),
+        std::string("run-id=default"), std::string("secure=false"),
+        std::string("transport=shm+udp"), std::string("peers=10.0.0.1,10.0.0.2"),
+        std::string("statistics=false")}) {
+    EXPECT_NE(printed.find(line + "\n"), std::string::npos) << line << " missing from:\n"
+                                                            << printed;
   }
 }
 
