@@ -19,7 +19,8 @@
 # the run. --secure turns on DDS Security (deploy/security/make_security.sh
 # makes the identities in --security-dir on first use). The same pieces
 # (deploy/lib/cluster.sh) run one host's share of a run spread over several
-# hosts: deploy/run_node.sh.
+# hosts: deploy/run_node.sh. A flag not given takes the programs' default
+# (`airdrop-learner --print-flags` lists them); --actors is 2.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cluster_program=run_local.sh
@@ -28,7 +29,7 @@ source "$root/deploy/lib/cluster.sh"
 
 cluster_defaults
 resume_dir=""
-usage() { sed -n '2,22p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,24p' "$0" | sed 's/^# \{0,1\}//'; }
 die() { cluster_die "$@"; }
 parse() {
   while [[ $# -gt 0 ]]; do
@@ -58,6 +59,7 @@ cluster_check
 if [[ -z "$run_id" ]]; then
   run_id="r$(date +%Y%m%d-%H%M%S)-$(od -An -N4 -tx4 /dev/urandom | tr -d ' ')"
 fi
+cluster_resolve
 out="${out:-runs/${task}-${replay}-a${actors}-s${seed}}"
 cluster_prepare
 

@@ -25,7 +25,8 @@
 # every host of the run, this one included) is given. --transport udp
 # leaves out shared memory (e.g. hosts emulated by network namespaces that
 # share /dev/shm). --resume continues from the checkpoints in DIR;
-# without it DIR's earlier results are removed.
+# without it DIR's earlier results are removed. A flag not given takes the
+# programs' default (`airdrop-learner --print-flags` lists them).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cluster_program=run_node.sh
@@ -34,7 +35,7 @@ source "$root/deploy/lib/cluster.sh"
 
 cluster_defaults
 role="" first_index=0 resume=0 actors_given=0
-usage() { sed -n '2,28p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,30p' "$0" | sed 's/^# \{0,1\}//'; }
 die() { cluster_die "$@"; }
 while [[ $# -gt 0 ]]; do
   if cluster_flag "$@"; then shift "$shift_by"; continue; fi
@@ -52,7 +53,8 @@ case "$role" in replay|learner|actors|discovery) ;; *) die "--role must be repla
 cluster_check
 
 if [[ "$role" == discovery ]]; then
-  [[ -n "$discovery_server" ]] || die "--role discovery needs --discovery-server HOST:PORT (this host's address)"
+  # fastdds's flags, not the programs': checked here.
+  [[ "$discovery_server" =~ ^[^:,]+:[0-9]{1,5}$ ]] || die "--role discovery needs --discovery-server HOST:PORT (this host's address)"
   command -v fastdds >/dev/null || die "fastdds (Debian package fastdds-tools) is not installed"
   host="${discovery_server%:*}" port="${discovery_server##*:}"
   echo "airdrop: discovery server id 0 at $host:$port"
@@ -64,6 +66,7 @@ fi
 (( actors_given )) && [[ "$role" != actors ]] && die "--actors is for --role actors"
 [[ "$actors" =~ ^[0-9]+$ ]] && (( actors >= 1 && actors <= 64 )) || die "--actors must be an integer in [1, 64], got '$actors'"
 [[ "$first_index" =~ ^[0-9]+$ ]] && (( first_index + actors <= 1024 )) || die "--first-index must be a non-negative integer (index + actors <= 1024), got '$first_index'"
+cluster_resolve
 out="${out:-runs/${run_id}-${role}}"
 cluster_prepare
 if (( ! resume )); then
@@ -85,7 +88,7 @@ cleanup() {
 trap 'echo "run_node.sh: interrupted, stopping ${names[*]} (continue with the same command and --resume)" >&2; exit 130' INT TERM
 trap cleanup EXIT
 
-echo "airdrop: role=$role (${names[*]}) task=$task run=$run_id domain=$domain transport=${transport:-shm+udp} discovery=$( [[ -n "$discovery_server" ]] && echo "server $discovery_server" || { [[ -n "$peers" ]] && echo "peers $peers" || echo multicast; })$( ((secure)) && echo ' secure') out=$out"
+echo "airdrop: role=$role (${names[*]}) task=$task run=$run_id domain=$domain transport=$transport discovery=$( [[ -n "$discovery_server" ]] && echo "server $discovery_server" || { [[ -n "$peers" ]] && echo "peers $peers" || echo multicast; })$( ((secure)) && echo ' secure') out=$out"
 cluster_supervise
 if [[ -n "$failure" ]]; then
   echo "run_node.sh: $failure; stopping ${names[*]}. Logs in $out/logs" >&2

@@ -92,7 +92,7 @@ int main(int argc, char** argv) {
                   });
   parser.AddValue(
       "baseline", "proportional|dubins",
-      "evaluate a reference controller instead (needs --task): the proportional "
+      "evaluate a reference controller instead, on --task's task: the proportional "
       "heading controller (SPEC 5), or for drop the Dubins planner (SPEC 6); a "
       "baseline decides every step (agent.action_repeat is the learned agent's)",
       [&](const std::string& v) {

@@ -8,14 +8,22 @@
 #
 # Sourced, not run. The caller sets `root`, calls cluster_defaults, feeds
 # each argument to cluster_flag (which returns 1 for a flag it does not
-# know), calls cluster_check, cluster_prepare, then cluster_supervise NAMES...
+# know), calls cluster_check, cluster_resolve, sets `out`, calls
+# cluster_prepare, then cluster_supervise NAMES...
+#
+# The flags the programs take (--task, --replay, --seed, --domain, ...) have
+# their defaults in the programs only: a flag not given stays empty here
+# until cluster_resolve asks airdrop-learner for its value
+# (--print-flags), which also checks every flag and the configuration.
 
 cluster_die() { echo "${cluster_program:-cluster}: $*" >&2; exit 2; }
 cluster_need() { [[ $# -ge 2 && -n "$2" ]] || cluster_die "$1 needs a value"; }
 
+# The scripts' own flags get their defaults; the programs' flags start empty.
 cluster_defaults() {
-  task=guidance actors=2 replay=per seed=1 episodes="" domain=0 out="" config="" build=1
-  max_restarts=5 peer_timeout=300 run_id="" secure=0 security_dir=""
+  actors=2 max_restarts=5 build=1
+  task="" replay="" seed="" episodes="" domain="" out="" config=""
+  peer_timeout="" run_id="" secure=0 security_dir=""
   transport="" discovery_server="" peers="" statistics=0
   sets=()
 }
@@ -48,19 +56,61 @@ cluster_flag() {
   return 0
 }
 
+# Checks the scripts' own flags; the programs check theirs (cluster_resolve).
 cluster_check() {
-  [[ "$task" == turn_round || "$task" == guidance || "$task" == drop ]] || cluster_die "--task must be turn_round, guidance or drop, got '$task'"
-  [[ "$replay" == per || "$replay" == uniform ]] || cluster_die "--replay must be per or uniform, got '$replay'"
-  [[ "$seed" =~ ^[0-9]+$ ]] || cluster_die "--seed must be a non-negative integer, got '$seed'"
-  [[ -z "$episodes" || "$episodes" =~ ^[1-9][0-9]*$ ]] || cluster_die "--episodes must be a positive integer, got '$episodes'"
-  [[ "$domain" =~ ^[0-9]+$ ]] && (( domain <= 232 )) || cluster_die "--domain must be an integer in [0, 232], got '$domain'"
   [[ "$max_restarts" =~ ^[0-9]+$ ]] || cluster_die "--max-restarts must be a non-negative integer, got '$max_restarts'"
-  [[ "$peer_timeout" =~ ^[0-9]+([.][0-9]+)?$ ]] || cluster_die "--peer-timeout must be a positive number of seconds, got '$peer_timeout'"
-  [[ -z "$config" || -f "$config" ]] || cluster_die "--config file '$config' does not exist"
-  [[ -z "$run_id" || "$run_id" =~ ^[A-Za-z0-9_.-]{1,64}$ ]] || cluster_die "--run-id must be 1..64 characters of letters, digits, '_', '-', '.', got '$run_id'"
-  [[ -z "$transport" || "$transport" == shm+udp || "$transport" == udp ]] || cluster_die "--transport must be shm+udp or udp, got '$transport'"
-  [[ -z "$discovery_server" || "$discovery_server" =~ ^[^:,]+:[0-9]{1,5}$ ]] || cluster_die "--discovery-server must be HOST:PORT, got '$discovery_server'"
-  [[ -z "$peers" || "$peers" =~ ^[^,]+(,[^,]+)*$ ]] || cluster_die "--peers must be HOST[,HOST...], got '$peers'"
+  return 0
+}
+
+# The programs' flags that were given (or resolved), for airdrop-learner.
+cluster_program_flags() {
+  program_flags=()
+  [[ -n "$task" ]] && program_flags+=(--task "$task")
+  [[ -n "$replay" ]] && program_flags+=(--replay "$replay")
+  [[ -n "$seed" ]] && program_flags+=(--seed "$seed")
+  [[ -n "$episodes" ]] && program_flags+=(--episodes "$episodes")
+  [[ -n "$config" ]] && program_flags+=(--config "$config")
+  program_flags+=("${sets[@]+"${sets[@]}"}")
+  [[ -n "$domain" ]] && program_flags+=(--domain "$domain")
+  [[ -n "$peer_timeout" ]] && program_flags+=(--peer-timeout "$peer_timeout")
+  [[ -n "$run_id" ]] && program_flags+=(--run-id "$run_id")
+  (( secure )) && program_flags+=(--secure)
+  [[ -n "$security_dir" ]] && program_flags+=(--security-dir "$security_dir")
+  [[ -n "$transport" ]] && program_flags+=(--transport "$transport")
+  [[ -n "$discovery_server" ]] && program_flags+=(--discovery-server "$discovery_server")
+  [[ -n "$peers" ]] && program_flags+=(--peers "$peers")
+  (( statistics )) && program_flags+=(--statistics)
+  return 0
+}
+
+# Builds (unless --no-build) and checks the binaries, then asks
+# airdrop-learner what every flag given, and every default, amounts to: it
+# builds the configuration exactly as the run will and exits 2 naming a bad
+# flag or field. Sets task, replay, seed, domain, peer_timeout and
+# transport. Writes nothing.
+cluster_resolve() {
+  if (( build )); then
+    "$root/deploy/install_deps.sh"
+    "$root/deploy/build.sh" release
+  fi
+  bin="${AIRDROP_BIN:-$root/build/release}"
+  local b printed line
+  for b in actor/airdrop-actor replay/airdrop-replay learner/airdrop-learner learner/airdrop-eval; do
+    [[ -x "$bin/$b" ]] || cluster_die "missing $bin/$b: build first (drop --no-build)"
+  done
+  cluster_program_flags
+  printed="$("$bin/learner/airdrop-learner" --print-flags "${program_flags[@]}")" \
+    || cluster_die "invalid flags or configuration"
+  while IFS= read -r line; do
+    case "${line%%=*}" in
+      task) task="${line#*=}" ;;
+      replay) replay="${line#*=}" ;;
+      seed) seed="${line#*=}" ;;
+      domain) domain="${line#*=}" ;;
+      peer-timeout) peer_timeout="${line#*=}" ;;
+      transport) transport="${line#*=}" ;;
+    esac
+  done <<<"$printed"
   return 0
 }
 
@@ -81,27 +131,14 @@ cluster_saved_flags() {
   saved+=("${sets[@]+"${sets[@]}"}")
 }
 
-# Builds (unless --no-build), checks the binaries, validates the
-# configuration and sets run_args / proc_args. Needs `out` set.
+# Sets run_args / proc_args for the resolved flags (cluster_resolve) and
+# makes the folder. Needs `out` set.
 cluster_prepare() {
-  if (( build )); then
-    "$root/deploy/install_deps.sh"
-    "$root/deploy/build.sh" release
-  fi
-  bin="${AIRDROP_BIN:-$root/build/release}"
-  local b
-  for b in actor/airdrop-actor replay/airdrop-replay learner/airdrop-learner learner/airdrop-eval; do
-    [[ -x "$bin/$b" ]] || cluster_die "missing $bin/$b: build first (drop --no-build)"
-  done
   mkdir -p "$out/logs" || cluster_die "cannot create $out"
   run_args=(--task "$task" --replay "$replay" --seed "$seed")
   [[ -n "$episodes" ]] && run_args+=(--episodes "$episodes")
   [[ -n "$config" ]] && run_args+=(--config "$config")
   run_args+=("${sets[@]+"${sets[@]}"}")
-  # Validate the configuration once, before starting anything (the learner's
-  # --check-config builds it exactly as the run will, and prints why not).
-  "$bin/learner/airdrop-learner" --check-config "${run_args[@]}" >/dev/null 2>"$out/logs/check-config.err" \
-    || { cat "$out/logs/check-config.err" >&2; cluster_die "invalid configuration"; }
   export FASTRTPS_DEFAULT_PROFILES_FILE="${FASTRTPS_DEFAULT_PROFILES_FILE:-$root/deploy/qos/airdrop_qos.xml}"
   proc_args=(--domain "$domain" --out "$out" --peer-timeout "$peer_timeout" --run-id "$run_id")
   [[ -n "$transport" ]] && proc_args+=(--transport "$transport")
