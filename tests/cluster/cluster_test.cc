@@ -88,16 +88,9 @@ class ClusterTest : public ::testing::Test {
 
   std::string Path(const std::string& child) const { return *dir_ / child; }
 
-  // deploy/run_local.sh --no-build ARGS with AIRDROP_BIN = this build; its
-  // stdout/stderr go to <dir>/<tag>.out / <tag>.err.
+  // run_local.sh into this test's folder (cluster_util.h RunLocal).
   SpawnOptions RunLocal(const std::vector<std::string>& args, const std::string& tag) const {
-    SpawnOptions o;
-    o.argv = {"/bin/bash", Paths::RunLocal(), "--no-build"};
-    o.argv.insert(o.argv.end(), args.begin(), args.end());
-    o.env["AIRDROP_BIN"] = Paths::BinaryDir();
-    o.stdout_path = Path(tag + ".out");
-    o.stderr_path = Path(tag + ".err");
-    return o;
+    return cluster_test::RunLocal(args, *dir_, tag, Figures::kDrawn);
   }
 
   // One of the cluster's executables started by hand on `domain`.

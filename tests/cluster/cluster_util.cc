@@ -361,6 +361,18 @@ void SkipFigures(SpawnOptions* o, const std::string& shim_dir) {
   o->env["PATH"] = shim_dir + ":" + (path != nullptr ? path : "/usr/bin:/bin");
 }
 
+SpawnOptions RunLocal(const std::vector<std::string>& args, const TempDir& dir,
+                      const std::string& tag, Figures figures) {
+  SpawnOptions o;
+  o.argv = {"/bin/bash", Paths::RunLocal(), "--no-build"};
+  o.argv.insert(o.argv.end(), args.begin(), args.end());
+  o.env["AIRDROP_BIN"] = Paths::BinaryDir();
+  if (figures == Figures::kSkipped) SkipFigures(&o, dir / "no-figures");
+  o.stdout_path = dir / (tag + ".out");
+  o.stderr_path = dir / (tag + ".err");
+  return o;
+}
+
 void CleanSharedMemory() {
   [[maybe_unused]] const int rc =
       std::system("command -v fastdds >/dev/null 2>&1 && fastdds shm clean >/dev/null 2>&1");

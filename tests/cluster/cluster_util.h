@@ -5,6 +5,7 @@
 //  - Child: a spawned process in its own process group, output captured to
 //    files, and always stopped (SIGTERM, then SIGKILL, to the whole group) when
 //    the object dies, so no assertion failure leaves a process behind;
+//  - RunLocal: deploy/run_local.sh's command line for this build;
 //  - small readers: files, report.json (as a google.protobuf.Struct), the
 //    processes' exit summaries, /proc and /dev/shm listings.
 // Test code only; not thread-safe.
@@ -153,6 +154,16 @@ bool ShmMappedByAnyProcess(const std::string& name);
 // `shim_dir` once): run_local.sh's and run_node.sh's figures take seconds on
 // a loaded machine and are not what the tests check.
 void SkipFigures(SpawnOptions* o, const std::string& shim_dir);
+
+// Whether run_local.sh draws its figures (gnuplot: seconds per run on a
+// loaded machine, and not what most tests check).
+enum class Figures { kDrawn, kSkipped };
+
+// deploy/run_local.sh --no-build ARGS with AIRDROP_BIN = this build; its
+// stdout and stderr go to DIR/TAG.out and DIR/TAG.err. kSkipped puts a
+// `gnuplot` that does nothing first in PATH (SkipFigures, in DIR/no-figures).
+SpawnOptions RunLocal(const std::vector<std::string>& args, const TempDir& dir,
+                      const std::string& tag, Figures figures);
 
 // `fastdds shm clean`, quiet; a missing tool is fine.
 void CleanSharedMemory();

@@ -81,16 +81,9 @@ class CycloneInterop : public ::testing::Test {
   // about 3 s of training here), 1 actor, a 100-episode test, this build's
   // executables; gnuplot replaced by a no-op (figures are not the point).
   SpawnOptions Cluster() const {
-    SpawnOptions o;
-    o.argv = {
-        "/bin/bash", Paths::RunLocal(), "--no-build",       "--task",   "turn_round", "--actors",
-        "1",         "--domain",        domain_.str(),      "--run-id", run_id_,      "--out",
-        Path("run"), "--set",           "eval.episodes=100"};
-    o.env["AIRDROP_BIN"] = Paths::BinaryDir();
-    SkipFigures(&o, Path("no-figures"));
-    o.stdout_path = Path("run_local.out");
-    o.stderr_path = Path("run_local.err");
-    return o;
+    return RunLocal({"--task", "turn_round", "--actors", "1", "--domain", domain_.str(), "--run-id",
+                     run_id_, "--out", Path("run"), "--set", "eval.episodes=100"},
+                    *dir_, "run_local", Figures::kSkipped);
   }
 
   DomainLease domain_;

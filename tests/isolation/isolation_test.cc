@@ -87,16 +87,11 @@ class IsolationTest : public ::testing::Test {
   std::string Partition() const { return "airdrop." + run_id_; }
 
   SpawnOptions RunLocal(const std::vector<std::string>& extra) const {
-    SpawnOptions o;
-    o.argv = {"/bin/bash", Paths::RunLocal(), "--no-build",  "--task",   "guidance", "--actors",
-              "2",         "--domain",        domain_.str(), "--run-id", run_id_,    "--out",
-              Path("run"), "--set",           kEpisodes};
-    o.argv.insert(o.argv.end(), extra.begin(), extra.end());
-    o.env["AIRDROP_BIN"] = Paths::BinaryDir();
-    SkipFigures(&o, Path("no-figures"));
-    o.stdout_path = Path("run_local.out");
-    o.stderr_path = Path("run_local.err");
-    return o;
+    std::vector<std::string> args = {"--task",   "guidance",    "--actors", "2",
+                                     "--domain", domain_.str(), "--run-id", run_id_,
+                                     "--out",    Path("run"),   "--set",    kEpisodes};
+    args.insert(args.end(), extra.begin(), extra.end());
+    return cluster_test::RunLocal(args, *dir_, "run_local", Figures::kSkipped);
   }
 
   std::unique_ptr<Child> StartHostile(const std::string& act, const std::vector<std::string>& extra,
