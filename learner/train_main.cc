@@ -1,53 +1,23 @@
 // airdrop-train: PER-DDPG in one process (no DDS), to the episode budget,
 // then the Monte-Carlo test. Writes metrics, policy and report.json, and
 // checkpoints from which `--resume DIR` continues a stopped or crashed run.
+// SIGINT and SIGTERM stop the training (common/runtime/shutdown.h): it
+// checkpoints, tests the policy and exits 130.
 #include <atomic>
-#include <csignal>
 #include <cstdio>
+#include <string>
 
 #include "common/config/config.h"
 #include "common/rl/evaluation.h"
 #include "common/runtime/cli.h"
+#include "common/runtime/shutdown.h"
 #include "learner/local_trainer.h"
 
 namespace {
-std::atomic<bool> g_stop{false};
-void OnSignal(int) { g_stop = true; }
-}  // namespace
 
-int main(int argc, char** argv) {
-  airdrop::cli::FlagParser parser(
-      "airdrop-train", "Trains a UAV policy with PER-DDPG in one process and evaluates it.");
-  airdrop::cli::RunFlags run;
-  run.Register(&parser);
-  std::string out_dir = "runs/train";
-  bool quiet = false;
-  parser.AddValue("out", "DIR", "output folder (default runs/train)", [&](const std::string& v) {
-    out_dir = v;
-    return airdrop::Status::Ok();
-  });
-  parser.AddSwitch("quiet", "print only the final summary", [&] { quiet = true; });
-  std::string resume_dir;
-  parser.AddValue("resume", "DIR",
-                  "continue the run in DIR from its last checkpoint, with the configuration "
-                  "saved there (run flags are then ignored)",
-                  [&](const std::string& v) {
-                    resume_dir = v;
-                    return airdrop::Status::Ok();
-                  });
-  int code = 0;
-  if (!parser.Parse(argc, argv, &code)) return code;
-  auto cfg = run.Build();
-  if (!cfg.ok()) {
-    std::fprintf(stderr, "airdrop-train: %s\n", cfg.status().message().c_str());
-    return 2;
-  }
-  if (run.check_config()) return airdrop::cli::PrintCheckedConfig(*cfg, "airdrop-train");
-  const bool resume = !resume_dir.empty();
-  if (resume) out_dir = resume_dir;
-  std::signal(SIGINT, OnSignal);
-  std::signal(SIGTERM, OnSignal);
-  auto trainer = airdrop::LocalTrainer::Create(*cfg, out_dir, resume);
+int Train(const airdrop::config::RunConfig& cfg, const std::string& out_dir, bool resume,
+          bool quiet, const std::atomic<bool>& stop) {
+  auto trainer = airdrop::LocalTrainer::Create(cfg, out_dir, resume);
   if (!trainer.ok()) {
     std::fprintf(stderr, "airdrop-train: %s\n", trainer.status().message().c_str());
     return 1;
@@ -81,7 +51,7 @@ int main(int argc, char** argv) {
             p.wall_seconds);
         std::fflush(stdout);
       },
-      &g_stop);
+      &stop);
   if (!summary.ok()) {
     std::fprintf(stderr, "airdrop-train: %s\n", summary.status().message().c_str());
     return 1;
@@ -99,5 +69,42 @@ int main(int argc, char** argv) {
                 band.hi_mps, static_cast<long long>(band.wins),
                 static_cast<long long>(band.episodes), 100 * band.win_rate, band.mean_steps_to_win);
   }
-  return g_stop ? 130 : 0;
+  return stop ? 130 : 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  airdrop::cli::FlagParser parser(
+      "airdrop-train", "Trains a UAV policy with PER-DDPG in one process and evaluates it.");
+  airdrop::cli::RunFlags run;
+  run.Register(&parser);
+  std::string out_dir = "runs/train";
+  bool quiet = false;
+  parser.AddValue("out", "DIR", "output folder (default runs/train)", [&](const std::string& v) {
+    out_dir = v;
+    return airdrop::Status::Ok();
+  });
+  parser.AddSwitch("quiet", "print only the final summary", [&] { quiet = true; });
+  std::string resume_dir;
+  parser.AddValue("resume", "DIR",
+                  "continue the run in DIR from its last checkpoint, with the configuration "
+                  "saved there (run flags are then ignored)",
+                  [&](const std::string& v) {
+                    resume_dir = v;
+                    return airdrop::Status::Ok();
+                  });
+  int code = 0;
+  if (!parser.Parse(argc, argv, &code)) return code;
+  auto cfg = run.Build();
+  if (!cfg.ok()) {
+    std::fprintf(stderr, "airdrop-train: %s\n", cfg.status().message().c_str());
+    return 2;
+  }
+  if (run.check_config()) return airdrop::cli::PrintCheckedConfig(*cfg, "airdrop-train");
+  const bool resume = !resume_dir.empty();
+  if (resume) out_dir = resume_dir;
+  std::atomic<bool> stop{false};
+  return airdrop::RunUntilStopped([&] { return Train(*cfg, out_dir, resume, quiet, stop); },
+                                  [&] { stop.store(true); });
 }
