@@ -1,5 +1,6 @@
-// Process shutdown of the cluster's programs (airdrop-actor, airdrop-learner,
-// airdrop-replay): SIGINT and SIGTERM end the app object through its stop().
+// Process shutdown of every long-running program (airdrop-actor,
+// airdrop-learner, airdrop-replay, airdrop-spy, airdrop-train): SIGINT and
+// SIGTERM end the app object through its stop().
 //
 // No signal handler runs. RunApp blocks both signals before it starts any
 // thread (every thread inherits the mask; Fast DDS starts its threads later,

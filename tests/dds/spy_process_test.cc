@@ -109,15 +109,7 @@ ParticipantOptions RunMember(const std::string& run_id, const std::string& proce
   return options;
 }
 
-// The lines of `text`.
-std::vector<std::string> Lines(const std::string& text) {
-  std::vector<std::string> lines;
-  for (std::size_t begin = 0, end; (end = text.find('\n', begin)) != std::string::npos;
-       begin = end + 1) {
-    lines.push_back(text.substr(begin, end - begin));
-  }
-  return lines;
-}
+using testing::Lines;
 
 // Publishes one status sample per writer every 50 ms, until Stop() or 20 s.
 class StatusPublisher {

@@ -61,14 +61,7 @@ ParticipantKey KeyOf(Participant& participant) {
   return key;
 }
 
-std::vector<std::string> Lines(const std::string& text) {
-  std::vector<std::string> lines;
-  for (std::size_t begin = 0, end; (end = text.find('\n', begin)) != std::string::npos;
-       begin = end + 1) {
-    lines.push_back(text.substr(begin, end - begin));
-  }
-  return lines;
-}
+using testing::Lines;
 
 // The lines starting with `start` and holding every one of `parts`.
 std::vector<std::string> Matching(const std::string& text, const std::string& start,

@@ -1,6 +1,7 @@
 // Helpers for the DDS tests: a DDS domain id of the test's own, shared-memory
-// cleanup, and a child process whose output is captured and which is always
-// killed when the test is done with it. Not thread-safe; test code only.
+// cleanup, a child process whose output is captured and which is always
+// killed when the test is done with it, and the lines of that output. Not
+// thread-safe; test code only.
 #pragma once
 
 #include <fcntl.h>
@@ -92,6 +93,16 @@ class TestDomain {
   int id_ = -1;
   int fd_ = -1;
 };
+
+// The lines of `text` (a last line without '\n' is left out).
+inline std::vector<std::string> Lines(const std::string& text) {
+  std::vector<std::string> lines;
+  for (std::size_t begin = 0, end; (end = text.find('\n', begin)) != std::string::npos;
+       begin = end + 1) {
+    lines.push_back(text.substr(begin, end - begin));
+  }
+  return lines;
+}
 
 // `fastdds shm clean`: removes shared-memory segments left in /dev/shm by
 // killed Fast DDS processes (live ones are kept). Quiet; a missing tool is fine.
