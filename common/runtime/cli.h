@@ -78,7 +78,8 @@ class FlagParser {
   std::function<Status(const std::string&)> on_positional_;
 };
 
-// Parses integers and doubles strictly (whole string, range-checked).
+// Flag values as numbers, strictly (common/base/parse.h): the whole string,
+// range-checked; ParseDouble also refuses inf and nan ("not a finite number").
 StatusOr<long long> ParseInt(const std::string& text, long long min, long long max);
 StatusOr<double> ParseDouble(const std::string& text);
 
