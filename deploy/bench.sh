@@ -20,7 +20,7 @@ $pin "$bin/replay_bench" --benchmark_repetitions=$reps --benchmark_report_aggreg
 $pin "$bin/checkpoint_bench" --benchmark_repetitions=$reps --benchmark_report_aggregates_only=true \
   --benchmark_out="$out/checkpoint_bench.json" --benchmark_out_format=json >/dev/null
 # PyTorch peer: Debian's python3-torch (1.13) with OpenBLAS, one thread.
-peer="${TORCH_PEER:-$root/../shared/bench/torch_ddpg_step.py}"
+peer="${TORCH_PEER:-$root/tests/bench/torch_ddpg_step.py}"
 [[ -f "$peer" ]] || { echo "bench.sh: PyTorch peer not found at $peer (set TORCH_PEER)" >&2; exit 2; }
 torch_line=""
 for i in 1 2 3; do

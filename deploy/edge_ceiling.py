@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Upper bound on the Monte-Carlo win rate of any policy, from the geometry of
-the airspace (SPEC 1-2).
+the airspace (spec §1-2).
 
 A start is *doomed* when every control sequence leaves the airspace: even the
 tightest escape, a turn at N_y^max (radius v^2 / (g N_y^max)) in either
@@ -13,7 +13,7 @@ Two numbers per task:
   1. on the evaluation seeds: of the episodes the proportional controller
      loses, how many are not doomed (a policy that knew the edges could save
      them), so the ceiling is wins + those;
-  2. the expected ceiling over SPEC 2's uniform starts: 1 - P(doomed), from
+  2. the expected ceiling over spec §2's uniform starts: 1 - P(doomed), from
      --samples random starts (position and heading uniform).
 
 Usage: deploy/edge_ceiling.py [--build DIR] [--samples N]

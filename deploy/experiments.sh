@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# The paper's comparison and the ablations on the local cluster (SPEC 4-5),
-# and the measurements of the drop task (SPEC 6):
+# The paper's comparison and the ablations on the local cluster (spec §4-5),
+# and the measurements of the drop task (spec §6):
 #   main:    both tasks x {UER, PER} x seeds, 2 actors, the paper's schedule
 #   reward:  both tasks x seeds with reward.mode=paper (PER); pbrs = main PER
 #   actors:  both tasks x {1, 4, 8} actors x seeds (PER); 2 actors = main PER

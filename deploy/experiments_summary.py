@@ -131,7 +131,7 @@ for task in ["turn_round", "guidance"]:
     if os.path.exists(base_path):
         with open(base_path) as f:
             b = json.load(f)["eval"]
-        lines.append(f"| proportional heading controller (SPEC 5) | {pct(b['win_rate'])} | Wilson [{pct(b['ci95'][0])}, {pct(b['ci95'][1])}] | (deterministic) | | | | | | | | |")
+        lines.append(f"| proportional heading controller (spec §5) | {pct(b['win_rate'])} | Wilson [{pct(b['ci95'][0])}, {pct(b['ci95'][1])}] | (deterministic) | | | | | | | | |")
     lines.append("")
     # Smoothness of the learned control: mean |a_t - a_{t-1}|.
     sm = []
@@ -144,7 +144,7 @@ for task in ["turn_round", "guidance"]:
         lines.append(f"Median over seeds of the mean |a_t - a_(t-1)| of the tested policy (0 smooth, up to 2 bang-bang): {'; '.join(sm)}.")
         lines.append("")
 
-# ---- drop (SPEC 6): the learned policy by wind band beside the baselines ----
+# ---- drop (spec §6): the learned policy by wind band beside the baselines ----
 def band_label(lo, hi):
     return f"{lo:g}-{hi:g} m/s"
 
@@ -170,7 +170,7 @@ if drop_runs or drop_base:
     lines += ["## drop", ""]
     if drop_runs:
         lines += [header, row_for("**default configuration** (PER, `drop` part)", drop_runs)]
-        for k, lab in [("dubins", "Dubins planner with wind correction (SPEC 6)"), ("proportional", "proportional heading controller (SPEC 5)")]:
+        for k, lab in [("dubins", "Dubins planner with wind correction (spec §6)"), ("proportional", "proportional heading controller (spec §5)")]:
             if k in drop_base:
                 b = drop_base[k]["eval"]
                 lines.append(f"| {lab} | {pct(b['win_rate'])} | Wilson [{pct(b['ci95'][0])}, {pct(b['ci95'][1])}] | (deterministic) | | | | | | | | |")

@@ -32,7 +32,7 @@ while [[ $# -gt 0 ]]; do
 done
 "$root/deploy/install_deps.sh" && "$root/deploy/build.sh" release || exit 1
 mkdir -p "$out"
-budget=$([[ $task == turn_round ]] && echo 1000 || echo 6000)  # the paper's M (SPEC 4); drop as guidance
+budget=$([[ $task == turn_round ]] && echo 1000 || echo 6000)  # the paper's M (spec §4); drop as guidance
 for s in "${sets[@]+"${sets[@]}"}"; do
   [[ "$s" =~ ^schedule\.episodes=([0-9]+)$ ]] && budget=${BASH_REMATCH[1]}
 done

@@ -1,4 +1,4 @@
-// airdrop-eval: the Monte-Carlo test of SPEC 5 for a saved policy or for the
+// airdrop-eval: the Monte-Carlo test of spec §5 for a saved policy or for the
 // proportional heading controller, printed readably or as JSON. With
 // --run-dir it also writes the cluster run's report.json
 // (learner/run_artifacts.h adds up the processes' exit summaries).
@@ -34,7 +34,7 @@ struct Options {
 };
 
 // One row per state; the last four columns (the wind the next step applies,
-// the run-in heading and the ground track) are SPEC 6's: 0, 0, 0 and psi_deg
+// the run-in heading and the ground track) are spec §6's: 0, 0, 0 and psi_deg
 // without wind.
 Status WriteTraces(const std::string& path, const airdrop::EvalResult& r,
                    const airdrop::EnvParams& params) {
@@ -89,7 +89,7 @@ StatusOr<std::vector<std::pair<std::string, uint64_t>>> ParseRestarts(const std:
 int main(int argc, char** argv) {
   airdrop::cli::FlagParser parser(
       "airdrop-eval",
-      "Monte-Carlo test (SPEC 5) of a saved policy or of the proportional "
+      "Monte-Carlo test (spec §5) of a saved policy or of the proportional "
       "heading controller, on evaluation seeds that training never uses.");
   airdrop::cli::RunFlags run;
   run.Register(&parser);
@@ -102,7 +102,7 @@ int main(int argc, char** argv) {
   parser.AddValue(
       "baseline", "proportional|dubins",
       "evaluate a reference controller instead, on --task's task: the proportional "
-      "heading controller (SPEC 5), or for drop the Dubins planner (SPEC 6); a "
+      "heading controller (spec §5), or for drop the Dubins planner (spec §6); a "
       "baseline decides every step (agent.action_repeat is the learned agent's)",
       [&](const std::string& v) {
         if (v != "proportional" && v != "dubins") {

@@ -26,10 +26,17 @@
 
 namespace airdrop {
 
+// The learner's ProcessOptions default: out_dir is the current folder.
+inline ProcessOptions LearnerProcessDefaults() {
+  ProcessOptions process;
+  process.out_dir = ".";
+  return process;
+}
+
 struct LearnerOptions {
   // out_dir: the run folder (metrics, checkpoints, policy, learner.json);
   // peer_timeout_s: exit 4 when the replay or every actor is missing this long.
-  ProcessOptions process = {.out_dir = "."};
+  ProcessOptions process = LearnerProcessDefaults();
   int weights_period = 1;  // updates between weight broadcasts (at most one per sample batch)
   double weights_min_interval_s = 0.005;  // and at least this long between two broadcasts
   // Minibatches asked for per sample request (the replay answers with as

@@ -64,7 +64,7 @@ int Train(const airdrop::config::RunConfig& cfg, const std::string& out_dir, boo
       100 * e.ci95.lo, 100 * e.ci95.hi, static_cast<long long>(e.out_of_bounds),
       static_cast<long long>(e.timeouts), static_cast<unsigned long long>(summary->episodes),
       static_cast<unsigned long long>(summary->learner_updates), summary->wall_seconds);
-  for (const airdrop::WindBand& band : e.wind_bands) {  // SPEC 6, with wind
+  for (const airdrop::WindBand& band : e.wind_bands) {  // spec §6, with wind
     std::printf("  wind %g-%g m/s: %lld/%lld wins = %.1f%%, mean %.1f steps to win\n", band.lo_mps,
                 band.hi_mps, static_cast<long long>(band.wins),
                 static_cast<long long>(band.episodes), 100 * band.win_rate, band.mean_steps_to_win);

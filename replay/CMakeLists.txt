@@ -1,4 +1,4 @@
-# replay: the prioritised experience replay core (SPEC section 4). Knows
+# replay: the prioritised experience replay core (spec §4). Knows
 # nothing of DDS; the replay service executable links this library.
 add_library(airdrop_replay STATIC
   batch_checks.cc

@@ -1,4 +1,4 @@
-// Annealing of the importance-sampling exponent beta (paper Eq. 31; SPEC
+// Annealing of the importance-sampling exponent beta (paper Eq. 31; the spec
 // section 4: beta starts at beta0 = 0.4 and grows by 1e-4 per learner update,
 // capped at 1). A pure function; thread-safe.
 #pragma once

@@ -1,5 +1,5 @@
 // RateLimiter: keeps the ratio of samples to inserts near a target, as
-// Reverb's SampleToInsertRatio does. SPEC section 4 turns the paper's "learn
+// Reverb's SampleToInsertRatio does. spec §4 turns the paper's "learn
 // every K env steps with a batch of k" into k/K samples per insert, counted
 // over all actors, with a small tolerance so that neither side stalls.
 //

@@ -1,5 +1,5 @@
 // ReplayTable: the fixed-capacity experience replay memory D of PER-DDPG
-// (paper Algorithm 1, Eqs. 27-31; SPEC section 4).
+// (paper Algorithm 1, Eqs. 27-31; spec §4).
 //
 // Composition (Reverb style): the table owns the transition storage and the
 // FIFO ring of slots; an injected ItemSelector decides what a sample returns

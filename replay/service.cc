@@ -9,12 +9,12 @@
 #include <functional>
 #include <initializer_list>
 #include <memory>
-#include <mutex>
 #include <optional>
 #include <stop_token>
 #include <thread>
 
 #include "common/base/backoff.h"
+#include "common/base/mutex.h"
 #include "common/base/random.h"
 #include "common/dds/messages.h"
 #include "common/dds/participant.h"
@@ -125,11 +125,11 @@ class ReplayService::Session {
   const std::string checkpoint_path_;
   std::unique_ptr<replay::ReplayTable> table_;
 
-  std::mutex summary_mutex_;
-  model::ProcessSummary summary_;  // GUARDED_BY(summary_mutex_)
-  // Per actor incarnation ("actor-1/<hex>"); GUARDED_BY(summary_mutex_).
-  replay::StreamLedger ledger_;
-  std::string last_note_;  // GUARDED_BY(summary_mutex_)
+  Mutex summary_mutex_;
+  model::ProcessSummary summary_ GUARDED_BY(summary_mutex_);
+  // Per actor incarnation ("actor-1/<hex>").
+  replay::StreamLedger ledger_ GUARDED_BY(summary_mutex_);
+  std::string last_note_ GUARDED_BY(summary_mutex_);
   std::atomic<uint64_t> received_{0}, served_{0}, last_receive_ns_{0};
   uint64_t resumes_ = 0;
 
@@ -194,16 +194,16 @@ Status ReplayService::Session::Restore() {
   if (!restored.ok()) {
     return Status::Error("cannot resume from " + *used + ": " + restored.message());
   }
-  summary_ = checkpoint.summary();
   replay::StreamLedger::State streams;
   for (const auto& [key, stream] : checkpoint.streams()) {
     streams[key] = {stream.next_sequence(), stream.next_transition(), stream.received()};
   }
   {
-    std::lock_guard<std::mutex> lock(summary_mutex_);
+    MutexLock lock(summary_mutex_);
+    summary_ = checkpoint.summary();
     ledger_.Restore(streams);
   }
-  received_ = summary_.transitions_received();
+  received_ = checkpoint.summary().transitions_received();
   served_ = checkpoint.served();
   resumes_ = checkpoint.resumes() + 1;
   spdlog::info("replay: resumed from {}: {} items, {} stored, {} batches served", *used,
@@ -216,7 +216,7 @@ Status ReplayService::Session::WriteCheckpoint() {
   model::ReplayServiceCheckpoint checkpoint;
   replay::ToProto(table_->Snapshot(), checkpoint.mutable_table());
   {
-    std::lock_guard<std::mutex> lock(summary_mutex_);
+    MutexLock lock(summary_mutex_);
     *checkpoint.mutable_summary() = summary_;
     checkpoint.mutable_summary()->set_transitions_received(received_);
     for (const auto& [key, position] : ledger_.state()) {
@@ -252,7 +252,7 @@ Clock::duration ReplayService::Session::CheckpointPeriod() const {
 }
 
 void ReplayService::Session::PublishStatus() {
-  std::lock_guard<std::mutex> lock(summary_mutex_);
+  MutexLock lock(summary_mutex_);
   st_.uptime_s(Elapsed());
   st_.transitions_received(received_);
   st_.transitions_dropped(summary_.transitions_dropped());
@@ -271,7 +271,7 @@ void ReplayService::Session::PublishStatus() {
 void ReplayService::Session::PublishAcks() {
   std::vector<uint64_t> producers, next;
   {
-    std::lock_guard<std::mutex> lock(summary_mutex_);
+    MutexLock lock(summary_mutex_);
     for (const replay::StreamAck& ack : ledger_.Acks(msg::MAX_STREAMS)) {
       producers.push_back(ack.producer_incarnation);
       next.push_back(ack.next_transition);
@@ -361,7 +361,7 @@ void ReplayService::Session::Ingest(const std::stop_token& drain) {
     const std::string stream_key = replay::StreamLedger::StreamKey(b.actor_id(), b.incarnation());
     replay::StreamVerdict verdict;
     {
-      std::lock_guard<std::mutex> lock(summary_mutex_);
+      MutexLock lock(summary_mutex_);
       verdict = ledger_.Admit(header);
       if (verdict.code == replay::StreamVerdict::Code::kDuplicate) {
         ack_dirty_ = true;  // acknowledged again
@@ -424,7 +424,7 @@ void ReplayService::Session::Ingest(const std::stop_token& drain) {
         reject_message = inserted.message();
       }
     }
-    std::lock_guard<std::mutex> lock(summary_mutex_);
+    MutexLock lock(summary_mutex_);
     if (verdict.lost > 0) {
       // What the actor sent to the earlier replay incarnation after its last
       // checkpoint.
@@ -473,7 +473,7 @@ void ReplayService::Session::Serve(const std::stop_token& stop) {
                      ? table.UpdatePriorities(update.keys(), update.abs_td_errors())
                      : Status::Error("keys and errors differ in length");
       if (!s.ok()) {
-        std::lock_guard<std::mutex> lock(summary_mutex_);
+        MutexLock lock(summary_mutex_);
         summary_.set_priority_updates_rejected(summary_.priority_updates_rejected() + 1);
         last_note_ = "priority update: " + s.message();
         spdlog::warn("replay: rejected priority update {}: {}", update.request_id(), s.message());
@@ -603,7 +603,7 @@ int ReplayService::Session::Finish() {
   dds::PeerWatch& peers = dds_->peers;
   table_->Close();
   {
-    std::lock_guard<std::mutex> lock(summary_mutex_);
+    MutexLock lock(summary_mutex_);
     summary_.set_wall_seconds(Elapsed());
     summary_.set_transitions_received(received_);
     summary_.set_samples_served(served_);
@@ -613,7 +613,7 @@ int ReplayService::Session::Finish() {
   PublishStatus();
   uint64_t duplicates = 0;
   {
-    std::lock_guard<std::mutex> lock(summary_mutex_);
+    MutexLock lock(summary_mutex_);
     for (const auto& [key, stream] : ledger_.state()) {
       (*summary_.mutable_received_by_incarnation())[key] = stream.received;
       (*summary_.mutable_seen_by_incarnation())[key] = stream.next_transition;
@@ -626,17 +626,22 @@ int ReplayService::Session::Finish() {
     }
   }
   if (!failed_) CheckpointNow("stop");
+  model::ProcessSummary summary;
+  {
+    MutexLock lock(summary_mutex_);
+    summary = summary_;
+  }
   if (!options_.process.out_dir.empty()) {
-    if (Status s = WriteSummaryJson(options_.process.out_dir + "/replay.json", summary_); !s.ok()) {
+    if (Status s = WriteSummaryJson(options_.process.out_dir + "/replay.json", summary); !s.ok()) {
       spdlog::error("replay: {}", s.message());
       return 1;
     }
   }
   // For the learner's host, which writes report.json (common/dds/summaries.h).
-  (void)dds_->summary_publisher.Publish(summary_, std::chrono::seconds(2));
+  (void)dds_->summary_publisher.Publish(summary, std::chrono::seconds(2));
   spdlog::info(
       "replay: stored {} transitions, dropped {}, served {} batches, ignored {} re-sent batches",
-      received_.load(), summary_.transitions_dropped(), served_.load(), duplicates);
+      received_.load(), summary.transitions_dropped(), served_.load(), duplicates);
   if (failed_) return 1;
   if (peers.rejoin_needed() && !learner_stop_) return dds::kRejoinExitCode;
   if (peers.gave_up()) {
@@ -659,10 +664,13 @@ int ReplayService::Session::Run() {
       return 2;
     }
   }
-  summary_.set_process("replay");
-  summary_.set_role("replay");
-  summary_.set_incarnation(incarnation_);
-  summary_.set_resumes(resumes_);
+  {
+    MutexLock lock(summary_mutex_);
+    summary_.set_process("replay");
+    summary_.set_role("replay");
+    summary_.set_incarnation(incarnation_);
+    summary_.set_resumes(resumes_);
+  }
   ack_.stream(1);
   ack_.consumer_incarnation(incarnation_);
   st_.process("replay");

@@ -16,7 +16,7 @@ StatusOr<std::unique_ptr<ReplayTable>> MakeReplayTable(const config::RunConfig& 
   options.action_dim = 1;
   options.alpha = r.prioritized() ? r.alpha() : 0.0;
   options.priority_eps = r.priority_eps();
-  // Samples (transitions) per inserted transition: k per K (SPEC 4).
+  // Samples (transitions) per inserted transition: k per K (spec §4).
   const double spi = static_cast<double>(r.batch_size()) / static_cast<double>(r.learn_every());
   // ValidateReplay holds the tolerance to the limiter's least, max(1, k / K).
   auto limiter = RateLimiter::Create(spi, static_cast<uint64_t>(r.min_size()),

@@ -1,5 +1,5 @@
 // Builds the replay table a RunConfig asks for: capacity D, alpha (0 for
-// UER: the same code, SPEC 4), eps, and the rate limiter of k samples per K
+// UER: the same code, spec §4), eps, and the rate limiter of k samples per K
 // inserts with its tolerance. Shared by the in-process trainer and the
 // replay service so both apply the same rules. Fails with the problems
 // config::ValidateReplay (common/config/config_validate.h) finds in cfg.replay(),

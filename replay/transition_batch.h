@@ -7,7 +7,7 @@
 //
 // A transition is (s, a, r, s', terminal). `terminal` is 1 only when s' is a
 // true end of the episode (win, loss, leaving the airspace), where the target
-// is y = r; a time-out is NOT terminal (SPEC section 4).
+// is y = r; a time-out is NOT terminal (spec §4).
 //
 // Thread-safety: plain values; no internal synchronisation.
 #pragma once

@@ -1,6 +1,6 @@
 // Run configuration: how every airdrop process (actor, replay, learner,
 // evaluator) turns a text-format file, an optional task and command-line
-// overrides into one complete, checked RunConfig (schema and SPEC defaults in
+// overrides into one complete, checked RunConfig (schema and spec defaults in
 // common/proto/config.proto).
 //
 // A process calls BuildConfig() once at start-up. After it every field is set
@@ -39,7 +39,7 @@ RunConfig DefaultConfig(Task task);
 // common/sim/task.h; turn round if task is unset, which is the schema
 // default; also turn round if task is TASK_UNSPECIFIED, which Validate()
 // then rejects), with 0 for a reward weight the task's paper shaping does
-// not use when reward.mode is paper (SPEC 3), then
+// not use when reward.mode is paper (spec §3), then
 // replay.min_size = replay.batch_size and
 // replay.samples_per_insert_tolerance = 16 * replay.batch_size, then every
 // remaining field with its schema default. A repeated field counts as unset

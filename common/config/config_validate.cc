@@ -118,7 +118,7 @@ void CheckHidden(std::string_view name, const google::protobuf::RepeatedField<in
   }
 }
 
-// SPEC 6: a speed range in [0, speed), gusts a stable OU process, and the
+// spec §6: a speed range in [0, speed), gusts a stable OU process, and the
 // strongest wind (mean plus the largest gust, sqrt(2) x the per-component
 // clip) below the UAV's airspeed, so it always makes headway over the ground
 // and its ground track is defined.

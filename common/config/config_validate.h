@@ -21,14 +21,14 @@
 
 namespace airdrop::config {
 
-// SPEC 1-2: physical quantities positive, ranges consistent and samplable
-// in the airspace, max_steps >= 1. SPEC 6: the wind speed range in [0, v)
+// spec §1-2: physical quantities positive, ranges consistent and samplable
+// in the airspace, max_steps >= 1. spec §6: the wind speed range in [0, v)
 // with min <= max, the strongest wind (with gusts: max + sqrt(2) x the gust
 // clip) below the airspeed v, gust kappa in (0, 1], sigma and clip >= 0,
 // the run-in tolerance in (0, 180] degrees.
 Status ValidateEnv(const EnvConfig& env);
 
-// SPEC 3: a mode set, weights and terminal rewards in [0, 1000], the drop
+// spec §3: a mode set, weights and terminal rewards in [0, 1000], the drop
 // run-in leg in [0, 1e6] m, progress's one weight w_d. What each task
 // accepts of it (its modes; with reward.mode=paper only the weights of its
 // own factors, turn round Eq. 15, F = w_h h + w_m m, guidance Eq. 16,
@@ -36,7 +36,7 @@ Status ValidateEnv(const EnvConfig& env);
 // which Validate() (config.h) runs after the sections.
 Status ValidateReward(const RewardConfig& reward);
 
-// SPEC 4 networks and optimiser: learning rates in (0, 1], gamma in [0, 1],
+// spec §4 networks and optimiser: learning rates in (0, 1], gamma in [0, 1],
 // tau in (0, 1], Adam's betas in [0, 1), hidden layers of 1-4096 units, TD3
 // options in range; every value the learner keeps as a float representable
 // as one. `state_dim` (the task's observation size, common/sim/tasks.h
@@ -44,12 +44,12 @@ Status ValidateReward(const RewardConfig& reward);
 // message (config_limits.h).
 Status ValidateAgent(const AgentConfig& agent, int state_dim);
 
-// SPEC 4 OU noise (Eq. 34): kappa >= 0, sigma >= 0, dt > 0, and
+// spec §4 OU noise (Eq. 34): kappa >= 0, sigma >= 0, dt > 0, and
 // kappa * dt < 2, beyond which the discrete update x += kappa (mu - x) dt
 // overshoots more every step and diverges.
 Status ValidateNoise(const NoiseConfig& noise);
 
-// SPEC 4 replay: alpha in [0, 1], beta0 in [0, 1], eps > 0, sizes
+// spec §4 replay: alpha in [0, 1], beta0 in [0, 1], eps > 0, sizes
 // consistent (1 <= batch_size <= capacity, min_size in [batch_size,
 // capacity], wire bounds), and a rate-limiter tolerance of at least
 // max(1, batch_size / learn_every) samples, the least the limiter accepts.
@@ -59,7 +59,7 @@ Status ValidateReplay(const ReplayConfig& replay);
 // checkpoint triggers.
 Status ValidateSchedule(const ScheduleConfig& schedule);
 
-// SPEC 5: at least one test episode.
+// spec §5: at least one test episode.
 Status ValidateEval(const EvalConfig& eval);
 
 }  // namespace airdrop::config

@@ -1,5 +1,5 @@
 // The classical baselines a learned policy is measured against, as
-// BatchPolicy objects (common/rl/evaluation.h): SPEC 5's proportional heading
+// BatchPolicy objects (common/rl/evaluation.h): spec §5's proportional heading
 // controller, and the drop task's Dubins planner (common/sim/drop_planner.h).
 // Thread-safety: the policies hold no state between calls; each may be
 // called from any one thread at a time (like every BatchPolicy).
@@ -17,7 +17,7 @@ namespace airdrop {
 // every step, at its best, whatever the task's default.
 EnvParams BaselineParams(EnvParams params);
 
-// SPEC 5 reference controller: N_s = clip(delta_psi * v / (g T)).
+// spec §5 reference controller: N_s = clip(delta_psi * v / (g T)).
 BatchPolicy ProportionalPolicy(const EnvParams& params);
 
 // The planner as a BatchPolicy, used like ProportionalPolicy: one action per

@@ -55,7 +55,7 @@ EvalResult Evaluate(const EnvParams& params, const EvalOptions& options,
   std::vector<double> slot_reward(static_cast<size_t>(width), 0.0);
   std::vector<int> slot_trace(static_cast<size_t>(width), -1);
   EvalResult result;
-  // SPEC 6: bands of kWindBandMps up to the strongest mean wind.
+  // spec §6: bands of kWindBandMps up to the strongest mean wind.
   const int bands = params.wind_max_mps > 0.0
                         ? static_cast<int>(std::ceil(params.wind_max_mps / kWindBandMps))
                         : 0;

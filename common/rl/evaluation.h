@@ -1,6 +1,6 @@
-// Monte-Carlo evaluation (SPEC 5): run a deterministic policy for N episodes
+// Monte-Carlo evaluation (spec §5): run a deterministic policy for N episodes
 // on evaluation seeds, count wins and report a 95 % Wilson interval (and,
-// with wind, the win rate by wind-speed band, SPEC 6).
+// with wind, the win rate by wind-speed band, spec §6).
 // Episode i always starts from VecEnv::InitialState(params, seed, i), so two
 // policies evaluated with the same seed fly the same episodes.
 // Thread-safety: free functions; the policy object is used by one thread.
@@ -32,7 +32,7 @@ struct EpisodeTrace {
   std::vector<float> rewards;
 };
 
-// The episodes of one wind-speed band (SPEC 6): mean wind speed in
+// The episodes of one wind-speed band (spec §6): mean wind speed in
 // [lo_mps, hi_mps), the last band closed at env.wind_max_mps.
 struct WindBand {
   double lo_mps = 0, hi_mps = 0;
@@ -42,7 +42,7 @@ struct WindBand {
   double mean_steps_to_win = 0;
 };
 
-// The width of Evaluate()'s wind bands (SPEC 6: 0-5, 5-10, 10-15 m/s).
+// The width of Evaluate()'s wind bands (spec §6: 0-5, 5-10, 10-15 m/s).
 inline constexpr double kWindBandMps = 5.0;
 
 struct EvalResult {

@@ -1,4 +1,4 @@
-# airdrop_sim: the UAV model (SPEC 1, 6), its tasks (SPEC 2, 3, 6), one file
+# airdrop_sim: the UAV model (spec §1, 6), its tasks (spec §2, 3, 6), one file
 # each under tasks/ with their registry in tasks.cc, the Dubins geometry and
 # the drop planner. Reads the configuration's schema (config.proto), not the
 # configuration pipeline, which sits above it.

@@ -1,4 +1,4 @@
-// The geometric baseline of the drop task (SPEC 6): shortest Dubins paths
+// The geometric baseline of the drop task (spec §6): shortest Dubins paths
 // planned in the air mass to a moving goal, replanned from the observation
 // at every step and flown by following the plan's curvature, with a
 // crab-corrected line-following law on the run-in. It is the classical
@@ -100,7 +100,7 @@ struct DubinsPolicyOptions {
   double heading_time_s = 1.0;
 };
 
-// The drop task's observation rows the planner reads (SPEC 6, in this
+// The drop task's observation rows the planner reads (spec §6, in this
 // order; further rows are ignored): d_LOS / range_scale, delta_psi / pi,
 // N_s / Ny_max, wrap(psi_run - psi) / pi, wrap(psi_run - psi_LOS) / pi,
 // wind along and across the heading / v.

@@ -5,7 +5,7 @@
 // RSR, LSR, RSL, RLR, LRL. This file computes each word's path, the shortest
 // of them, and the pose at any arc length along a path.
 //
-// Conventions are the project's (SPEC 1): x North, z East, azimuth psi from
+// Conventions are the project's (spec §1): x North, z East, azimuth psi from
 // North clockwise. R is a right turn: clockwise, psi increasing, a positive
 // overload. L is a left turn. All lengths are in metres.
 //

@@ -92,7 +92,7 @@ double MaxRange(const EnvParams& p) {
 double MinTurnRadius(const EnvParams& p) { return p.speed * p.speed / (p.gravity * p.ny_max); }
 
 void DrawWind(const EnvParams& p, Rng* rng, UavState* s) {
-  // Only when there can be wind, so that the draws before it (and SPEC 2's
+  // Only when there can be wind, so that the draws before it (and spec §2's
   // episodes without wind) are as they were.
   if (p.wind_max_mps > 0.0) {
     const double speed = rng->Uniform(p.wind_min_mps, p.wind_max_mps);
@@ -105,7 +105,7 @@ void DrawWind(const EnvParams& p, Rng* rng, UavState* s) {
 }
 
 void AdvanceGusts(const EnvParams& p, Rng* rng, UavState* s) {
-  // SPEC 6's OU process per component, dt = one step, mean 0:
+  // spec §6's OU process per component, dt = one step, mean 0:
   // g <- g - kappa g + sigma N(0, 1); clipped so that the wind stays within
   // WindSpeedBound (what the replay accepts).
   const double keep = 1.0 - p.gust_kappa;

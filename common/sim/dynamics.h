@@ -1,4 +1,4 @@
-// The UAV model of SPEC 1 and 6: a constant-speed 3-DoF point mass in a
+// The UAV model of spec §1 and 6: a constant-speed 3-DoF point mass in a
 // square airspace, integrated exactly over each step (a circular arc for
 // constant overload) relative to an air mass that may move (the episode's
 // mean wind plus optional OU gusts). Also the parameters of a run's
@@ -23,7 +23,7 @@ namespace airdrop {
 // RunConfig: the model's parameters, and the task's rules' (task, ranges,
 // reward, observation options), which the dynamics do not read.
 // The configuration is the one source of its values: a default-constructed
-// EnvParams holds those of config::DefaultConfig(config::TURN_ROUND) (SPEC 1-3
+// EnvParams holds those of config::DefaultConfig(config::TURN_ROUND) (spec §1-3
 // and the turn-round task defaults), so tests and benchmarks that start from
 // EnvParams{} and change a few fields model what a run would. (That
 // constructor is defined beside the task registry, common/sim/tasks.cc,
@@ -47,7 +47,7 @@ struct EnvParams {
   double guidance_min_range_m = 0;
   double guidance_max_range_m = 0;
   int max_steps = 0;
-  // Wind (SPEC 6): mean speed per episode uniform in [wind_min_mps,
+  // Wind (spec §6): mean speed per episode uniform in [wind_min_mps,
   // wind_max_mps] (no draw at all when wind_max_mps is 0), direction uniform;
   // optional OU gusts per component, clipped to +-gust_max_mps.
   double wind_min_mps = 0;
@@ -58,7 +58,7 @@ struct EnvParams {
   double gust_max_mps = 0;
   // Drop: the ground track must be within this of psi_run to win.
   double run_in_tolerance_rad = 0;
-  // Reward (SPEC section 3). In `paper` mode each task adds its own factors
+  // Reward (spec §3). In `paper` mode each task adds its own factors
   // only: turn round w_heading and w_manoeuvre (Eq. 15), guidance w_distance
   // and w_manoeuvre (Eq. 16); `pbrs` builds Phi from all three (drop: towards
   // its aim point, DropAimPoint, which goes at most run_in_leg_m behind the
@@ -98,7 +98,7 @@ struct UavState {
   double wind_x = 0, wind_z = 0;
   double wind_mean_x = 0, wind_mean_z = 0;
   double gust_x = 0, gust_z = 0;
-  // Drop (SPEC 6): the required run-in heading, [0, 2pi).
+  // Drop (spec §6): the required run-in heading, [0, 2pi).
   double psi_run = 0;
   int steps = 0;
 };
@@ -106,9 +106,9 @@ struct UavState {
 // Why an episode ended (kNone while running).
 enum class Outcome : uint8_t { kNone = 0, kWin = 1, kOutOfBounds = 2, kTimeout = 3 };
 
-// Exact integration of one step at constant overload (SPEC 1): the UAV moves
+// Exact integration of one step at constant overload (spec §1): the UAV moves
 // along a circular arc (a straight line when ns == 0) relative to the air,
-// and drifts with the wind by (wind_x, wind_z) * T (SPEC 6; psi is the air
+// and drifts with the wind by (wind_x, wind_z) * T (spec §6; psi is the air
 // heading). Positive ns turns clockwise. Returns the new state (steps and
 // the wind are not touched).
 UavState Propagate(const UavState& s, double ns, const EnvParams& p);
@@ -139,7 +139,7 @@ double WindSpeedBound(const EnvParams& p);
 // The farthest the UAV can be from a target inside the airspace: the
 // diagonal, plus the one step (at most (v + |W|) T) with which it leaves.
 double MaxRange(const EnvParams& p);
-// The tightest turn: radius v^2 / (g Ny_max), 1.36 km by default (SPEC 6).
+// The tightest turn: radius v^2 / (g Ny_max), 1.36 km by default (spec §6).
 double MinTurnRadius(const EnvParams& p);
 
 // agent.action_repeat: the policy decides at an episode's steps 0, k, 2k, ...
@@ -149,7 +149,7 @@ inline bool IsDecisionStep(const UavState& s, const EnvParams& p) {
   return s.steps % std::max(1, p.action_repeat) == 0;
 }
 
-// The episode's mean wind (SPEC 6), drawn from `rng` only when wind_max_mps
+// The episode's mean wind (spec §6), drawn from `rng` only when wind_max_mps
 // > 0: speed uniform in [wind_min_mps, wind_max_mps], direction uniform;
 // the gusts start at 0.
 void DrawWind(const EnvParams& p, Rng* rng, UavState* s);

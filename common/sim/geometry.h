@@ -1,4 +1,4 @@
-// Plane geometry in the project's conventions (SPEC 1): x North, z East,
+// Plane geometry in the project's conventions (spec §1): x North, z East,
 // azimuths from North clockwise towards East, in radians. Knows nothing of
 // the UAV or its tasks.
 //

@@ -16,7 +16,7 @@ double DistanceFactor(double range_before, double range_after, double step_lengt
 }
 
 double ManoeuvreFactor(double ns_over_max, double delta_psi) {
-  // Eq. 15/16 second term, as SPEC 3 reads it: reward an overload
+  // Eq. 15/16 second term, as spec §3 reads it: reward an overload
   // proportional to, and in the direction of, the heading error.
   return std::clamp(1.0 - std::abs(ns_over_max - delta_psi / kPi) * 0.5, 0.0, 1.0);
 }

@@ -1,4 +1,4 @@
-// The pieces of SPEC 3's shaped rewards that several tasks share: the
+// The pieces of spec §3's shaped rewards that several tasks share: the
 // reward factors h, q and m, the potential towards the target of turn round
 // and guidance, and the bounds of a pbrs shaping term (what the replay
 // accepts, common/sim/uav_env.h ValueBoundsOf).
@@ -10,12 +10,12 @@
 
 namespace airdrop {
 
-// Reward factors of SPEC 3, each in [0, 1].
+// Reward factors of spec §3, each in [0, 1].
 double HeadingFactor(double delta_psi);                                              // h
 double DistanceFactor(double range_before, double range_after, double step_length);  // q
 double ManoeuvreFactor(double ns_over_max, double delta_psi);                        // m
 
-// SPEC 3's pbrs potential towards the target (turn round and guidance),
+// spec §3's pbrs potential towards the target (turn round and guidance),
 // with the state's line of sight and its last overload ns:
 //   w_h h(delta_psi) + w_m m(N_s / Ny_max, delta_psi) + w_d (1 - d_LOS / D_max),
 // D_max = guidance_max_range_m.

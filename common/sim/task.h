@@ -1,4 +1,4 @@
-// One task of the environment (SPEC 2: turn round and guidance; SPEC 6:
+// One task of the environment (spec §2: turn round and guidance; spec §6:
 // drop): everything about an episode that is not the point-mass model of
 // common/sim/dynamics.h. A task says what the policy observes, where the
 // target is drawn, when an episode is won, how it is shaped in each reward
@@ -48,7 +48,7 @@ struct TaskDefaults {
   bool observe_planner = false;
 };
 
-// Which factors a task's paper shaping (reward.mode=paper, SPEC 3) adds
+// Which factors a task's paper shaping (reward.mode=paper, spec §3) adds
 // beside the manoeuvre factor m: turn round the heading factor h (Eq. 15),
 // guidance the distance factor q (Eq. 16); a task without a paper mode
 // neither.
@@ -89,7 +89,7 @@ class Task {
   // wins the episode.
   virtual bool IsWin(const UavState& s, const LineOfSight& los, const EnvParams& p) const = 0;
 
-  // Shaping (SPEC 3). The reward modes the task defines (an unset mode
+  // Shaping (spec §3). The reward modes the task defines (an unset mode
   // steps as paper).
   virtual bool HasRewardMode(config::RewardMode mode) const = 0;
   // pbrs: the potential Phi(s) of a state that is not terminal (that of a

@@ -21,8 +21,8 @@ const Task& TaskOf(config::Task id);
 // Every task, in the order of their ids.
 std::span<const Task* const> AllTasks();
 
-// dim(S): TaskOf(p.task).ObservationSize(p) (SPEC 2: 2 for turn round, 3 for
-// guidance; SPEC 6: 7 for drop, 8 with its planner row), plus the three edge
+// dim(S): TaskOf(p.task).ObservationSize(p) (spec §2: 2 for turn round, 3 for
+// guidance; spec §6: 7 for drop, 8 with its planner row), plus the three edge
 // rays with observe_edges.
 int ObservationSize(const EnvParams& p);
 

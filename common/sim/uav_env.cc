@@ -106,7 +106,7 @@ void VecEnv::Observe(float* obs) const {
 }
 
 double VecEnv::Potential(const UavState& s, const LineOfSight& los) const {
-  // Phi for pbrs, built from the same factors as F (SPEC 3); turn round and
+  // Phi for pbrs, built from the same factors as F (spec §3); turn round and
   // guidance reuse the step's line of sight. Progress: the task's path.
   if (params_.reward_mode == config::PROGRESS) return task_->ProgressPath(s, params_);
   return task_->Potential(s, los, params_);
@@ -172,7 +172,7 @@ void VecEnv::Step(const float* actions, StepOutput* out) {
       shaping = params_.w_distance * (phi_before - path_after) / step_length;
       phi_[i] = path_after;
     } else {
-      // The paper's shaping (SPEC 3): the manoeuvre factor and the task's
+      // The paper's shaping (spec §3): the manoeuvre factor and the task's
       // own (turn round Eq. 15, F = w_h h + w_m m; guidance Eq. 16,
       // F = w_d q + w_m m).
       shaping = params_.w_manoeuvre * ManoeuvreFactor(a, before.heading_error) +

@@ -1,4 +1,4 @@
-// The UAV airdrop environment of SPEC sections 1-3 and 6: the point-mass
+// The UAV airdrop environment of spec §1-3 and 6: the point-mass
 // model of common/sim/dynamics.h under one task (common/sim/task.h: turn
 // round, guidance or drop), which says what is observed, where the target
 // is, when an episode is won and how it is shaped (modes `paper`, `pbrs`,
@@ -24,7 +24,7 @@
 
 namespace airdrop {
 
-// The pbrs potential Phi(s) of p.task (SPEC 3, README), 0 taken for a
+// The pbrs potential Phi(s) of p.task (spec §3, README), 0 taken for a
 // terminal state by the caller: TargetPotential for turn round and guidance
 // (common/sim/shaping.h), DropShapingPotential for drop
 // (common/sim/tasks/drop.h).

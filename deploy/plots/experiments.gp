@@ -60,7 +60,7 @@ do for [task in "turn_round guidance"] {
   unset ylabel
 }
 
-# --- drop (SPEC 6): win rate by wind band, learned against the baselines ---
+# --- drop (spec §6): win rate by wind band, learned against the baselines ---
 b = dir."/plot_drop_wind_bands.dat"
 if (has_data(b)) {
   set output dir."/drop_wind_bands.png"

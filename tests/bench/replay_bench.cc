@@ -1,4 +1,4 @@
-// Benchmarks of the replay hot paths. Targets on one core (SPEC section 4 via
+// Benchmarks of the replay hot paths. Targets on one core (spec §4 via
 // the replay brief): a stratified batch of 64 from 10^6 items <= 5 us, 64
 // priority updates <= 5 us, >= 5 million sum-tree inserts per second.
 #include <benchmark/benchmark.h>

@@ -274,7 +274,7 @@ TEST_F(ClusterTest, ShortClusterRunEndToEnd) {
   std::printf("[cluster] run_local 2 actors 400 episodes: %.1f s\n", r.seconds);
 }
 
-// The drop task (SPEC 6) on the cluster: the actors fly in wind with the
+// The drop task (spec §6) on the cluster: the actors fly in wind with the
 // planner's progress reward, the replay accepts the 7-row observations and
 // their bounds, and the report has the win rate by wind band. Plumbing
 // only, kept short for the sanitizer presets (the planner's reward costs

@@ -98,7 +98,7 @@ TEST(Cli, SavedPolicyCanBeTestedAtAnotherActionRepeat) {
       << training.status().message();
 }
 
-// SPEC 6: a guidance policy can be tested in wind (its observation has none).
+// spec §6: a guidance policy can be tested in wind (its observation has none).
 TEST(Cli, SavedGuidancePolicyCanBeTestedInWind) {
   auto cfg = SavedWith({"--set", "env.wind_max_mps=15", "--set", "env.wind_gusts=true"});
   ASSERT_TRUE(cfg.ok()) << cfg.status().message();

@@ -124,7 +124,7 @@ TEST(ConfigDefaults, SharedValuesMatchSpec) {
     EXPECT_EQ(cfg.replay().priority_eps(), 1e-4);
     EXPECT_EQ(cfg.eval().episodes(), 1000);
     EXPECT_EQ(cfg.schedule().envs_per_actor(), 1);
-    // SPEC 6: gusts off, OU kappa 0.1 and sigma 1 m/s when on; 10 degrees.
+    // spec §6: gusts off, OU kappa 0.1 and sigma 1 m/s when on; 10 degrees.
     EXPECT_FALSE(cfg.env().wind_gusts());
     EXPECT_EQ(cfg.env().wind_gust_kappa(), 0.1);
     EXPECT_EQ(cfg.env().wind_gust_sigma_mps(), 1.0);
@@ -132,7 +132,7 @@ TEST(ConfigDefaults, SharedValuesMatchSpec) {
     EXPECT_EQ(cfg.env().run_in_tolerance_deg(), 10.0);
     EXPECT_EQ(cfg.reward().run_in_leg_m(), 8000.0);
     EXPECT_EQ(cfg.env().wind_min_mps(), 0.0);
-    EXPECT_EQ(cfg.env().wind_max_mps(), task == DROP ? 15.0 : 0.0);  // no wind in SPEC 2
+    EXPECT_EQ(cfg.env().wind_max_mps(), task == DROP ? 15.0 : 0.0);  // no wind in spec §2
   }
 }
 
@@ -172,7 +172,7 @@ TEST(ConfigDefaults, GuidanceTaskValuesMatchSpec) {
   EXPECT_EQ(cfg.reward().w_heading(), 0.5);
 }
 
-// SPEC 6: wider networks; progress along the planner's path; action repeat
+// spec §6: wider networks; progress along the planner's path; action repeat
 // 4; more updates per step and a larger replay (config_defaults.cc).
 TEST(ConfigDefaults, DropTaskValues) {
   const RunConfig cfg = DefaultConfig(DROP);
@@ -702,7 +702,7 @@ TEST(ConfigValidate, EachOutOfRangeValueIsNamed) {
       {DROP, "eval.action_repeat=-1", "eval.action_repeat must be in [0, 1000] (got -1)"},
       {TURN_ROUND, "task=task_unspecified",
        "task must be turn_round, guidance or drop (got unspecified)"},
-      // SPEC 6: wind, gusts and the run-in.
+      // spec §6: wind, gusts and the run-in.
       {DROP, "env.wind_min_mps=-1", "env.wind_min_mps must be >= 0 (got -1)"},
       {DROP, "env.wind_min_mps=16", "env.wind_max_mps must be >= env.wind_min_mps (got 15 < 16)"},
       {GUIDANCE, "env.wind_max_mps=200",
@@ -743,7 +743,7 @@ TEST(ConfigValidate, ReportsEveryProblem) {
   EXPECT_TRUE(Contains(message, "; "));
 }
 
-// SPEC 3: reward.mode=paper uses each task's own factors (turn round h and m,
+// spec §3: reward.mode=paper uses each task's own factors (turn round h and m,
 // guidance q and m); a weight the task's paper shaping lacks must be 0.
 TEST(ConfigValidate, PaperModeDefaultsUseEachTasksOwnFactors) {
   const StatusOr<RunConfig> guidance = BuildConfig("", GUIDANCE, {"reward.mode=paper"});
@@ -766,13 +766,13 @@ TEST(ConfigValidate, PaperModeRejectsAWeightTheTaskDoesNotUse) {
   ASSERT_FALSE(guidance.ok());
   EXPECT_EQ(guidance.status().message(),
             "reward.w_heading must be 0 for guidance with reward.mode=paper, whose shaping is "
-            "F = w_d q + w_m m (SPEC 3, Eq. 16) (got 0.5)");
+            "F = w_d q + w_m m (spec §3, Eq. 16) (got 0.5)");
   const StatusOr<RunConfig> turn_round =
       BuildConfig("", TURN_ROUND, {"reward.mode=paper", "reward.w_distance=0.1"});
   ASSERT_FALSE(turn_round.ok());
   EXPECT_EQ(turn_round.status().message(),
             "reward.w_distance must be 0 for turn_round with reward.mode=paper, whose shaping is "
-            "F = w_h h + w_m m (SPEC 3, Eq. 15) (got 0.1)");
+            "F = w_h h + w_m m (spec §3, Eq. 15) (got 0.1)");
   // A resolved pbrs config switched to paper keeps its pinned weights: named too.
   EXPECT_TRUE(Contains(ValidationError(GUIDANCE, {"reward.mode=paper"}), "reward.w_heading"));
   // pbrs may use every weight.

@@ -1,4 +1,4 @@
-// The drop task of SPEC 6 (common/sim/uav_env.h): wind and gusts, the ground
+// The drop task of spec §6 (common/sim/uav_env.h): wind and gusts, the ground
 // track, the win rule, initial conditions, the observation, the pbrs
 // potential and its aim point, and the evaluation's wind bands.
 #include <gtest/gtest.h>
@@ -343,7 +343,7 @@ GustSamples CollectGusts(const EnvParams& p, int steps) {
 
 TEST(DropGusts, AreAStationaryOuProcessAroundTheMeanWind) {
   const EnvParams p = DropWithGusts();
-  EXPECT_EQ(p.gust_kappa, 0.1);  // SPEC 6
+  EXPECT_EQ(p.gust_kappa, 0.1);  // spec §6
   EXPECT_EQ(p.gust_sigma_mps, 1.0);
   const int steps = 4000;
   const GustSamples g = CollectGusts(p, steps);

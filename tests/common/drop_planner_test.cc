@@ -244,7 +244,7 @@ TEST(DubinsDropPolicy, ActsPerColumnAndIgnoresFurtherRows) {
   }
 }
 
-// Closed loop (tests/common/drop_sim.h): SPEC 6 episodes, the planner and
+// Closed loop (tests/common/drop_sim.h): spec §6 episodes, the planner and
 // the proportional controller on the same ones.
 struct ClosedLoop {
   DropRunResult planner, proportional;
@@ -397,7 +397,7 @@ TEST(DropSimulatorAgreesWithTheModel, SameObservationRowsAndWinRule) {
   EXPECT_GT(wins, 50) << "the near states must include wins";
 }
 
-// In the model's own drop task (Evaluate, SPEC 6's evaluation), on the same
+// In the model's own drop task (Evaluate, spec §6's evaluation), on the same
 // episodes: the planner far above the proportional controller.
 TEST(DubinsDropPolicyInTheModel, WinsFarMoreThanTheProportionalController) {
   const EnvParams p = BaselineParams(EnvParams::FromConfig(config::DefaultConfig(config::DROP)));

@@ -1,6 +1,6 @@
-// Test helper: a small closed-loop simulator of the drop task (SPEC 6),
+// Test helper: a small closed-loop simulator of the drop task (spec §6),
 // independent of the environment's own drop implementation: Propagate with
-// the state's wind, the observation rows of the drop task, the SPEC 6 win
+// the state's wind, the observation rows of the drop task, the spec §6 win
 // rule checked after every step, optional OU gusts. Episodes are drawn from
 // (seed, episode) streams, so two policies run on the same seed fly the same
 // episodes.
@@ -57,7 +57,7 @@ inline UavState DropInitialState(const DropScenario& sc, uint64_t seed, uint64_t
   return s;
 }
 
-// The drop task's observation rows (SPEC 6) of a state.
+// The drop task's observation rows (spec §6) of a state.
 inline void WriteDropObservation(const UavState& s, const EnvParams& p, float* obs) {
   const double psi_los = Azimuth(s.target_x - s.x, s.target_z - s.z);
   obs[0] = static_cast<float>(RangeToTarget(s) / p.guidance_max_range_m);
@@ -76,7 +76,7 @@ inline bool DropWon(const UavState& s, const DropScenario& sc) {
 }
 
 // An episode's outcome in an unbounded plane (kWin or kTimeout), and whether
-// it left the airspace before that: under SPEC 6 such an episode is lost
+// it left the airspace before that: under spec §6 such an episode is lost
 // there (kOutOfBounds), which bounded_outcome() gives.
 struct DropEpisodeResult {
   Outcome outcome = Outcome::kNone;
@@ -90,7 +90,7 @@ struct DropEpisodeResult {
 struct DropRunResult {
   std::vector<DropEpisodeResult> episodes;
 
-  // The fraction of episodes won, in the unbounded plane or under SPEC 6's
+  // The fraction of episodes won, in the unbounded plane or under spec §6's
   // airspace rule.
   double win_rate(bool bounded) const {
     int wins = 0;

@@ -38,7 +38,7 @@ TEST(EnvParams, DefaultsAreTheConfigurationsTurnRoundDefaults) {
   EXPECT_EQ(p.max_steps, 300);
   EXPECT_EQ(p.speed, 200.0);
   EXPECT_EQ(p.reward_mode, turn_round.reward_mode);
-  EXPECT_EQ(p.w_heading, 0.25);  // README: chosen by MC win rate over SPEC's probe's 0.5
+  EXPECT_EQ(p.w_heading, 0.25);  // README: chosen by MC win rate over the spec's probe's 0.5
   EXPECT_EQ(p.w_manoeuvre, 0.25);
   EXPECT_EQ(p.w_distance, 0.0);
   EXPECT_EQ(p.w_heading, turn_round.w_heading);
@@ -192,7 +192,7 @@ TEST(VecEnv, DeterministicForSeedAndIndependentOfWidth) {
   EXPECT_NE(VecEnv::InitialState(p, 9, 3).x, VecEnv::InitialState(p, 10, 3).x);
 }
 
-// The drop task (SPEC 6) left turn round and guidance as they were. The
+// The drop task (spec §6) left turn round and guidance as they were. The
 // values below were printed by the model before wind and drop were added
 // (same seeds, same actions); the episodes are bit-identical (checked with a
 // hash of every observation, reward and state over 4000 steps of 16

@@ -31,7 +31,7 @@ Mlp StraightActor(const config::RunConfig& cfg) {
   return net;
 }
 
-// The same shape wired as the proportional heading controller of SPEC 5:
+// The same shape wired as the proportional heading controller of spec §5:
 // a = tanh(427 tanh(tanh(0.1 x))) ~ tanh(42.7 x) with x = delta_psi / pi,
 // i.e. N_s ~ delta_psi v / (g T) clipped at N_y^max.
 Mlp ProportionalActor(const config::RunConfig& cfg) {

@@ -1,7 +1,7 @@
 // End-to-end learning on the core, in one process, over several training
 // seeds. Each test trains one configuration on seeds 1-5 with the task's
 // full budget, evaluates each policy on the 1000 Monte-Carlo test episodes
-// (SPEC 5), and asserts two things:
+// (spec §5), and asserts two things:
 //   - the median win rate over the seeds is at least the paper's figure for
 //     that algorithm (Tables 5 and 9), and
 //   - no seed is below a floor, or for the paper's final-policy PER-DDPG, at

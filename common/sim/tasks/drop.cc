@@ -145,7 +145,7 @@ void DropTask::AddRowBounds(const EnvParams& p, std::vector<Interval>* rows) con
 }
 
 void DropTask::PlaceTarget(const EnvParams& p, Rng* rng, UavState* s) const {
-  // SPEC 6: drop starts as guidance does.
+  // spec §6: drop starts as guidance does.
   PlaceTargetAtRange(p, p.guidance_min_range_m, p.guidance_max_range_m, rng, s);
 }
 
@@ -215,7 +215,7 @@ Interval DropTask::ShapingBounds(const EnvParams& p) const {
 //     the 10-15 m/s band stayed half a point under the planner whatever
 //     else was tried (README, "Drop results"). With edge rays as well
 //     96.6 % (seeds 1-4), with action repeat 2 96.9 % (seeds 1-2).
-// Wind: SPEC 6's [0, 15] m/s.
+// Wind: spec §6's [0, 15] m/s.
 TaskDefaults DropTask::Defaults() const {
   return {
       .max_steps = 1500,
@@ -240,7 +240,7 @@ TaskDefaults DropTask::Defaults() const {
 
 void DropTask::Validate(const config::RunConfig& cfg, std::vector<std::string>* problems) const {
   if (cfg.reward().mode() == config::PAPER) {
-    // SPEC 3's paper shaping (Eqs. 15-16) knows nothing of a run-in heading:
+    // spec §3's paper shaping (Eqs. 15-16) knows nothing of a run-in heading:
     // added every step it would pay for flying at the drop position from any
     // side, and for never finishing (README).
     problems->push_back(

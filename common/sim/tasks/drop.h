@@ -1,4 +1,4 @@
-// The drop task (SPEC 6): guidance with wind (and optional gusts) and a
+// The drop task (spec §6): guidance with wind (and optional gusts) and a
 // run-in heading psi_run to meet: win within drop_radius_m of the drop
 // position with the ground track within run_in_tolerance_rad of psi_run
 // (IsDropWin). Episodes start as guidance's do, then draw psi_run uniform in
@@ -27,7 +27,7 @@
 
 namespace airdrop {
 
-// SPEC 6's win rule of drop: d_LOS <= drop_radius_m and
+// spec §6's win rule of drop: d_LOS <= drop_radius_m and
 // |wrap(chi - psi_run)| <= run_in_tolerance_rad. Baselines and evaluation
 // use this one definition.
 bool IsDropWin(const UavState& s, const EnvParams& p);
@@ -78,7 +78,7 @@ DropAim DropAimPoint(const UavState& s, const EnvParams& p);
 // the optimal policy as it is whatever the potential.
 double PlannerPath(const UavState& s, const EnvParams& p);
 
-// The pbrs potential Phi(s) of drop: guidance's three factors (SPEC 3) for
+// The pbrs potential Phi(s) of drop: guidance's three factors (spec §3) for
 // the aim point of DropAimPoint, with the ground track in place of the
 // heading (the track is what the win tests):
 //   w_h h(delta_aim) + w_m m(N_s / Ny_max, delta_aim) + w_d (1 - path_m / D_max),

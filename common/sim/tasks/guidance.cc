@@ -49,8 +49,8 @@ Interval GuidanceTask::ShapingBounds(const EnvParams& p) const {
   return paper;
 }
 
-// Sources: SPEC 2 (max_steps), SPEC 4 / Tables 2, 6 (episodes M, learn_every
-// K, batch k, capacity D), Tables 7, 8 (networks), SPEC 3 and README
+// Sources: spec §2 (max_steps), spec §4 / Tables 2, 6 (episodes M, learn_every
+// K, batch k, capacity D), Tables 7, 8 (networks), spec §3 and README
 // (reward: the mode and weights with the best Monte-Carlo win rate), README
 // (validate_every for keep_best_policy; twin_critics, "Stable guidance").
 TaskDefaults GuidanceTask::Defaults() const {
@@ -81,7 +81,7 @@ void GuidanceTask::Validate(const config::RunConfig& cfg,
   const config::RewardConfig& reward = cfg.reward();
   if (reward.mode() == config::PAPER && reward.w_heading() != 0.0) {
     problems->push_back("reward.w_heading must be 0 for " + std::string(name()) +
-                        " with reward.mode=paper, whose shaping is F = w_d q + w_m m (SPEC 3, "
+                        " with reward.mode=paper, whose shaping is F = w_d q + w_m m (spec §3, "
                         "Eq. 16) (got " +
                         strings::Format(reward.w_heading()) + ")");
   }

@@ -1,4 +1,4 @@
-// The guidance task (SPEC 2): fly to a target guidance_min_range_m to
+// The guidance task (spec §2): fly to a target guidance_min_range_m to
 // guidance_max_range_m away until within drop_radius_m of it. Observation
 // (3 rows): d_LOS / D_max, delta_psi / pi, N_s / Ny_max (D_max =
 // guidance_max_range_m, N_s the overload of the last step). Shaping: pbrs on

@@ -49,10 +49,10 @@ Interval TurnRoundTask::ShapingBounds(const EnvParams& p) const {
   return paper;
 }
 
-// Sources: SPEC 2 (max_steps), SPEC 4 / Tables 2, 6 (episodes M, learn_every
-// K, batch k, capacity D), Tables 3, 4 (networks), SPEC 3 and README
+// Sources: spec §2 (max_steps), spec §4 / Tables 2, 6 (episodes M, learn_every
+// K, batch k, capacity D), Tables 3, 4 (networks), spec §3 and README
 // (reward: the mode and weights with the best Monte-Carlo win rate), README
-// (validate_every for keep_best_policy). Phi = 0.25 h + 0.25 m beat SPEC's
+// (validate_every for keep_best_policy). Phi = 0.25 h + 0.25 m beat the spec's
 // probe's 0.5 h + 0.5 m over 40 in-process seeds (98.5 % against 95.6 %
 // mean, no seed below 95 % against 4; deploy/seed_sweep.sh, README).
 // TASK_UNSPECIFIED gets this column too (config::Validate refuses it).
@@ -84,7 +84,7 @@ void TurnRoundTask::Validate(const config::RunConfig& cfg,
   const config::RewardConfig& reward = cfg.reward();
   if (reward.mode() == config::PAPER && reward.w_distance() != 0.0) {
     problems->push_back("reward.w_distance must be 0 for " + std::string(name()) +
-                        " with reward.mode=paper, whose shaping is F = w_h h + w_m m (SPEC 3, "
+                        " with reward.mode=paper, whose shaping is F = w_h h + w_m m (spec §3, "
                         "Eq. 15) (got " +
                         strings::Format(reward.w_distance()) + ")");
   }

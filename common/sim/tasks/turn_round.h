@@ -1,4 +1,4 @@
-// The turn-round task (SPEC 2): turn until the heading points at a target
+// The turn-round task (spec §2): turn until the heading points at a target
 // at least turn_round_min_target_m away, within win_heading_rad. Observation
 // (2 rows): delta_psi / pi, N_s / Ny_max (N_s the overload of the last step).
 // Shaping: pbrs on TargetPotential (common/sim/shaping.h), or the paper's
